@@ -1,0 +1,15 @@
+add_library(pemcal_app
+  pemcal/calibrate.cc
+  pemcal/simulate.cc
+  pemcal/apply.cc
+  pemcal/data_options.cc
+  pemcal/result_yaml.cc
+)
+pemcal_target_defaults(pemcal_app)
+target_link_libraries(pemcal_app PUBLIC pemcal_models pemcal_optimizers)
+
+add_executable(pemcal pemcal/main.cc)
+pemcal_target_defaults(pemcal)
+target_link_libraries(pemcal PRIVATE pemcal_app CLI11::CLI11)
+# The executable is build/pemcal (the documented contract).
+set_target_properties(pemcal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,182 @@
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <ostream>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/pemcal/commands.h"
+#include "apps/pemcal/result_yaml.h"
+#include "framework/atomic_file.h"
+#include "framework/autodiff_objective.h"
+#include "framework/error.h"
+
+namespace pemcal {
+
+namespace {
+
+void EnsureParentFolder(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw Error(path + ": cannot create the output folder (" + ec.message() + ")");
+}
+
+// Standard errors of the free entries, grouped back into their blocks
+// (fixed entries of a free block cannot occur: blocks are free as a whole).
+std::vector<NamedValue> StandardErrors(const ParameterLayout& layout,
+                                       const Eigen::MatrixXd& covariance) {
+  std::vector<NamedValue> out;
+  int i = 0;
+  for (const auto& b : layout.blocks()) {
+    if (!b.free) continue;
+    NamedValue v{b.name, b.rows, b.cols, Eigen::VectorXd(b.size())};
+    for (int j = 0; j < b.size(); ++j, ++i) v.values[j] = std::sqrt(std::max(0.0, covariance(i, i)));
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log) {
+  const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
+  const ConfigNode data = cfg.Section("data");
+  const LoadOptions load = ParseDataOptions(data);
+  std::string data_path = request.data_path.value_or("");
+  if (!request.data_path) {
+    if (!data.Has("path")) {
+      data.AddError("path", "missing; give the log file here or with --data FILE");
+    }
+    data_path = ResolveConfigPath(request.config_path, data.GetString("path", ""));
+  }
+
+  const ConfigNode model = cfg.Section("model");
+  const std::string model_name = model.GetString("name", "");
+  std::unique_ptr<ModelPlugin> plugin;
+  std::unique_ptr<ModelConfig> model_config;
+  if (model_name.empty()) {
+    model.AddError("name", "missing; expected one of the models of `pemcal list`");
+  } else if (!Models().Has(model_name)) {
+    model.AddError("name", Models().UnknownMessage(model_name));
+  } else {
+    plugin = Models().Create(model_name);
+    model_config = plugin->ParseCalibration(model);
+  }
+
+  const ConfigNode opt = cfg.Section("optimizer");
+  const std::string opt_name = opt.GetString("name", "gauss_newton");
+  const DerivativeMethod derivatives =
+      opt.GetChoice("derivatives", "autodiff", {"autodiff", "numeric"}) == "numeric"
+          ? DerivativeMethod::kNumeric
+          : DerivativeMethod::kAutoDiff;
+  std::unique_ptr<Optimizer> optimizer;
+  if (!Optimizers().Has(opt_name)) {
+    opt.AddError("name", Optimizers().UnknownMessage(opt_name));
+  } else {
+    optimizer = Optimizers().Create(opt_name, opt);
+  }
+
+  const ConfigNode output = cfg.Section("output");
+  std::string output_path = request.output_path.value_or("");
+  if (!request.output_path) {
+    if (!output.Has("path")) {
+      output.AddError("path", "missing; give the result file here or with --output FILE");
+    }
+    output_path = ResolveConfigPath(request.config_path, output.GetString("path", ""));
+  }
+  std::string calibrated_csv;
+  if (output.Has("calibrated_csv")) {
+    calibrated_csv = ResolveConfigPath(request.config_path, output.GetString("calibrated_csv", ""));
+  }
+  cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
+  cfg.Finish();  // every configuration problem, at once, before any work
+
+  EnsureParentFolder(output_path);
+  CheckWritable(output_path);
+  if (!calibrated_csv.empty()) {
+    EnsureParentFolder(calibrated_csv);
+    CheckWritable(calibrated_csv);
+  }
+
+  CalibrationOutcome out;
+  out.model_name = model_name;
+  out.output_path = output_path;
+  out.log = std::make_shared<const Sequence>(LoadSequence(data_path, load));
+  out.problem = plugin->CreateProblem(*model_config, out.log);
+  const ParameterLayout& layout = out.problem->layout();
+  if (layout.num_free() == 0) throw Error(cfg.Where("model") + ": no parameter block is free");
+  if (layout.num_free() > kMaxAutoDiffParameters) {
+    throw Error(model.Where("free") + ": " + std::to_string(layout.num_free()) +
+                " free parameters; at most " + std::to_string(kMaxAutoDiffParameters) +
+                " are supported");
+  }
+  if (log) *log << out.problem->Preamble() << "\n";
+
+  const std::unique_ptr<Objective> objective = out.problem->MakeObjective(derivatives);
+  Eigen::VectorXd x = layout.FreeValues();
+  optimizer->set_log(log);
+  out.summary = optimizer->Minimize(*objective, &x);
+  if (log) *log << out.summary.BriefReport() << "\n";
+  if (!out.summary.IsUsable()) {
+    throw Error(data_path + ": no usable estimate: " + ToString(out.summary.termination) + " (" +
+                out.summary.message + "); no result file was written");
+  }
+  out.theta = layout.Expand(x);
+
+  // Uncertainty from the Fisher information at the estimate (autodiff).
+  const std::unique_ptr<Objective> exact = out.problem->MakeObjective(DerivativeMethod::kAutoDiff);
+  double cost;
+  Eigen::VectorXd g;
+  if (!exact->Evaluate(x, &cost, &g, &out.fisher)) {
+    throw Error(data_path + ": the Fisher information cannot be evaluated at the estimate");
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.fisher);
+  const double lmax = eig.eigenvalues().maxCoeff();
+  out.fisher_invertible = eig.eigenvalues().minCoeff() > 1e-12 * lmax && lmax > 0;
+  out.covariance = out.fisher_invertible ? Eigen::MatrixXd(out.fisher.inverse())
+                                         : Eigen::MatrixXd::Constant(x.size(), x.size(), NAN);
+  out.diagnostics = out.problem->Diagnose(out.theta);
+
+  YamlTree result;
+  result.Set("pemcal_result", 1.0);
+  result.Set("model", model_name);
+  result.Set("optimizer", optimizer->name());
+  result.Set("status", ToString(out.summary.termination));
+  result.Set("message", out.summary.message);
+  result.Set("iterations", static_cast<double>(out.summary.iterations));
+  result.Set("cost", out.summary.final_cost);
+  result.Set("samples", static_cast<double>(out.log->size()));
+  const double period = out.log->MedianPeriod();
+  result.Set("sample_rate_hz", period > 0 ? 1.0 / period : 0.0);
+  result.Set("data", data_path);
+  result.SetAll("", out.problem->Extras());
+  result.SetAll("parameters", out.problem->Report(out.theta));
+  result.SetMap("standard_errors");
+  if (out.fisher_invertible) result.SetAll("standard_errors", StandardErrors(layout, out.covariance));
+  result.SetBool("diagnostics.fisher_invertible", out.fisher_invertible);
+  result.Set("diagnostics.fisher_condition_number",
+             out.fisher_invertible ? lmax / eig.eigenvalues().minCoeff() : INFINITY);
+  result.Set("diagnostics.mean_nis", out.diagnostics.mean_nis);
+  result.Set("diagnostics.expected_mean_nis", static_cast<double>(out.diagnostics.measurement_dim));
+  result.Set("diagnostics.fraction_nis_above_chi2_999", out.diagnostics.fraction_above_999);
+  result.Set("diagnostics.gradient_max_norm", out.summary.gradient_max_norm);
+  result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
+  out.result_yaml = result.Emit(
+      "pemcal calibration result (schema version 1). Calibrated accelerometer: "
+      "D^-1 (y_a - b_a); gyroscope: y_g - b_g.");
+  if (!calibrated_csv.empty()) {
+    SaveSequence(plugin->Apply(ConfigNode::LoadString(out.result_yaml, output_path)
+                                   .Section("parameters"),
+                               *out.log),
+                 calibrated_csv);
+  }
+  WriteFileAtomically(output_path, out.result_yaml);
+  if (log) *log << "result written to " << output_path << "\n";
+  return out;
+}
+
+}  // namespace pemcal

@@ -1,0 +1,71 @@
+// pemcal: the command line. Every command is a library function in
+// apps/pemcal/commands.h; this file only binds flags and maps errors to a
+// message on stderr and a non-zero exit status.
+#include <cstdint>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/pemcal/commands.h"
+#include "framework/error.h"
+
+int main(int argc, char** argv) {
+  using namespace pemcal;
+  CLI::App app{
+      "pemcal: maximum-likelihood calibration of inertial sensors with an EKF "
+      "prediction-error likelihood"};
+  app.require_subcommand(1);
+
+  CalibrateRequest cal;
+  std::string cal_data, cal_output;
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate", "Estimate a model's parameters from a log; writes the result YAML");
+  calibrate->add_option("config", cal.config_path, "experiment YAML")->required();
+  calibrate->add_option("--data", cal_data, "log file (overrides data.path)");
+  calibrate->add_option("--output", cal_output, "result YAML (overrides output.path)");
+
+  SimulateRequest sim;
+  std::string sim_truth;
+  std::uint64_t sim_seed = 0;
+  CLI::App* simulate =
+      app.add_subcommand("simulate", "Write a simulated log and its true parameters");
+  simulate->add_option("config", sim.config_path, "experiment YAML (model + simulation)")
+      ->required();
+  simulate->add_option("--output", sim.output_path, "log CSV to write")->required();
+  simulate->add_option("--truth", sim_truth, "YAML with the true parameters");
+  CLI::Option* seed_opt = simulate->add_option("--seed", sim_seed, "random seed (default: simulation.seed)");
+
+  ApplyRequest apply;
+  CLI::App* apply_cmd =
+      app.add_subcommand("apply", "Write calibrated samples: D^-1 (y_a - b_a), y_g - b_g");
+  apply_cmd->add_option("result", apply.result_path, "result YAML of `pemcal calibrate`")
+      ->required();
+  apply_cmd->add_option("--data", apply.data_path, "log CSV (SI units)")->required();
+  apply_cmd->add_option("--output", apply.output_path, "calibrated CSV to write")->required();
+
+  CLI::App* list = app.add_subcommand("list", "List the models and optimizer backends");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (calibrate->parsed()) {
+      if (!cal_data.empty()) cal.data_path = cal_data;
+      if (!cal_output.empty()) cal.output_path = cal_output;
+      Calibrate(cal, &std::cerr);
+    } else if (simulate->parsed()) {
+      if (!sim_truth.empty()) sim.truth_path = sim_truth;
+      if (seed_opt->count() > 0) sim.seed = sim_seed;
+      SimulateCommand(sim, &std::cerr);
+    } else if (apply_cmd->parsed()) {
+      ApplyCommand(apply);
+    } else if (list->parsed()) {
+      std::cout << ListText();
+    }
+  } catch (const Error& e) {
+    std::cerr << "pemcal: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "pemcal: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

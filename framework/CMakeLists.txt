@@ -1,0 +1,10 @@
+add_library(pemcal_framework
+  atomic_file.cc
+  config.cc
+  parameter_layout.cc
+  sequence.cc
+  stationary.cc
+)
+add_library(pemcal::framework ALIAS pemcal_framework)
+pemcal_target_defaults(pemcal_framework)
+target_link_libraries(pemcal_framework PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp)

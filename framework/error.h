@@ -1,0 +1,22 @@
+// The one exception type of pemcal's input/output layer.
+//
+// Errors by layer: configuration and file input throw pemcal::Error with a
+// message that names the file, line, column or key and what was expected;
+// the numerical hot path returns bool ("cannot evaluate here"); library code
+// never exits or aborts. The command line catches Error in main().
+#ifndef PEMCAL_FRAMEWORK_ERROR_H_
+#define PEMCAL_FRAMEWORK_ERROR_H_
+
+#include <stdexcept>
+#include <string>
+
+namespace pemcal {
+
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& message) : std::runtime_error(message) {}
+};
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_ERROR_H_

@@ -1,0 +1,95 @@
+// What a model plugin gives the application (run-time, double only).
+//
+// A plugin is found by its YAML name in the ModelRegistry. The application
+// drives it in two phases so that every configuration problem is reported
+// before any work starts:
+//   1. ParseCalibration(model section) / ParseSimulation(simulation section)
+//      read and validate the plugin's own keys (and nothing else);
+//   2. after ConfigNode::Finish(), CreateProblem(config, log) builds the
+//      estimation problem (layout, objective, diagnostics, reporting) and a
+//      Simulator produces logs with known truth.
+// Optimizers never see any of this: they get only an Objective.
+#ifndef PEMCAL_FRAMEWORK_MODEL_PLUGIN_H_
+#define PEMCAL_FRAMEWORK_MODEL_PLUGIN_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "framework/config.h"
+#include "framework/objective.h"
+#include "framework/parameter_layout.h"
+#include "framework/registry.h"
+#include "framework/sequence.h"
+
+namespace pemcal {
+
+/// A reported quantity: a dotted name ("gyroscope.bias"), a shape and
+/// row-major values. Parameter blocks and derived quantities alike.
+struct NamedValue {
+  std::string name;
+  int rows = 1, cols = 1;
+  Eigen::VectorXd values;
+};
+
+/// Filter-consistency figures of a fit (THEORY.md section 6.6).
+struct Diagnostics {
+  int measurement_dim = 0;
+  long samples = 0;
+  double mean_nis = 0.0;           ///< mean of e^T S^-1 e; expect measurement_dim
+  double fraction_above_999 = 0.0; ///< share of samples with NIS above chi2(0.999)
+};
+
+enum class DerivativeMethod { kAutoDiff, kNumeric };
+
+/// Opaque, validated model options (phase 1 result).
+class ModelConfig {
+ public:
+  virtual ~ModelConfig() = default;
+};
+
+class CalibrationProblem {
+ public:
+  virtual ~CalibrationProblem() = default;
+  /// Full parameter layout with initial values and free flags.
+  virtual const ParameterLayout& layout() const = 0;
+  virtual std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const = 0;
+  virtual Diagnostics Diagnose(const Eigen::VectorXd& theta) const = 0;
+  /// Every quantity of the result's `parameters:` section at theta.
+  virtual std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const = 0;
+  /// Extra top-level result fields (e.g. the stationary segment), as YAML text
+  /// lines at indentation 0.
+  virtual std::vector<NamedValue> Extras() const { return {}; }
+  /// One paragraph for stderr on what the model found before estimation.
+  virtual std::string Preamble() const { return ""; }
+};
+
+class Simulator {
+ public:
+  virtual ~Simulator() = default;
+  /// A simulated log and its true parameters (same names as Report()).
+  virtual Sequence Run(std::uint64_t seed, std::vector<NamedValue>* truth) const = 0;
+};
+
+class ModelPlugin {
+ public:
+  virtual ~ModelPlugin() = default;
+  virtual std::unique_ptr<ModelConfig> ParseCalibration(const ConfigNode& model) const = 0;
+  virtual std::unique_ptr<CalibrationProblem> CreateProblem(
+      const ModelConfig& config, std::shared_ptr<const Sequence> log) const = 0;
+  virtual std::unique_ptr<Simulator> ParseSimulation(const ConfigNode& model,
+                                                     const ConfigNode& simulation) const = 0;
+  /// Applies a result's `parameters:` section to a log (calibrated samples).
+  virtual Sequence Apply(const ConfigNode& parameters, const Sequence& log) const = 0;
+  /// Names and descriptions of the parameter blocks, for `pemcal list`.
+  virtual std::vector<std::string> BlockNames() const = 0;
+};
+
+using ModelRegistry = Registry<ModelPlugin>;
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_MODEL_PLUGIN_H_

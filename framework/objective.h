@@ -1,0 +1,54 @@
+// The optimizer-facing objective: doubles only, virtual, no model types.
+//
+// x is the vector of free parameters (ParameterLayout::FreeIndices order).
+// Evaluate() returns false when the objective cannot be evaluated at x (the
+// optimizer should then shorten its step); outputs are nullable.
+// The curvature is the Fisher information (expected Hessian of the negative
+// log-likelihood), PSD by construction:
+//   I_ij = sum_t [ de_i^T S^-1 de_j + 1/2 tr(S^-1 dS_i S^-1 dS_j) ].
+#ifndef PEMCAL_FRAMEWORK_OBJECTIVE_H_
+#define PEMCAL_FRAMEWORK_OBJECTIVE_H_
+
+#include <Eigen/Core>
+
+namespace pemcal {
+
+/// How many times each kind of evaluation ran (for reports and benchmarks).
+struct EvaluationCounts {
+  long cost = 0;       ///< evaluations of the cost alone
+  long gradient = 0;   ///< evaluations with the gradient
+  long curvature = 0;  ///< evaluations with the Fisher curvature
+};
+
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  virtual int NumParameters() const = 0;
+  /// cost is required; gradient (size n) and fisher (n x n) may be null.
+  /// Returns false when x is outside the domain (non-PD S, non-finite).
+  virtual bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+                        Eigen::MatrixXd* fisher) const = 0;
+  /// Whether Evaluate can fill `fisher`.
+  virtual bool HasCurvature() const { return true; }
+
+  const EvaluationCounts& counts() const { return counts_; }
+  void ResetCounts() const { counts_ = EvaluationCounts(); }
+
+ protected:
+  void Count(bool gradient, bool fisher) const {
+    if (fisher) {
+      ++counts_.curvature;
+    } else if (gradient) {
+      ++counts_.gradient;
+    } else {
+      ++counts_.cost;
+    }
+  }
+
+ private:
+  mutable EvaluationCounts counts_;
+};
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_OBJECTIVE_H_

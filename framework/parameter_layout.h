@@ -1,0 +1,62 @@
+// Named parameter blocks of a model and which of them are estimated.
+//
+// A model declares its full parameter vector theta as a list of blocks
+// ("accelerometer.gain_misalignment", 3x3, row-major), each with a value and
+// a free/fixed flag. Optimizers see only the free entries x; Expand() puts
+// them back into theta with the fixed entries at their values.
+#ifndef PEMCAL_FRAMEWORK_PARAMETER_LAYOUT_H_
+#define PEMCAL_FRAMEWORK_PARAMETER_LAYOUT_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pemcal {
+
+struct ParameterBlock {
+  std::string name;         ///< dotted name used in YAML (free: [...]) and results
+  int offset = 0;           ///< first index in theta
+  int rows = 1, cols = 1;   ///< shape for reports; values are stored row-major
+  std::string unit;         ///< e.g. "m/s^2"
+  std::string description;  ///< one line for `pemcal list` and the README
+  bool free = false;
+  int size() const { return rows * cols; }
+};
+
+class ParameterLayout {
+ public:
+  /// Appends a block; `initial` has rows*cols entries, row-major.
+  void Add(const std::string& name, int rows, int cols, const Eigen::VectorXd& initial,
+           const std::string& unit, const std::string& description, bool free);
+
+  const std::vector<ParameterBlock>& blocks() const { return blocks_; }
+  const ParameterBlock* Find(const std::string& name) const;
+  /// Sets a block free or fixed; returns false for an unknown name.
+  bool SetFree(const std::string& name, bool free);
+  std::vector<std::string> Names() const;
+
+  int size() const { return static_cast<int>(values_.size()); }
+  int num_free() const;
+  const Eigen::VectorXd& values() const { return values_; }
+  void set_values(const Eigen::VectorXd& theta) { values_ = theta; }
+  Eigen::VectorXd BlockValues(const std::string& name) const;
+
+  /// Indices into theta of the free entries, in block order.
+  std::vector<int> FreeIndices() const;
+  /// theta with the free entries replaced by x.
+  Eigen::VectorXd Expand(const Eigen::VectorXd& x) const;
+  /// The free entries of theta (default: of the stored values).
+  Eigen::VectorXd FreeValues() const { return FreeValues(values_); }
+  Eigen::VectorXd FreeValues(const Eigen::VectorXd& theta) const;
+  /// "accelerometer.bias[1]"-style name of each free entry.
+  std::vector<std::string> FreeEntryNames() const;
+
+ private:
+  std::vector<ParameterBlock> blocks_;
+  Eigen::VectorXd values_;
+};
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_PARAMETER_LAYOUT_H_

@@ -1,0 +1,222 @@
+#include "framework/sequence.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "framework/atomic_file.h"
+#include "framework/error.h"
+
+namespace pemcal {
+
+double Sequence::MedianPeriod() const {
+  std::vector<double> dts;
+  for (const auto& p : parts) {
+    for (int k = p.begin + 1; k < p.end; ++k) dts.push_back(t[k] - t[k - 1]);
+  }
+  if (dts.empty()) return 0.0;
+  std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+  return dts[dts.size() / 2];
+}
+
+void Sequence::SplitParts(double gap_factor) {
+  parts.clear();
+  if (t.empty()) return;
+  std::vector<double> dts;
+  for (std::size_t k = 1; k < t.size(); ++k) dts.push_back(t[k] - t[k - 1]);
+  double median = 0.0;
+  if (!dts.empty()) {
+    std::vector<double> sorted = dts;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    median = sorted[sorted.size() / 2];
+  }
+  int begin = 0;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    if (dts[k - 1] > gap_factor * median) {
+      parts.push_back({begin, static_cast<int>(k)});
+      begin = static_cast<int>(k);
+    }
+  }
+  parts.push_back({begin, static_cast<int>(t.size())});
+}
+
+namespace {
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\"");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\"");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> SplitFields(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream ss(line);
+  while (std::getline(ss, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+struct Layout {
+  bool euroc = false;
+  int t = -1;
+  int acc[3] = {-1, -1, -1};
+  int gyro[3] = {-1, -1, -1};
+  int mag[3] = {-1, -1, -1};
+  bool has_mag = false;
+};
+
+Layout ParseHeader(const std::string& path, const std::vector<std::string>& names) {
+  Layout layout;
+  std::map<std::string, int> index;
+  for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+    const std::string name = Trim(names[i]);
+    if (name.empty()) continue;
+    if (index.count(name)) {
+      throw Error(path + ":1:" + std::to_string(i + 1) + ": duplicated column '" + name +
+                  "' (first at column " + std::to_string(index[name] + 1) + ")");
+    }
+    index[name] = i;
+  }
+  layout.euroc = !names.empty() && Trim(names[0]).rfind("#timestamp", 0) == 0;
+  auto find = [&](const std::string& name) {
+    auto it = index.find(name);
+    return it == index.end() ? -1 : it->second;
+  };
+  std::vector<std::pair<std::string, int*>> wanted;
+  if (layout.euroc) {
+    layout.t = 0;
+    const char* axes = "xyz";
+    for (int i = 0; i < 3; ++i) {
+      layout.gyro[i] = find(std::string("w_RS_S_") + axes[i] + " [rad s^-1]");
+      layout.acc[i] = find(std::string("a_RS_S_") + axes[i] + " [m s^-2]");
+      if (layout.gyro[i] < 0 || layout.acc[i] < 0) {
+        throw Error(path + ":1: EuRoC header (it starts with '#timestamp') lacks column '" +
+                    (layout.gyro[i] < 0 ? std::string("w_RS_S_") + axes[i] + " [rad s^-1]"
+                                        : std::string("a_RS_S_") + axes[i] + " [m s^-2]") +
+                    "'");
+      }
+    }
+    return layout;
+  }
+  const char* acc_names[3] = {"ax", "ay", "az"};
+  const char* gyro_names[3] = {"gx", "gy", "gz"};
+  const char* mag_names[3] = {"mx", "my", "mz"};
+  std::string missing;
+  auto need = [&](const std::string& name, int* slot) {
+    *slot = find(name);
+    if (*slot < 0) missing += (missing.empty() ? "" : ", ") + name;
+  };
+  need("t", &layout.t);
+  for (int i = 0; i < 3; ++i) need(acc_names[i], &layout.acc[i]);
+  for (int i = 0; i < 3; ++i) need(gyro_names[i], &layout.gyro[i]);
+  if (!missing.empty()) {
+    throw Error(path + ":1: missing column(s) " + missing +
+                "; expected a header with t,ax,ay,az,gx,gy,gz (any order; optional mx,my,mz) "
+                "or an EuRoC IMU header starting with '#timestamp [ns]'");
+  }
+  int mags = 0;
+  for (int i = 0; i < 3; ++i) mags += (layout.mag[i] = find(mag_names[i])) >= 0;
+  if (mags != 0 && mags != 3) {
+    throw Error(path + ":1: magnetometer columns are incomplete; expected all of mx,my,mz or none");
+  }
+  layout.has_mag = mags == 3;
+  return layout;
+}
+
+}  // namespace
+
+Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the log file for reading");
+  Sequence seq;
+  seq.source = path;
+  std::string line;
+  if (!std::getline(in, line) || Trim(line).empty()) {
+    throw Error(path + ":1: the file is empty; expected a CSV header line such as "
+                       "t,ax,ay,az,gx,gy,gz");
+  }
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const std::vector<std::string> header = SplitFields(line);
+  const Layout layout = ParseHeader(path, header);
+  const double time_scale =
+      options.units.time_explicit ? options.units.time_to_s : (layout.euroc ? 1e-9 : 1.0);
+  int max_col = layout.t;
+  for (int i = 0; i < 3; ++i) {
+    max_col = std::max({max_col, layout.acc[i], layout.gyro[i], layout.mag[i]});
+  }
+
+  int line_no = 1;
+  std::vector<double> values(header.size());
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string> fields = SplitFields(line);
+    if (static_cast<int>(fields.size()) <= max_col) {
+      throw Error(path + ":" + std::to_string(line_no) + ": expected " +
+                  std::to_string(header.size()) + " comma-separated fields as in the header, got " +
+                  std::to_string(fields.size()));
+    }
+    auto parse = [&](int col) {
+      const std::string f = Trim(fields[col]);
+      const char* begin = f.c_str();
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(begin, &end);
+      const std::string where =
+          path + ":" + std::to_string(line_no) + ":" + std::to_string(col + 1) + ": column '" +
+          Trim(header[col]) + "'";
+      if (f.empty() || end == begin || *end != '\0') {
+        throw Error(where + ": expected a number, got '" + f + "'");
+      }
+      if (!std::isfinite(v)) throw Error(where + ": value '" + f + "' is not finite");
+      return v;
+    };
+    const double t = parse(layout.t) * time_scale;
+    if (!seq.t.empty() && !(t > seq.t.back())) {
+      throw Error(path + ":" + std::to_string(line_no) + ":" + std::to_string(layout.t + 1) +
+                  ": timestamp " + Trim(fields[layout.t]) +
+                  (t == seq.t.back() ? " repeats the previous one" : " is earlier than the previous one") +
+                  "; timestamps must increase strictly");
+    }
+    Eigen::Vector3d a, g, m;
+    for (int i = 0; i < 3; ++i) {
+      a[i] = parse(layout.acc[i]) * options.units.acc_to_mps2;
+      g[i] = parse(layout.gyro[i]) * options.units.gyro_to_radps;
+      if (layout.has_mag) m[i] = parse(layout.mag[i]);
+    }
+    seq.t.push_back(t);
+    seq.acc.push_back(a);
+    seq.gyro.push_back(g);
+    if (layout.has_mag) seq.mag.push_back(m);
+  }
+  if (seq.t.empty()) {
+    throw Error(path + ":2: the file has a header but no samples");
+  }
+  seq.SplitParts(options.gap_factor);
+  return seq;
+}
+
+void SaveSequence(const Sequence& seq, const std::string& path) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "t,ax,ay,az,gx,gy,gz" << (seq.has_magnetometer() ? ",mx,my,mz" : "") << "\n";
+  for (int k = 0; k < seq.size(); ++k) {
+    out << seq.t[k];
+    for (int i = 0; i < 3; ++i) out << "," << seq.acc[k][i];
+    for (int i = 0; i < 3; ++i) out << "," << seq.gyro[k][i];
+    if (seq.has_magnetometer()) {
+      for (int i = 0; i < 3; ++i) out << "," << seq.mag[k][i];
+    }
+    out << "\n";
+  }
+  WriteFileAtomically(path, out.str());
+}
+
+}  // namespace pemcal

@@ -1,0 +1,95 @@
+#include "framework/stationary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pemcal {
+
+namespace {
+
+// Largest per-axis standard deviation of v over windows centred at each
+// sample, from prefix sums (O(N)). Windows are clipped at the part's ends.
+std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v, const SampleRange& r,
+                                   int half) {
+  const int n = r.size();
+  std::vector<Eigen::Vector3d> s1(n + 1, Eigen::Vector3d::Zero()), s2(n + 1, Eigen::Vector3d::Zero());
+  // Subtracting the first sample keeps the prefix sums well conditioned.
+  const Eigen::Vector3d ref = v[r.begin];
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = v[r.begin + i] - ref;
+    s1[i + 1] = s1[i] + d;
+    s2[i + 1] = s2[i] + d.cwiseProduct(d);
+  }
+  std::vector<double> out(n);
+  for (int i = 0; i < n; ++i) {
+    const int lo = std::max(0, i - half), hi = std::min(n, i + half + 1);
+    const double m = hi - lo;
+    const Eigen::Vector3d mean = (s1[hi] - s1[lo]) / m;
+    const Eigen::Vector3d var = ((s2[hi] - s2[lo]) / m - mean.cwiseProduct(mean)).cwiseMax(0.0);
+    out[i] = std::sqrt(var.maxCoeff() * m / std::max(1.0, m - 1.0));
+  }
+  return out;
+}
+
+}  // namespace
+
+StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
+                                  const StationaryOptions& options) {
+  StationaryResult result;
+  const int n = part.size();
+  result.at_rest.assign(n, 0);
+  if (n < 3) return result;
+  double period = 0.0;
+  {
+    std::vector<double> dts;
+    for (int k = part.begin + 1; k < part.end; ++k) dts.push_back(seq.t[k] - seq.t[k - 1]);
+    std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+    period = dts[dts.size() / 2];
+  }
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * options.window_s / period)));
+  const std::vector<double> sg = WindowedSpread(seq.gyro, part, half);
+  const std::vector<double> sa = WindowedSpread(seq.acc, part, half);
+  // The quietest window among those that are not clipped by the part's ends.
+  double min_g = std::numeric_limits<double>::infinity(), min_a = min_g;
+  for (int i = 0; i < n; ++i) {
+    if (n > 2 * half + 1 && (i < half || i >= n - half)) continue;
+    min_g = std::min(min_g, sg[i]);
+    min_a = std::min(min_a, sa[i]);
+  }
+  result.gyro_threshold = std::max(options.threshold_factor * min_g, options.gyro_floor_radps);
+  result.acc_threshold = std::max(options.threshold_factor * min_a, options.acc_floor_mps2);
+  for (int i = 0; i < n; ++i) {
+    result.at_rest[i] = sg[i] <= result.gyro_threshold && sa[i] <= result.acc_threshold;
+  }
+  const int min_len = std::max(2, static_cast<int>(std::lround(options.min_duration_s / period)));
+  for (int i = 0; i < n;) {
+    if (!result.at_rest[i]) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j < n && result.at_rest[j]) ++j;
+    if (j - i >= min_len) {
+      result.segments.push_back({part.begin + i, part.begin + j});
+    } else {
+      std::fill(result.at_rest.begin() + i, result.at_rest.begin() + j, 0);
+    }
+    i = j;
+  }
+  return result;
+}
+
+void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange& range,
+                       Eigen::Vector3d* mean, Eigen::Matrix3d* covariance) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (int k = range.begin; k < range.end; ++k) m += v[k];
+  m /= std::max(1, range.size());
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  for (int k = range.begin; k < range.end; ++k) c += (v[k] - m) * (v[k] - m).transpose();
+  c /= std::max(1, range.size() - 1);
+  *mean = m;
+  *covariance = c;
+}
+
+}  // namespace pemcal

@@ -1,0 +1,47 @@
+// Stationary (at-rest) detection on an inertial log.
+//
+// Detector: for every sample k, the windowed standard deviation of each axis
+// of the gyroscope and of the accelerometer over a centred window of
+// `window_s` seconds; the statistic is the largest axis. The reference noise
+// level is the quietest window of the part; a sample is at rest when both
+// statistics are below `threshold_factor` times that reference (but never
+// below the absolute floors, which protect quantised sensors whose quietest
+// window has zero spread). Runs of rest shorter than `min_duration_s` are
+// dropped. This is the windowed-variance detector of Tedaldi et al. (ICRA
+// 2014) with the threshold set from the data instead of a user-given
+// initial rest duration.
+#ifndef PEMCAL_FRAMEWORK_STATIONARY_H_
+#define PEMCAL_FRAMEWORK_STATIONARY_H_
+
+#include <vector>
+
+#include "framework/sequence.h"
+
+namespace pemcal {
+
+struct StationaryOptions {
+  double window_s = 0.5;           ///< window length (s)
+  double threshold_factor = 3.0;   ///< multiple of the quietest window's spread
+  double min_duration_s = 0.5;     ///< shortest rest kept (s)
+  double gyro_floor_radps = 2e-3;  ///< smallest gyroscope threshold (rad/s)
+  double acc_floor_mps2 = 1e-2;    ///< smallest accelerometer threshold (m/s^2)
+};
+
+struct StationaryResult {
+  std::vector<char> at_rest;          ///< one flag per sample of the part (1 = at rest)
+  std::vector<SampleRange> segments;  ///< rest runs (absolute sample indices)
+  double gyro_threshold = 0.0;        ///< rad/s, as applied
+  double acc_threshold = 0.0;         ///< m/s^2, as applied
+};
+
+/// Runs the detector on one part of `seq`. at_rest is indexed from part.begin.
+StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
+                                  const StationaryOptions& options);
+
+/// Mean and (unbiased) covariance of v[k] over a range.
+void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange& range,
+                       Eigen::Vector3d* mean, Eigen::Matrix3d* covariance);
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_STATIONARY_H_

@@ -1,0 +1,6 @@
+add_subdirectory(accgyro)
+
+add_library(pemcal_models register_models.cc)
+add_library(pemcal::models ALIAS pemcal_models)
+pemcal_target_defaults(pemcal_models)
+target_link_libraries(pemcal_models PUBLIC pemcal_accgyro)

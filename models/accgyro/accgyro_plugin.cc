@@ -1,0 +1,333 @@
+#include "models/accgyro/accgyro_plugin.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "framework/autodiff_objective.h"
+#include "framework/error.h"
+#include "framework/numeric_diff_objective.h"
+#include "models/accgyro/accgyro_simulator.h"
+
+namespace pemcal {
+namespace accgyro {
+
+Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a,
+                          const Eigen::Vector3d& b_g) {
+  Eigen::VectorXd theta(kNumParameters);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) theta[kGainOffset + 3 * r + c] = D(r, c);
+  }
+  theta.segment<3>(kAccBiasOffset) = b_a;
+  theta.segment<3>(kGyroBiasOffset) = b_g;
+  return theta;
+}
+
+Eigen::Matrix3d GainOf(const Eigen::VectorXd& theta) {
+  Eigen::Matrix3d D;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) D(r, c) = theta[kGainOffset + 3 * r + c];
+  }
+  return D;
+}
+
+namespace {
+
+const char* kBlockGain = "accelerometer.gain_misalignment";
+const char* kBlockAccBias = "accelerometer.bias";
+const char* kBlockGyroBias = "gyroscope.bias";
+
+Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
+  return Eigen::Map<Eigen::VectorXd>(r.data(), 9);
+}
+
+std::string Fmt(double v, int precision = 4) {
+  std::ostringstream ss;
+  ss.precision(precision);
+  ss << v;
+  return ss.str();
+}
+
+// Chi-square 0.999 quantile for 3 degrees of freedom.
+constexpr double kChi2Dof3Q999 = 16.266;
+
+struct NisSink {
+  double sum = 0.0;
+  long count = 0, above = 0;
+  void operator()(int, const Innovation<double, 3>& inn) {
+    sum += inn.mahalanobis2;
+    ++count;
+    above += inn.mahalanobis2 > kChi2Dof3Q999;
+  }
+};
+
+class AccGyroProblem : public CalibrationProblem {
+ public:
+  AccGyroProblem(AccGyroSetup setup, const AccGyroConfig& config)
+      : setup_(std::move(setup)),
+        cost_(std::make_shared<AccGyroCost>(setup_.filter)),
+        config_(config) {}
+
+  const ParameterLayout& layout() const override { return setup_.layout; }
+
+  std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const override {
+    if (method == DerivativeMethod::kNumeric) {
+      return std::make_unique<NumericDiffObjective<AccGyroCost>>(cost_, setup_.layout);
+    }
+    return std::make_unique<AutoDiffObjective<AccGyroCost>>(cost_, setup_.layout);
+  }
+
+  Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
+    NisSink sink;
+    double v;
+    Diagnostics d;
+    d.measurement_dim = 3;
+    if (!cost_->Evaluate(theta.data(), &v, sink)) return d;
+    d.samples = sink.count;
+    d.mean_nis = sink.count ? sink.sum / sink.count : 0.0;
+    d.fraction_above_999 = sink.count ? static_cast<double>(sink.above) / sink.count : 0.0;
+    return d;
+  }
+
+  std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
+    const AccGyroFilter& f = *setup_.filter;
+    const auto system = f.MakeSystem(theta.data());
+    Quat<double> q0 = Quat<double>::Identity();
+    Mat3<double> P0;
+    f.InitialState(0, system, &q0, &P0);
+    return {{kBlockGain, 3, 3, theta.segment<9>(kGainOffset)},
+            {kBlockAccBias, 3, 1, theta.segment<3>(kAccBiasOffset)},
+            {"accelerometer.noise_covariance", 3, 3, RowMajor(f.acc_noise_cov)},
+            {kBlockGyroBias, 3, 1, theta.segment<3>(kGyroBiasOffset)},
+            {"gyroscope.noise_covariance", 3, 3, RowMajor(f.gyro_noise_cov)},
+            {"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())}};
+  }
+
+  std::vector<NamedValue> Extras() const override {
+    const Sequence& log = *setup_.filter->log;
+    return {{"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
+            {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
+  }
+
+  std::string Preamble() const override {
+    const AccGyroFilter& f = *setup_.filter;
+    const Sequence& log = *f.log;
+    const Eigen::Vector3d bg = setup_.layout.BlockValues(kBlockGyroBias);
+    std::ostringstream ss;
+    ss << "rest detected: " << Fmt(log.t[setup_.rest.begin]) << " s to "
+       << Fmt(log.t[setup_.rest.end - 1]) << " s (" << setup_.rest.size() << " samples, "
+       << setup_.detection.segments.size() << " rest segments in the first part)\n"
+       << "  gyroscope bias [rad/s]: " << Fmt(bg.x()) << " " << Fmt(bg.y()) << " " << Fmt(bg.z())
+       << "\n  noise s.d. accelerometer [m/s^2]: " << Fmt(std::sqrt(f.acc_noise_cov(0, 0))) << " "
+       << Fmt(std::sqrt(f.acc_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.acc_noise_cov(2, 2)))
+       << ", gyroscope [rad/s]: " << Fmt(std::sqrt(f.gyro_noise_cov(0, 0))) << " "
+       << Fmt(std::sqrt(f.gyro_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.gyro_noise_cov(2, 2)))
+       << "\n  filtered: " << f.parts.size() << " part(s), free blocks:";
+    for (const auto& b : setup_.layout.blocks()) {
+      if (b.free) ss << " " << b.name;
+    }
+    return ss.str();
+  }
+
+ private:
+  AccGyroSetup setup_;
+  std::shared_ptr<AccGyroCost> cost_;
+  AccGyroConfig config_;
+};
+
+Eigen::Matrix3d ReadMatrix(const ConfigNode& node, const std::string& key) {
+  if (!node.Has(key)) node.AddError(key, "missing; expected a 3x3 matrix");
+  return node.GetMatrix3(key, Eigen::Matrix3d::Identity());
+}
+
+Eigen::Vector3d ReadVector(const ConfigNode& node, const std::string& key) {
+  if (!node.Has(key)) node.AddError(key, "missing; expected a list of 3 numbers");
+  return node.GetVector(key, Eigen::Vector3d::Zero(), 3);
+}
+
+class AccGyroPlugin : public ModelPlugin {
+ public:
+  std::unique_ptr<ModelConfig> ParseCalibration(const ConfigNode& model) const override {
+    return std::make_unique<AccGyroConfig>(ParseAccGyroConfig(model));
+  }
+
+  std::unique_ptr<CalibrationProblem> CreateProblem(
+      const ModelConfig& config, std::shared_ptr<const Sequence> log) const override {
+    const auto& c = dynamic_cast<const AccGyroConfig&>(config);
+    return std::make_unique<AccGyroProblem>(SetUpAccGyro(c, std::move(log)), c);
+  }
+
+  std::unique_ptr<Simulator> ParseSimulation(const ConfigNode& model,
+                                             const ConfigNode& simulation) const override {
+    const double gravity = model.GetDouble("gravity", 9.81, 1.0, 30.0);
+    // The remaining model keys are calibration settings; accept them here so
+    // that one file can both simulate and calibrate.
+    ParseAccGyroConfig(model);
+    return MakeSimulator(ParseSimulationOptions(simulation, gravity));
+  }
+
+  Sequence Apply(const ConfigNode& parameters, const Sequence& log) const override {
+    const ConfigNode acc = parameters.Section("accelerometer");
+    const ConfigNode gyro = parameters.Section("gyroscope");
+    const Eigen::Matrix3d D = ReadMatrix(acc, "gain_misalignment");
+    const Eigen::Vector3d b_a = ReadVector(acc, "bias");
+    const Eigen::Vector3d b_g = ReadVector(gyro, "bias");
+    parameters.ThrowIfErrors();  // missing keys; other quantities in the file are ignored
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(D);
+    if (!lu.isInvertible()) {
+      throw Error(parameters.Where("accelerometer.gain_misalignment") +
+                  ": the gain/misalignment matrix is singular");
+    }
+    const Eigen::Matrix3d D_inv = lu.inverse();
+    Sequence out = log;
+    for (int k = 0; k < out.size(); ++k) {
+      out.acc[k] = D_inv * (log.acc[k] - b_a);
+      out.gyro[k] = log.gyro[k] - b_g;
+    }
+    return out;
+  }
+
+  std::vector<std::string> BlockNames() const override {
+    return {std::string(kBlockGain) + " (3x3, free by default): D in y_a = D R^T f + b_a",
+            std::string(kBlockAccBias) + " (3, m/s^2, free by default): b_a",
+            std::string(kBlockGyroBias) + " (3, rad/s, fixed at the rest mean by default): b_g"};
+  }
+};
+
+}  // namespace
+
+AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
+  AccGyroConfig c;
+  model.Accept("name");
+  c.gravity = model.GetDouble("gravity", c.gravity, 1.0, 30.0);
+  if (model.Has("free")) c.free = model.GetStringList("free");
+  const std::vector<std::string> known = {kBlockGain, kBlockAccBias, kBlockGyroBias};
+  for (const auto& name : c.free) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      model.AddError("free", "unknown parameter block '" + name + "'; expected any of: " +
+                                 kBlockGain + ", " + kBlockAccBias + ", " + kBlockGyroBias);
+    }
+  }
+  const ConfigNode acc = model.Section("initial").Section("accelerometer");
+  c.initial_gain = acc.GetMatrix3("gain_misalignment", c.initial_gain);
+  c.initial_acc_bias = acc.GetVector("bias", c.initial_acc_bias, 3);
+  c.motion_accel_sigma = model.GetDouble("motion_accel_sigma", 0.0, 0.0, 100.0);
+  const ConfigNode st = model.Section("stationary");
+  c.stationary.window_s = st.GetDouble("window_s", c.stationary.window_s, 0.02, 60.0);
+  c.stationary.threshold_factor =
+      st.GetDouble("threshold_factor", c.stationary.threshold_factor, 1.0, 100.0);
+  c.stationary.min_duration_s =
+      st.GetDouble("min_duration_s", c.stationary.min_duration_s, 0.05, 3600.0);
+  const ConfigNode ekf = model.Section("ekf");
+  c.ekf.covariance_update =
+      ekf.GetChoice("covariance_update", "symmetrized", {"symmetrized", "joseph"}) == "joseph"
+          ? CovarianceUpdate::kJoseph
+          : CovarianceUpdate::kSymmetrized;
+  return c;
+}
+
+AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Sequence> log) {
+  const Sequence& seq = *log;
+  if (seq.size() < 20) {
+    throw Error(seq.source + ": only " + std::to_string(seq.size()) +
+                " samples; a calibration needs a rest and some rotation (thousands of samples)");
+  }
+  AccGyroSetup setup;
+  auto filter = std::make_shared<AccGyroFilter>();
+  filter->log = log;
+  filter->gravity = config.gravity;
+  filter->ekf = config.ekf;
+
+  // The first rest of the first part sets the nuisance parameters.
+  const SampleRange first_part = seq.parts.front();
+  setup.detection = DetectStationary(seq, first_part, config.stationary);
+  if (setup.detection.segments.empty()) {
+    throw Error(seq.source + ": no stationary part found in the first " +
+                Fmt(seq.t[first_part.end - 1] - seq.t[first_part.begin]) +
+                " s of the log (detector: window " + Fmt(config.stationary.window_s) +
+                " s, at least " + Fmt(config.stationary.min_duration_s) +
+                " s at rest); record a few seconds with the sensor lying still before turning it");
+  }
+  setup.rest = setup.detection.segments.front();
+  Eigen::Vector3d acc_mean, gyro_mean;  // of the first rest
+  MeanAndCovariance(seq.acc, setup.rest, &acc_mean, &filter->acc_noise_cov);
+  MeanAndCovariance(seq.gyro, setup.rest, &gyro_mean, &filter->gyro_noise_cov);
+  // Guard against quantised sensors with zero spread at rest.
+  for (int i = 0; i < 3; ++i) {
+    filter->acc_noise_cov(i, i) = std::max(filter->acc_noise_cov(i, i), 1e-8);
+    filter->gyro_noise_cov(i, i) = std::max(filter->gyro_noise_cov(i, i), 1e-10);
+  }
+
+  // Units: the norm at rest must be near g (the gain is within a few %).
+  const double norm = acc_mean.norm();
+  if (norm < 0.7 * config.gravity || norm > 1.3 * config.gravity) {
+    std::string hint;
+    if (std::abs(norm - 1.0) < 0.3) {
+      hint = "; it looks like the log is in g: set data.units.accelerometer: g";
+    } else {
+      hint = "; check data.units.accelerometer and model.gravity";
+    }
+    throw Error(seq.source + ": the accelerometer norm at rest (" + Fmt(seq.t[setup.rest.begin]) +
+                "-" + Fmt(seq.t[setup.rest.end - 1]) + " s) is " + Fmt(norm) +
+                " but gravity is " + Fmt(config.gravity) + " m/s^2" + hint);
+  }
+
+  const double acc_var = filter->acc_noise_cov.trace() / 3.0;
+  const double motion_var = config.motion_accel_sigma * config.motion_accel_sigma;
+  if (motion_var > 0.0) filter->extra_acc_variance.assign(seq.size(), 0.0);
+  // Every part is filtered from its first sample. When the part starts at
+  // rest, its initial tilt comes from the mean of that rest with a tight
+  // prior; otherwise from the mean of its first 0.1 s with a loose prior
+  // (0.3 rad s.d.), which the filter corrects within a few samples.
+  const double period = seq.MedianPeriod();
+  const int start_slack =
+      static_cast<int>(std::lround(0.5 * config.stationary.window_s / period)) + 2;
+  for (std::size_t p = 0; p < seq.parts.size(); ++p) {
+    const SampleRange part = seq.parts[p];
+    if (part.size() < 2) continue;
+    const StationaryResult det =
+        p == 0 ? setup.detection : DetectStationary(seq, part, config.stationary);
+    FilterPart fp;
+    fp.range = part;
+    Eigen::Matrix3d unused;
+    if (!det.segments.empty() && det.segments.front().begin <= part.begin + start_slack) {
+      const SampleRange rest = det.segments.front();
+      MeanAndCovariance(seq.acc, rest, &fp.initial_acc_mean, &unused);
+      fp.tilt_variance =
+          std::max(acc_var / (config.gravity * config.gravity * rest.size()), 1e-10);
+    } else {
+      const int n0 = std::max(1, std::min(part.size(), static_cast<int>(0.1 / period)));
+      MeanAndCovariance(seq.acc, {part.begin, part.begin + n0}, &fp.initial_acc_mean, &unused);
+      fp.tilt_variance = 0.09;
+    }
+    if (motion_var > 0.0) {
+      for (int k = part.begin; k < part.end; ++k) {
+        if (!det.at_rest[k - part.begin]) filter->extra_acc_variance[k] = motion_var;
+      }
+    }
+    filter->parts.push_back(fp);
+  }
+
+  ParameterLayout& layout = setup.layout;
+  auto is_free = [&](const std::string& name) {
+    return std::find(config.free.begin(), config.free.end(), name) != config.free.end();
+  };
+  layout.Add(kBlockGain, 3, 3, RowMajor(config.initial_gain), "",
+             "gain/misalignment D: y_a = D R^T f + b_a", is_free(kBlockGain));
+  layout.Add(kBlockAccBias, 3, 1, config.initial_acc_bias, "m/s^2", "accelerometer bias b_a",
+             is_free(kBlockAccBias));
+  layout.Add(kBlockGyroBias, 3, 1, gyro_mean, "rad/s", "gyroscope bias b_g",
+             is_free(kBlockGyroBias));
+  setup.filter = filter;
+  return setup;
+}
+
+void RegisterAccGyro(ModelRegistry* registry) {
+  registry->Add("accgyro",
+                "accelerometer gain/misalignment and bias with a gyroscope-driven attitude "
+                "(EKF prediction-error ML)",
+                [] { return std::make_unique<AccGyroPlugin>(); });
+}
+
+}  // namespace accgyro
+}  // namespace pemcal

@@ -1,0 +1,57 @@
+// The accgyro model plugin: configuration, problem set-up from a log (rest
+// detection and nuisance estimates), reporting, simulation and applying a
+// result. The mathematics is in accgyro_model.h and accgyro_filter.h.
+//
+// YAML (section `model`, every key optional except name):
+//   name: accgyro
+//   gravity: 9.81                      # local |g|, m/s^2
+//   free: [accelerometer.gain_misalignment, accelerometer.bias]
+//   initial: {accelerometer: {gain_misalignment: [[..]], bias: [..]}}
+//   motion_accel_sigma: 0.0            # m/s^2, extra accelerometer noise s.d.
+//                                      # on samples the detector flags as moving
+//   stationary: {window_s: 0.5, threshold_factor: 3.0, min_duration_s: 0.5}
+// (section `simulation`, for `pemcal simulate`: see accgyro_simulator.h)
+#ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_
+#define PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_
+
+#include <memory>
+
+#include "framework/ekf.h"
+#include "framework/model_plugin.h"
+#include "framework/stationary.h"
+#include "models/accgyro/accgyro_filter.h"
+
+namespace pemcal {
+namespace accgyro {
+
+struct AccGyroConfig : public ModelConfig {
+  double gravity = 9.81;
+  std::vector<std::string> free = {"accelerometer.gain_misalignment", "accelerometer.bias"};
+  Eigen::Matrix3d initial_gain = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d initial_acc_bias = Eigen::Vector3d::Zero();
+  double motion_accel_sigma = 0.0;
+  StationaryOptions stationary;
+  EkfOptions ekf;
+};
+
+/// Reads and validates the `model` section (errors go to the ConfigNode).
+AccGyroConfig ParseAccGyroConfig(const ConfigNode& model);
+
+/// The filter definition and the initial parameters for a log: detects the
+/// first rest, estimates b_g, Sigma_g, Sigma_a and the initial tilt from it.
+/// Throws Error when the log has no usable rest or its units look wrong.
+struct AccGyroSetup {
+  std::shared_ptr<AccGyroFilter> filter;
+  ParameterLayout layout;
+  SampleRange rest;  ///< the first rest (sample indices)
+  StationaryResult detection;
+};
+AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Sequence> log);
+
+/// Registers "accgyro".
+void RegisterAccGyro(ModelRegistry* registry);
+
+}  // namespace accgyro
+}  // namespace pemcal
+
+#endif  // PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_

@@ -1,0 +1,137 @@
+#include "models/accgyro/accgyro_simulator.h"
+
+#include <cmath>
+#include <random>
+
+#include "framework/rotation.h"
+
+namespace pemcal {
+namespace accgyro {
+
+std::vector<ProfileSegment> SimulationOptions::PosterProfile() {
+  const double full_turn = 2.0 * M_PI;
+  return {{1.0, -1, 0.0}, {4.0, 0, full_turn}, {1.0, -1, 0.0}, {4.0, 1, full_turn},
+          {1.0, -1, 0.0}, {4.0, 2, full_turn}, {1.0, -1, 0.0}};
+}
+
+SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) {
+  SimulationOptions o;
+  o.gravity = gravity;
+  o.sample_rate_hz = sim.GetDouble("sample_rate_hz", o.sample_rate_hz, 1.0, 1e5);
+  o.initial_rpy_deg = sim.GetVector("initial_orientation_deg", o.initial_rpy_deg, 3);
+  o.repeat = sim.GetInt("repeat", o.repeat, 1, 10000);
+  const std::vector<ConfigNode> segments = sim.List("profile");
+  if (segments.empty()) {
+    o.profile = SimulationOptions::PosterProfile();
+  }
+  for (const ConfigNode& seg : segments) {
+    ProfileSegment s;
+    if (seg.Has("rest")) {
+      s.duration_s = seg.GetDouble("rest", 1.0, 1e-3, 1e6);
+    } else {
+      const std::string axis = seg.GetChoice("turn", "x", {"x", "y", "z"});
+      s.axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+      s.angle_rad = seg.GetDouble("angle_deg", 360.0, -1e5, 1e5) * M_PI / 180.0;
+      s.duration_s = seg.GetDouble("duration", 4.0, 1e-3, 1e6);
+      if (!seg.Has("turn")) seg.AddError("", "expected either 'rest: SECONDS' or 'turn: x|y|z'");
+    }
+    o.profile.push_back(s);
+  }
+  const ConfigNode noise = sim.Section("noise");
+  o.acc_sigma = noise.GetDouble("accelerometer_sigma", o.acc_sigma, 0.0, 100.0);
+  o.gyro_sigma = noise.GetDouble("gyroscope_sigma", o.gyro_sigma, 0.0, 100.0);
+  const ConfigNode truth = sim.Section("truth");
+  const ConfigNode acc = truth.Section("accelerometer");
+  o.gain = acc.GetMatrix3("gain_misalignment", o.gain);
+  o.acc_bias = acc.GetVector("bias", o.acc_bias, 3);
+  o.gyro_bias = truth.Section("gyroscope").GetVector("bias", o.gyro_bias, 3);
+  const ConfigNode spread = sim.Section("random_truth");
+  o.gain_sigma = spread.GetDouble("gain_sigma", 0.0, 0.0, 1.0);
+  o.acc_bias_sigma = spread.GetDouble("acc_bias_sigma", 0.0, 0.0, 100.0);
+  o.gyro_bias_sigma = spread.GetDouble("gyro_bias_sigma", 0.0, 0.0, 100.0);
+  return o;
+}
+
+Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth* truth_out) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  SimulatedTruth truth;
+  truth.gain = o.gain;
+  truth.acc_bias = o.acc_bias;
+  truth.gyro_bias = o.gyro_bias;
+  for (int i = 0; i < 9; ++i) truth.gain.data()[i] += o.gain_sigma * normal(rng);
+  for (int i = 0; i < 3; ++i) truth.acc_bias[i] += o.acc_bias_sigma * normal(rng);
+  for (int i = 0; i < 3; ++i) truth.gyro_bias[i] += o.gyro_bias_sigma * normal(rng);
+  const Eigen::Vector3d rpy = o.initial_rpy_deg * M_PI / 180.0;
+  truth.initial_orientation = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                              Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
+
+  // Body rate of every step: constant within each profile segment.
+  const double dt = 1.0 / o.sample_rate_hz;
+  std::vector<Eigen::Vector3d> omega;
+  for (int r = 0; r < o.repeat; ++r) {
+    for (const auto& seg : o.profile) {
+      const int steps = std::max(1, static_cast<int>(std::lround(seg.duration_s / dt)));
+      Eigen::Vector3d w = Eigen::Vector3d::Zero();
+      if (seg.axis >= 0) w[seg.axis] = seg.angle_rad / (steps * dt);
+      for (int s = 0; s < steps; ++s) omega.push_back(w);
+    }
+  }
+  Sequence seq;
+  seq.source = "simulation(seed=" + std::to_string(seed) + ")";
+  const Eigen::Vector3d f_n(0.0, 0.0, o.gravity);
+  Eigen::Quaterniond q = truth.initial_orientation;
+  for (std::size_t k = 0; k < omega.size(); ++k) {
+    Eigen::Vector3d na, ng;
+    for (int i = 0; i < 3; ++i) na[i] = o.acc_sigma * normal(rng);
+    for (int i = 0; i < 3; ++i) ng[i] = o.gyro_sigma * normal(rng);
+    seq.t.push_back(k * dt);
+    seq.acc.push_back(truth.gain * (q.toRotationMatrix().transpose() * f_n) + truth.acc_bias + na);
+    seq.gyro.push_back(omega[k] + truth.gyro_bias + ng);
+    q = (q * ExpQuat<double>(omega[k] * dt)).normalized();
+  }
+  seq.parts = {{0, seq.size()}};
+  if (truth_out) *truth_out = truth;
+  return seq;
+}
+
+namespace {
+
+class AccGyroSimulator : public Simulator {
+ public:
+  explicit AccGyroSimulator(SimulationOptions o) : o_(std::move(o)) {}
+  Sequence Run(std::uint64_t seed, std::vector<NamedValue>* truth_values) const override {
+    SimulatedTruth truth;
+    Sequence seq = Simulate(o_, seed, &truth);
+    if (truth_values) {
+      auto mat = [](const Eigen::Matrix3d& m) {
+        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
+        return Eigen::VectorXd(Eigen::Map<Eigen::VectorXd>(r.data(), 9));
+      };
+      const Eigen::Quaterniond& q = truth.initial_orientation;
+      *truth_values = {
+          {"accelerometer.gain_misalignment", 3, 3, mat(truth.gain)},
+          {"accelerometer.bias", 3, 1, truth.acc_bias},
+          {"accelerometer.noise_covariance", 3, 3,
+           mat(Eigen::Matrix3d::Identity() * o_.acc_sigma * o_.acc_sigma)},
+          {"gyroscope.bias", 3, 1, truth.gyro_bias},
+          {"gyroscope.noise_covariance", 3, 3,
+           mat(Eigen::Matrix3d::Identity() * o_.gyro_sigma * o_.gyro_sigma)},
+          {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())}};
+    }
+    return seq;
+  }
+
+ private:
+  SimulationOptions o_;
+};
+
+}  // namespace
+
+std::unique_ptr<Simulator> MakeSimulator(const SimulationOptions& options) {
+  return std::make_unique<AccGyroSimulator>(options);
+}
+
+}  // namespace accgyro
+}  // namespace pemcal
