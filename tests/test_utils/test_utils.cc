@@ -1,0 +1,80 @@
+#include "tests/test_utils/test_utils.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "framework/autodiff_objective.h"
+#include "framework/numeric_diff_objective.h"
+
+namespace pemcal {
+namespace testing {
+
+accgyro::SimulationOptions PosterSimulation() {
+  accgyro::SimulationOptions o;
+  o.profile = accgyro::SimulationOptions::PosterProfile();
+  o.acc_sigma = 0.3;
+  o.gyro_sigma = 0.1;
+  o.gain << 1.05, 0.02, -0.03, 0.01, 0.96, 0.04, -0.02, 0.03, 1.02;
+  o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
+  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
+  return o;
+}
+
+SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std::uint64_t seed,
+                                      bool known_nuisance, const accgyro::AccGyroConfig& config) {
+  SimulatedProblem p;
+  auto log = std::make_shared<Sequence>(accgyro::Simulate(sim, seed, &p.truth));
+  p.log = log;
+  accgyro::AccGyroConfig c = config;
+  c.gravity = sim.gravity;
+  p.setup = accgyro::SetUpAccGyro(c, p.log);
+  if (known_nuisance) {
+    auto& f = *p.setup.filter;
+    f.acc_noise_cov = Eigen::Matrix3d::Identity() * std::max(sim.acc_sigma * sim.acc_sigma, 1e-12);
+    f.gyro_noise_cov =
+        Eigen::Matrix3d::Identity() * std::max(sim.gyro_sigma * sim.gyro_sigma, 1e-14);
+    Eigen::VectorXd theta = p.setup.layout.values();
+    theta.segment<3>(accgyro::kGyroBiasOffset) = p.truth.gyro_bias;
+    p.setup.layout.set_values(theta);
+  }
+  p.cost = std::make_shared<accgyro::AccGyroCost>(p.setup.filter);
+  p.theta_true = accgyro::PackTheta(p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias);
+  return p;
+}
+
+std::unique_ptr<Objective> AutoDiff(const SimulatedProblem& p) {
+  return std::make_unique<AutoDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
+}
+
+std::unique_ptr<Objective> NumericDiff(const SimulatedProblem& p) {
+  return std::make_unique<NumericDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
+}
+
+Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd&)>& f,
+                                const Eigen::VectorXd& x, double h) {
+  Eigen::VectorXd g(x.size());
+  for (int i = 0; i < x.size(); ++i) {
+    const double step = h * std::max(1.0, std::abs(x[i]));
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += step;
+    xm[i] -= step;
+    g[i] = (f(xp) - f(xm)) / (2.0 * step);
+  }
+  return g;
+}
+
+std::string MakeTempDir(const std::string& tag) {
+  std::string templ = (std::filesystem::temp_directory_path() / ("pemcal_" + tag + "_XXXXXX")).string();
+  char* made = ::mkdtemp(templ.data());
+  return made ? std::string(made) : std::string();
+}
+
+std::string SourcePath(const std::string& relative) {
+  // CTest runs the tests with the repository root as working directory.
+  return relative;
+}
+
+}  // namespace testing
+}  // namespace pemcal

@@ -1,0 +1,58 @@
+// Shared helpers for the tests: simulated accgyro problems with known truth,
+// finite-difference gradients, and temporary folders.
+#ifndef PEMCAL_TESTS_TEST_UTILS_TEST_UTILS_H_
+#define PEMCAL_TESTS_TEST_UTILS_TEST_UTILS_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "framework/objective.h"
+#include "models/accgyro/accgyro_plugin.h"
+#include "models/accgyro/accgyro_simulator.h"
+
+namespace pemcal {
+namespace testing {
+
+/// The simulation options of THEORY.md section 5.2: the poster profile,
+/// sigma_a = 0.3 m/s^2, sigma_g = 0.1 rad/s, D = I + small off-diagonals
+/// and a +-5 % diagonal, b_a = (0.1, -0.2, 0.15), b_g = (0.01, -0.02, 0.015).
+accgyro::SimulationOptions PosterSimulation();
+
+/// A simulated problem with its truth. With known_nuisance, b_g, Sigma_a
+/// and Sigma_g are set to their true values (the "nuisance parameters
+/// known" case); otherwise they come
+/// from the detected rest, as in a real calibration. The initial tilt is
+/// always computed from the rest mean and the current D, b_a.
+struct SimulatedProblem {
+  std::shared_ptr<const Sequence> log;
+  accgyro::SimulatedTruth truth;
+  accgyro::AccGyroSetup setup;
+  std::shared_ptr<accgyro::AccGyroCost> cost;
+  Eigen::VectorXd theta_true;  ///< full theta at the truth
+};
+SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std::uint64_t seed,
+                                      bool known_nuisance,
+                                      const accgyro::AccGyroConfig& config = {});
+
+/// The autodiff objective over the free blocks of a simulated problem.
+std::unique_ptr<Objective> AutoDiff(const SimulatedProblem& p);
+std::unique_ptr<Objective> NumericDiff(const SimulatedProblem& p);
+
+/// Central-difference gradient of f at x with step h max(1, |x_i|).
+Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd&)>& f,
+                                const Eigen::VectorXd& x, double h);
+
+/// A fresh empty folder under the system temp dir (removed by the caller).
+std::string MakeTempDir(const std::string& tag);
+
+/// Path of a file of the source tree (tests run from the repository root).
+std::string SourcePath(const std::string& relative);
+
+}  // namespace testing
+}  // namespace pemcal
+
+#endif  // PEMCAL_TESTS_TEST_UTILS_TEST_UTILS_H_
