@@ -34,6 +34,7 @@
 
 #include "framework/ekf.h"
 #include "framework/scalar.h"
+#include "framework/sequence.h"
 
 namespace pemcal {
 

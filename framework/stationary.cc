@@ -11,7 +11,7 @@ namespace {
 // Largest per-axis standard deviation of v over windows centred at each
 // sample, from prefix sums (O(N)). Windows are clipped at the part's ends.
 std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v, const SampleRange& r,
-                                   int half) {
+                                   int half, std::vector<Eigen::Vector3d>* means) {
   const int n = r.size();
   std::vector<Eigen::Vector3d> s1(n + 1, Eigen::Vector3d::Zero()), s2(n + 1, Eigen::Vector3d::Zero());
   // Subtracting the first sample keeps the prefix sums well conditioned.
@@ -22,12 +22,14 @@ std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v, const 
     s2[i + 1] = s2[i] + d.cwiseProduct(d);
   }
   std::vector<double> out(n);
+  means->resize(n);
   for (int i = 0; i < n; ++i) {
     const int lo = std::max(0, i - half), hi = std::min(n, i + half + 1);
     const double m = hi - lo;
     const Eigen::Vector3d mean = (s1[hi] - s1[lo]) / m;
     const Eigen::Vector3d var = ((s2[hi] - s2[lo]) / m - mean.cwiseProduct(mean)).cwiseMax(0.0);
     out[i] = std::sqrt(var.maxCoeff() * m / std::max(1.0, m - 1.0));
+    (*means)[i] = mean + ref;
   }
   return out;
 }
@@ -48,19 +50,42 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
     period = dts[dts.size() / 2];
   }
   const int half = std::max(1, static_cast<int>(std::lround(0.5 * options.window_s / period)));
-  const std::vector<double> sg = WindowedSpread(seq.gyro, part, half);
-  const std::vector<double> sa = WindowedSpread(seq.acc, part, half);
+  std::vector<Eigen::Vector3d> mg, ma;
+  const std::vector<double> sg = WindowedSpread(seq.gyro, part, half, &mg);
+  const std::vector<double> sa = WindowedSpread(seq.acc, part, half, &ma);
   // The quietest window among those that are not clipped by the part's ends.
   double min_g = std::numeric_limits<double>::infinity(), min_a = min_g;
+  int quietest = 0;
   for (int i = 0; i < n; ++i) {
     if (n > 2 * half + 1 && (i < half || i >= n - half)) continue;
+    if (sg[i] < min_g) quietest = i;
     min_g = std::min(min_g, sg[i]);
     min_a = std::min(min_a, sa[i]);
   }
   result.gyro_threshold = std::max(options.threshold_factor * min_g, options.gyro_floor_radps);
   result.acc_threshold = std::max(options.threshold_factor * min_a, options.acc_floor_mps2);
+  // A turn at constant rate has no rate variance: the window's mean rate must
+  // also be within the threshold of the rest rate (the bias), taken as the
+  // smallest mean rate among the quiet windows.
+  Eigen::Vector3d rest_rate = mg[quietest];
   for (int i = 0; i < n; ++i) {
-    result.at_rest[i] = sg[i] <= result.gyro_threshold && sa[i] <= result.acc_threshold;
+    if (sg[i] <= result.gyro_threshold && sa[i] <= result.acc_threshold &&
+        mg[i].norm() < rest_rate.norm()) {
+      rest_rate = mg[i];
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    result.at_rest[i] = sg[i] <= result.gyro_threshold && sa[i] <= result.acc_threshold &&
+                        (mg[i] - rest_rate).cwiseAbs().maxCoeff() <= result.gyro_threshold;
+  }
+  // A rest centre vouches for its whole window: grow each run of rest
+  // centres by the window's half-width on both sides.
+  std::vector<char> centres = result.at_rest;
+  std::fill(result.at_rest.begin(), result.at_rest.end(), 0);
+  for (int i = 0; i < n; ++i) {
+    if (!centres[i]) continue;
+    const int lo = std::max(0, i - half), hi = std::min(n, i + half + 1);
+    std::fill(result.at_rest.begin() + lo, result.at_rest.begin() + hi, 1);
   }
   const int min_len = std::max(2, static_cast<int>(std::lround(options.min_duration_s / period)));
   for (int i = 0; i < n;) {
@@ -90,6 +115,25 @@ void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange&
   c /= std::max(1, range.size() - 1);
   *mean = m;
   *covariance = c;
+}
+
+void PooledMeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
+                             const std::vector<SampleRange>& ranges, Eigen::Vector3d* mean,
+                             Eigen::Matrix3d* covariance) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  int n = 0, dof = 0;
+  for (const auto& r : ranges) {
+    Eigen::Vector3d m;
+    Eigen::Matrix3d c;
+    MeanAndCovariance(v, r, &m, &c);
+    sum += m * r.size();
+    n += r.size();
+    scatter += c * std::max(0, r.size() - 1);
+    dof += std::max(0, r.size() - 1);
+  }
+  *mean = sum / std::max(1, n);
+  *covariance = scatter / std::max(1, dof);
 }
 
 }  // namespace pemcal

@@ -4,9 +4,13 @@
 // of the gyroscope and of the accelerometer over a centred window of
 // `window_s` seconds; the statistic is the largest axis. The reference noise
 // level is the quietest window of the part; a sample is at rest when both
-// statistics are below `threshold_factor` times that reference (but never
+// statistics are below `threshold_factor` times that reference, and the
+// window's mean rate differs from the rest rate (the smallest mean rate of
+// the quiet windows) by no more than the gyroscope threshold (a
+// constant-rate turn has no rate variance). Every sample of a rest
+// centre's window counts as at rest. The thresholds are never
 // below the absolute floors, which protect quantised sensors whose quietest
-// window has zero spread). Runs of rest shorter than `min_duration_s` are
+// window has zero spread. Runs of rest shorter than `min_duration_s` are
 // dropped. This is the windowed-variance detector of Tedaldi et al. (ICRA
 // 2014) with the threshold set from the data instead of a user-given
 // initial rest duration.
@@ -41,6 +45,13 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
 /// Mean and (unbiased) covariance of v[k] over a range.
 void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange& range,
                        Eigen::Vector3d* mean, Eigen::Matrix3d* covariance);
+
+/// Pooled over several ranges: the mean of all their samples and the
+/// within-range covariance (each range about its own mean, so that ranges at
+/// different poses do not inflate it), with sum(n_i - 1) degrees of freedom.
+void PooledMeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
+                             const std::vector<SampleRange>& ranges, Eigen::Vector3d* mean,
+                             Eigen::Matrix3d* covariance);
 
 }  // namespace pemcal
 

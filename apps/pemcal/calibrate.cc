@@ -17,14 +17,6 @@ namespace pemcal {
 
 namespace {
 
-void EnsureParentFolder(const std::string& path) {
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (parent.empty()) return;
-  std::error_code ec;
-  std::filesystem::create_directories(parent, ec);
-  if (ec) throw Error(path + ": cannot create the output folder (" + ec.message() + ")");
-}
-
 // Standard errors of the free entries, grouped back into their blocks
 // (fixed entries of a free block cannot occur: blocks are free as a whole).
 std::vector<NamedValue> StandardErrors(const ParameterLayout& layout,
@@ -42,43 +34,79 @@ std::vector<NamedValue> StandardErrors(const ParameterLayout& layout,
 
 }  // namespace
 
+ModelChoice ParseModelSection(const ConfigNode& model) {
+  ModelChoice choice;
+  choice.name = model.GetString("name", "");
+  if (choice.name.empty()) {
+    model.AddError("name", "missing; expected one of the models of `pemcal list`");
+  } else if (!Models().Has(choice.name)) {
+    model.AddError("name", Models().UnknownMessage(choice.name));
+  } else {
+    choice.plugin = Models().Create(choice.name);
+    choice.config = choice.plugin->ParseCalibration(model);
+  }
+  return choice;
+}
+
+OptimizerChoice ParseOptimizerSection(const ConfigNode& section) {
+  OptimizerChoice choice;
+  choice.name = section.GetString("name", "gauss_newton");
+  choice.derivatives =
+      section.GetChoice("derivatives", "autodiff", {"autodiff", "numeric"}) == "numeric"
+          ? DerivativeMethod::kNumeric
+          : DerivativeMethod::kAutoDiff;
+  if (!Optimizers().Has(choice.name)) {
+    section.AddError("name", Optimizers().UnknownMessage(choice.name));
+  } else {
+    choice.optimizer = Optimizers().Create(choice.name, section);
+  }
+  return choice;
+}
+
+std::string ParseDataPath(const ConfigNode& data, const std::string& config_path,
+                          const std::optional<std::string>& override_path) {
+  if (override_path) return *override_path;
+  if (!data.Has("path")) {
+    data.AddError("path", "missing; give the log file here or with --data FILE");
+  }
+  return ResolveConfigPath(config_path, data.GetString("path", ""));
+}
+
+std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelChoice& model,
+                                                             std::shared_ptr<const Sequence> log,
+                                                             const ConfigNode& cfg) {
+  std::unique_ptr<CalibrationProblem> problem =
+      model.plugin->CreateProblem(*model.config, std::move(log));
+  const ParameterLayout& layout = problem->layout();
+  if (layout.num_free() == 0) throw Error(cfg.Where("model") + ": no parameter block is free");
+  if (layout.num_free() > kMaxAutoDiffParameters) {
+    throw Error(cfg.Section("model").Where("free") + ": " + std::to_string(layout.num_free()) +
+                " free parameters; at most " + std::to_string(kMaxAutoDiffParameters) +
+                " are supported");
+  }
+  return problem;
+}
+
+void EnsureParentFolder(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw Error(path + ": cannot create the output folder (" + ec.message() + ")");
+}
+
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log) {
   const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
   const ConfigNode data = cfg.Section("data");
   const LoadOptions load = ParseDataOptions(data);
-  std::string data_path = request.data_path.value_or("");
-  if (!request.data_path) {
-    if (!data.Has("path")) {
-      data.AddError("path", "missing; give the log file here or with --data FILE");
-    }
-    data_path = ResolveConfigPath(request.config_path, data.GetString("path", ""));
-  }
+  const std::string data_path = ParseDataPath(data, request.config_path, request.data_path);
 
-  const ConfigNode model = cfg.Section("model");
-  const std::string model_name = model.GetString("name", "");
-  std::unique_ptr<ModelPlugin> plugin;
-  std::unique_ptr<ModelConfig> model_config;
-  if (model_name.empty()) {
-    model.AddError("name", "missing; expected one of the models of `pemcal list`");
-  } else if (!Models().Has(model_name)) {
-    model.AddError("name", Models().UnknownMessage(model_name));
-  } else {
-    plugin = Models().Create(model_name);
-    model_config = plugin->ParseCalibration(model);
-  }
+  const ModelChoice model = ParseModelSection(cfg.Section("model"));
+  const std::string& model_name = model.name;
 
-  const ConfigNode opt = cfg.Section("optimizer");
-  const std::string opt_name = opt.GetString("name", "gauss_newton");
-  const DerivativeMethod derivatives =
-      opt.GetChoice("derivatives", "autodiff", {"autodiff", "numeric"}) == "numeric"
-          ? DerivativeMethod::kNumeric
-          : DerivativeMethod::kAutoDiff;
-  std::unique_ptr<Optimizer> optimizer;
-  if (!Optimizers().Has(opt_name)) {
-    opt.AddError("name", Optimizers().UnknownMessage(opt_name));
-  } else {
-    optimizer = Optimizers().Create(opt_name, opt);
-  }
+  const OptimizerChoice opt = ParseOptimizerSection(cfg.Section("optimizer"));
+  const DerivativeMethod derivatives = opt.derivatives;
+  Optimizer* optimizer = opt.optimizer.get();
 
   const ConfigNode output = cfg.Section("output");
   std::string output_path = request.output_path.value_or("");
@@ -106,14 +134,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   out.model_name = model_name;
   out.output_path = output_path;
   out.log = std::make_shared<const Sequence>(LoadSequence(data_path, load));
-  out.problem = plugin->CreateProblem(*model_config, out.log);
+  out.problem = CreateCalibrationProblem(model, out.log, cfg);
   const ParameterLayout& layout = out.problem->layout();
-  if (layout.num_free() == 0) throw Error(cfg.Where("model") + ": no parameter block is free");
-  if (layout.num_free() > kMaxAutoDiffParameters) {
-    throw Error(model.Where("free") + ": " + std::to_string(layout.num_free()) +
-                " free parameters; at most " + std::to_string(kMaxAutoDiffParameters) +
-                " are supported");
-  }
+  const ModelPlugin* plugin = model.plugin.get();
   if (log) *log << out.problem->Preamble() << "\n";
 
   const std::unique_ptr<Objective> objective = out.problem->MakeObjective(derivatives);

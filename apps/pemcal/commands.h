@@ -69,6 +69,75 @@ void ApplyCommand(const ApplyRequest& request);
 /// Text of `pemcal list`.
 std::string ListText();
 
+// Pieces of a calibration shared by `calibrate` and `compare`. Parsing
+// functions record problems in the ConfigNode (ConfigNode::Finish reports
+// them); the others throw Error.
+
+/// The `model` section's plugin and its parsed options; both null when the
+/// name is missing or unknown.
+struct ModelChoice {
+  std::string name;
+  std::unique_ptr<ModelPlugin> plugin;
+  std::unique_ptr<ModelConfig> config;
+};
+ModelChoice ParseModelSection(const ConfigNode& model);
+
+/// An optimizer section (`optimizer`, or an entry of `compare.optimizers`):
+/// name (default gauss_newton), derivatives (autodiff | numeric) and the
+/// backend created from the section; null when the name is unknown.
+struct OptimizerChoice {
+  std::string name;
+  DerivativeMethod derivatives = DerivativeMethod::kAutoDiff;
+  std::unique_ptr<Optimizer> optimizer;
+};
+OptimizerChoice ParseOptimizerSection(const ConfigNode& section);
+
+/// The log to read: `override_path` if given, else data.path (required)
+/// relative to the config file's folder.
+std::string ParseDataPath(const ConfigNode& data, const std::string& config_path,
+                          const std::optional<std::string>& override_path);
+
+/// The model's estimation problem for a log, after checking that some and
+/// not too many parameters are free (errors name the config's `model` keys).
+/// Call only after cfg.Finish() succeeded (model.plugin is then set).
+std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelChoice& model,
+                                                             std::shared_ptr<const Sequence> log,
+                                                             const ConfigNode& cfg);
+
+/// Creates the folder of `path` if needed; throws Error if it cannot.
+void EnsureParentFolder(const std::string& path);
+
+/// `pemcal compare`: every optimizer of `compare.optimizers` on one log
+/// (read from `data`, or simulated from `simulation` with compare.simulate:
+/// true), all from the same start. Writes PREFIX.csv and PREFIX.md
+/// (atomically) with one row per backend, prints the Markdown table to `out`
+/// and progress to `log`. A backend that fails gives a row with its
+/// termination; only configuration and input problems throw.
+struct CompareRequest {
+  std::string config_path;
+  std::optional<std::string> data_path;      ///< overrides data.path (not with simulate: true)
+  std::optional<std::string> output_prefix;  ///< overrides compare.output_prefix
+};
+
+struct CompareRow {
+  std::string label;     ///< `label` of the entry, else Summary::optimizer
+  std::string backend;   ///< the registry name
+  DerivativeMethod derivatives = DerivativeMethod::kAutoDiff;
+  Summary summary;
+  double wall_time_s = 0.0;     ///< around Minimize, measured by the command
+  Eigen::VectorXd x;            ///< the free parameters at the end
+  std::vector<double> rms_errors;  ///< per CompareOutcome::truth_blocks (simulated logs)
+};
+
+struct CompareOutcome {
+  std::vector<CompareRow> rows;
+  /// Free blocks with a known truth (simulated logs only): RMS error columns.
+  std::vector<std::string> truth_blocks;
+  bool simulated = false;
+  std::string csv_path, markdown_path, csv, markdown;
+};
+CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, std::ostream* out);
+
 }  // namespace pemcal
 
 #endif  // PEMCAL_APPS_PEMCAL_COMMANDS_H_

@@ -43,6 +43,16 @@ int main(int argc, char** argv) {
   apply_cmd->add_option("--data", apply.data_path, "log CSV (SI units)")->required();
   apply_cmd->add_option("--output", apply.output_path, "calibrated CSV to write")->required();
 
+  CompareRequest cmp;
+  std::string cmp_data, cmp_prefix;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "Run several optimizer backends on one log; writes PREFIX.csv and PREFIX.md");
+  compare->add_option("config", cmp.config_path, "experiment YAML (model, compare, data or simulation)")
+      ->required();
+  compare->add_option("--data", cmp_data, "log file (overrides data.path)");
+  compare->add_option("--output-prefix", cmp_prefix,
+                      "prefix of the tables (overrides compare.output_prefix)");
+
   CLI::App* list = app.add_subcommand("list", "List the models and optimizer backends");
 
   CLI11_PARSE(app, argc, argv);
@@ -57,6 +67,10 @@ int main(int argc, char** argv) {
       SimulateCommand(sim, &std::cerr);
     } else if (apply_cmd->parsed()) {
       ApplyCommand(apply);
+    } else if (compare->parsed()) {
+      if (!cmp_data.empty()) cmp.data_path = cmp_data;
+      if (!cmp_prefix.empty()) cmp.output_prefix = cmp_prefix;
+      CompareCommand(cmp, &std::cerr, &std::cout);
     } else if (list->parsed()) {
       std::cout << ListText();
     }

@@ -212,6 +212,7 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
   c.initial_gain = acc.GetMatrix3("gain_misalignment", c.initial_gain);
   c.initial_acc_bias = acc.GetVector("bias", c.initial_acc_bias, 3);
   c.motion_accel_sigma = model.GetDouble("motion_accel_sigma", 0.0, 0.0, 100.0);
+  c.pool_rests = model.GetBool("pool_rests", c.pool_rests);
   const ConfigNode st = model.Section("stationary");
   c.stationary.window_s = st.GetDouble("window_s", c.stationary.window_s, 0.02, 60.0);
   c.stationary.threshold_factor =
@@ -251,7 +252,17 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   setup.rest = setup.detection.segments.front();
   Eigen::Vector3d acc_mean, gyro_mean;  // of the first rest
   MeanAndCovariance(seq.acc, setup.rest, &acc_mean, &filter->acc_noise_cov);
+  // The gyroscope bias and both noise covariances are pooled over every rest
+  // of the first part: the bias error drives the attitude drift that leaks
+  // into the rotation part of D (THEORY.md section 3.3), and more rests
+  // shrink it. The initial tilt still comes from the first rest.
   MeanAndCovariance(seq.gyro, setup.rest, &gyro_mean, &filter->gyro_noise_cov);
+  if (config.pool_rests) {
+    Eigen::Vector3d unused;
+    PooledMeanAndCovariance(seq.gyro, setup.detection.segments, &gyro_mean,
+                            &filter->gyro_noise_cov);
+    PooledMeanAndCovariance(seq.acc, setup.detection.segments, &unused, &filter->acc_noise_cov);
+  }
   // Guard against quantised sensors with zero spread at rest.
   for (int i = 0; i < 3; ++i) {
     filter->acc_noise_cov(i, i) = std::max(filter->acc_noise_cov(i, i), 1e-8);

@@ -9,6 +9,8 @@
 //   initial: {accelerometer: {gain_misalignment: [[..]], bias: [..]}}
 //   motion_accel_sigma: 0.0            # m/s^2, extra accelerometer noise s.d.
 //                                      # on samples the detector flags as moving
+//   pool_rests: true                   # b_g, Sigma_g, Sigma_a from every rest
+//                                      # (false: the first rest only)
 //   stationary: {window_s: 0.5, threshold_factor: 3.0, min_duration_s: 0.5}
 // (section `simulation`, for `pemcal simulate`: see accgyro_simulator.h)
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_
@@ -30,6 +32,9 @@ struct AccGyroConfig : public ModelConfig {
   Eigen::Matrix3d initial_gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d initial_acc_bias = Eigen::Vector3d::Zero();
   double motion_accel_sigma = 0.0;
+  /// b_g, Sigma_g and Sigma_a from every rest of the first part (true) or
+  /// from the first rest only (false: the poster's procedure).
+  bool pool_rests = true;
   StationaryOptions stationary;
   EkfOptions ekf;
 };

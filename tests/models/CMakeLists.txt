@@ -1,0 +1,3 @@
+pemcal_add_test(accgyro_model_test SOURCES accgyro_model_test.cc)
+pemcal_add_test(accgyro_recovery_test SOURCES accgyro_recovery_test.cc)
+pemcal_add_test(accgyro_real_data_test SOURCES accgyro_real_data_test.cc)

@@ -1,0 +1,271 @@
+// `pemcal compare`: several optimizer backends on one log, one table.
+//
+// YAML: the usual `model` section, `data` (real logs) or `simulation`
+// (compare.simulate: true), and
+//   compare:
+//     simulate: false            # true: simulate the log from `simulation`
+//     output_prefix: ../results/compare   # writes PREFIX.csv and PREFIX.md
+//     iteration_log: false       # print every backend's iteration table
+//     optimizers:                # each entry is an `optimizer` section, plus
+//       - {name: gauss_newton}   # an optional `label` for the table
+//       - {name: nlopt, algorithm: LD_LBFGS, label: lbfgs}
+// The `optimizer` and `output` sections of a calibration config may be
+// present and are ignored.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <sstream>
+
+#include "apps/pemcal/commands.h"
+#include "framework/atomic_file.h"
+#include "framework/error.h"
+
+namespace pemcal {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Fmt(const char* format, double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, v);
+  return buffer;
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+std::string MarkdownCell(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+const NamedValue* FindValue(const std::vector<NamedValue>& values, const std::string& name) {
+  for (const auto& v : values) {
+    if (v.name == name) return &v;
+  }
+  return nullptr;
+}
+
+double RmsError(const Eigen::VectorXd& estimate, const Eigen::VectorXd& truth) {
+  return std::sqrt((estimate - truth).squaredNorm() / static_cast<double>(estimate.size()));
+}
+
+struct Entry {
+  std::string label;
+  OptimizerChoice choice;
+};
+
+// The table as rows of cells; the first row is the header.
+std::vector<std::vector<std::string>> Table(const CompareOutcome& o, bool with_message) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> header = {"backend",
+                                     "derivatives",
+                                     "termination",
+                                     "iterations",
+                                     "cost_evaluations",
+                                     "gradient_evaluations",
+                                     "curvature_evaluations",
+                                     "wall_time_s",
+                                     "final_cost",
+                                     "cost_minus_best",
+                                     "gradient_max_norm"};
+  for (const auto& b : o.truth_blocks) header.push_back("rms_error." + b);
+  if (with_message) header.push_back("message");
+  rows.push_back(header);
+  double best = INFINITY;
+  for (const auto& r : o.rows) {
+    if (r.summary.IsUsable()) best = std::min(best, r.summary.final_cost);
+  }
+  for (const auto& r : o.rows) {
+    const Summary& s = r.summary;
+    std::vector<std::string> row = {
+        r.label,
+        r.derivatives == DerivativeMethod::kNumeric ? "numeric" : "autodiff",
+        ToString(s.termination),
+        std::to_string(s.iterations),
+        std::to_string(s.evaluations.cost),
+        std::to_string(s.evaluations.gradient),
+        std::to_string(s.evaluations.curvature),
+        Fmt("%.3f", r.wall_time_s),
+        Fmt("%.12g", s.final_cost),
+        Fmt("%.3e", s.final_cost - best),
+        Fmt("%.3e", s.gradient_max_norm)};
+    for (double e : r.rms_errors) row.push_back(Fmt("%.4e", e));
+    if (with_message) row.push_back(s.message);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string ToCsv(const std::vector<std::vector<std::string>>& table) {
+  std::string out;
+  for (const auto& row : table) {
+    for (std::size_t i = 0; i < row.size(); ++i) out += (i ? "," : "") + CsvField(row[i]);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string ToMarkdown(const std::vector<std::vector<std::string>>& table,
+                       const std::string& title) {
+  std::ostringstream out;
+  out << title << "\n\n";
+  for (std::size_t r = 0; r < table.size(); ++r) {
+    out << "|";
+    for (const auto& cell : table[r]) out << " " << MarkdownCell(cell) << " |";
+    out << "\n";
+    if (r == 0) {
+      out << "|";
+      for (std::size_t i = 0; i < table[r].size(); ++i) out << (i < 3 ? " --- |" : " ---: |");
+      out << "\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace
+
+CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, std::ostream* out) {
+  const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
+  const ConfigNode compare = cfg.Section("compare");
+  const bool simulate = compare.GetBool("simulate", false);
+
+  LoadOptions load;
+  std::string data_path;
+  if (!simulate) {
+    const ConfigNode data = cfg.Section("data");
+    load = ParseDataOptions(data);
+    data_path = ParseDataPath(data, request.config_path, request.data_path);
+  } else {
+    cfg.Accept("data");  // a calibration config's log; not used when simulating
+    if (request.data_path) {
+      compare.AddError("simulate", "is true, so the log is simulated and --data cannot be used");
+    }
+  }
+
+  const ConfigNode model_section = cfg.Section("model");
+  const ModelChoice model = ParseModelSection(model_section);
+  std::unique_ptr<Simulator> simulator;
+  int seed = 1;
+  if (simulate) {
+    const ConfigNode simulation = cfg.Section("simulation");
+    if (!cfg.Has("simulation")) {
+      compare.AddError("simulate", "is true but the config has no `simulation` section");
+    }
+    seed = simulation.GetInt("seed", 1, 0, 2147483647);
+    if (model.plugin) simulator = model.plugin->ParseSimulation(model_section, simulation);
+  } else {
+    cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
+  }
+
+  std::vector<Entry> entries;
+  const YAML::Node raw_list = compare.Raw("optimizers");
+  const std::vector<ConfigNode> list = compare.List("optimizers");
+  if (list.empty()) {
+    compare.AddError("optimizers",
+                     "missing or empty; expected a list of optimizer sections, e.g. "
+                     "[{name: gauss_newton}, {name: nlopt, algorithm: LD_LBFGS}]");
+  }
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!raw_list[i].IsMap()) {
+      list[i].AddError("", "expected an optimizer section, e.g. {name: gauss_newton}");
+      continue;
+    }
+    Entry e;
+    e.label = list[i].GetString("label", "");
+    e.choice = ParseOptimizerSection(list[i]);
+    entries.push_back(std::move(e));
+  }
+
+  std::string prefix = request.output_prefix.value_or("");
+  if (!request.output_prefix) {
+    if (!compare.Has("output_prefix")) {
+      compare.AddError("output_prefix",
+                       "missing; give the prefix of the tables here or with --output-prefix");
+    }
+    prefix = ResolveConfigPath(request.config_path, compare.GetString("output_prefix", ""));
+  }
+  const bool iteration_log = compare.GetBool("iteration_log", false);
+  for (const char* key : {"optimizer", "output"}) cfg.Accept(key);  // calibration sections
+  cfg.Finish();  // every configuration problem, at once, before any work
+
+  CompareOutcome outcome;
+  outcome.csv_path = prefix + ".csv";
+  outcome.markdown_path = prefix + ".md";
+  outcome.simulated = simulate;
+  EnsureParentFolder(outcome.csv_path);
+  CheckWritable(outcome.csv_path);
+  CheckWritable(outcome.markdown_path);
+
+  std::vector<NamedValue> truth;
+  std::shared_ptr<const Sequence> sequence;
+  std::string source;
+  if (simulate) {
+    sequence =
+        std::make_shared<const Sequence>(simulator->Run(static_cast<std::uint64_t>(seed), &truth));
+    source = "a log simulated from `simulation` (seed " + std::to_string(seed) + ")";
+  } else {
+    sequence = std::make_shared<const Sequence>(LoadSequence(data_path, load));
+    source = data_path;
+  }
+  const std::unique_ptr<CalibrationProblem> problem =
+      CreateCalibrationProblem(model, sequence, cfg);
+  const ParameterLayout& layout = problem->layout();
+  if (log) *log << problem->Preamble() << "\n";
+
+  // RMS-error columns: the free blocks whose true value the simulator knows.
+  const std::vector<NamedValue> reported_at_start = problem->Report(layout.values());
+  for (const auto& b : layout.blocks()) {
+    const NamedValue* t = FindValue(truth, b.name);
+    const NamedValue* r = FindValue(reported_at_start, b.name);
+    if (b.free && t && r && t->values.size() == r->values.size()) {
+      outcome.truth_blocks.push_back(b.name);
+    }
+  }
+
+  const Eigen::VectorXd x0 = layout.FreeValues();
+  for (const Entry& e : entries) {
+    CompareRow row;
+    row.backend = e.choice.name;
+    row.derivatives = e.choice.derivatives;
+    const std::unique_ptr<Objective> objective = problem->MakeObjective(e.choice.derivatives);
+    Optimizer& optimizer = *e.choice.optimizer;
+    optimizer.set_log(iteration_log ? log : nullptr);
+    row.x = x0;
+    const auto start = Clock::now();
+    row.summary = optimizer.Minimize(*objective, &row.x);
+    row.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    row.label = e.label.empty() ? row.summary.optimizer : e.label;
+    if (log) *log << row.label << ": " << row.summary.BriefReport() << "\n";
+    const std::vector<NamedValue> reported = problem->Report(layout.Expand(row.x));
+    for (const auto& name : outcome.truth_blocks) {
+      row.rms_errors.push_back(
+          RmsError(FindValue(reported, name)->values, FindValue(truth, name)->values));
+    }
+    outcome.rows.push_back(std::move(row));
+  }
+
+  std::ostringstream title;
+  title << "# Optimizer comparison\n\nLog: " << source << ", " << sequence->size() << " samples; "
+        << layout.num_free() << " free parameters; every backend starts from the same point.";
+  if (!outcome.truth_blocks.empty()) {
+    title << " rms_error: root-mean-square difference from the simulation's truth.";
+  }
+  outcome.csv = ToCsv(Table(outcome, /*with_message=*/true));
+  outcome.markdown = ToMarkdown(Table(outcome, /*with_message=*/false), title.str());
+  WriteFileAtomically(outcome.csv_path, outcome.csv);
+  WriteFileAtomically(outcome.markdown_path, outcome.markdown);
+  if (out) *out << outcome.markdown;
+  if (log)
+    *log << "tables written to " << outcome.csv_path << " and " << outcome.markdown_path << "\n";
+  return outcome;
+}
+
+}  // namespace pemcal
