@@ -51,11 +51,16 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
 
 void CheckWritable(const std::string& path) {
   if (path.empty()) throw Error("output path is empty");
-  const std::string folder = FolderOf(path);
-  if (::access(folder.c_str(), W_OK) != 0) {
-    throw Error(path + ": the output folder '" + folder + "' is not writable (" +
-                std::strerror(errno) + ")");
+  // Creating (and removing) the temporary file is the only reliable test:
+  // permissions alone do not tell, e.g. for root or special file systems.
+  const std::string tmp = TempPathFor(path);
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) {
+    throw Error(path + ": cannot write the output file (folder '" + FolderOf(path) +
+                "': " + std::strerror(errno) + ")");
   }
+  std::fclose(f);
+  std::remove(tmp.c_str());
 }
 
 }  // namespace pemcal

@@ -78,14 +78,40 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
     result.at_rest[i] = sg[i] <= result.gyro_threshold && sa[i] <= result.acc_threshold &&
                         (mg[i] - rest_rate).cwiseAbs().maxCoeff() <= result.gyro_threshold;
   }
-  // A rest centre vouches for its whole window: grow each run of rest
-  // centres by the window's half-width on both sides.
+  // A rest centre's window is quiet as a whole, but its edge samples may
+  // belong to the start or end of a motion that the windowed spread did not
+  // resolve. Grow each run of centres by up to the window's half-width, one
+  // sample at a time, while the sample lies within 4 s.d. of the run's own
+  // mean on every axis of both sensors.
   std::vector<char> centres = result.at_rest;
   std::fill(result.at_rest.begin(), result.at_rest.end(), 0);
-  for (int i = 0; i < n; ++i) {
-    if (!centres[i]) continue;
-    const int lo = std::max(0, i - half), hi = std::min(n, i + half + 1);
+  auto consistent = [&](int k, const Eigen::Vector3d& mg0, const Eigen::Vector3d& sg0,
+                        const Eigen::Vector3d& ma0, const Eigen::Vector3d& sa0) {
+    const int s = part.begin + k;
+    return ((seq.gyro[s] - mg0).cwiseAbs() - 4.0 * sg0).maxCoeff() <= 0.0 &&
+           ((seq.acc[s] - ma0).cwiseAbs() - 4.0 * sa0).maxCoeff() <= 0.0;
+  };
+  int previous_end = 0;
+  for (int i = 0; i < n;) {
+    if (!centres[i]) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j < n && centres[j]) ++j;
+    Eigen::Vector3d mg0, ma0;
+    Eigen::Matrix3d cg, ca;
+    MeanAndCovariance(seq.gyro, {part.begin + i, part.begin + j}, &mg0, &cg);
+    MeanAndCovariance(seq.acc, {part.begin + i, part.begin + j}, &ma0, &ca);
+    // Spread floors keep a noise-free (simulated) rest from rejecting itself.
+    const Eigen::Vector3d sg0 = cg.diagonal().cwiseSqrt().cwiseMax(options.gyro_floor_radps / 4);
+    const Eigen::Vector3d sa0 = ca.diagonal().cwiseSqrt().cwiseMax(options.acc_floor_mps2 / 4);
+    int lo = i, hi = j;
+    while (lo > std::max(previous_end, i - half) && consistent(lo - 1, mg0, sg0, ma0, sa0)) --lo;
+    while (hi < std::min(n, j + half) && consistent(hi, mg0, sg0, ma0, sa0)) ++hi;
     std::fill(result.at_rest.begin() + lo, result.at_rest.begin() + hi, 1);
+    previous_end = hi;
+    i = j;
   }
   const int min_len = std::max(2, static_cast<int>(std::lround(options.min_duration_s / period)));
   for (int i = 0; i < n;) {

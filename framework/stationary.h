@@ -7,8 +7,9 @@
 // statistics are below `threshold_factor` times that reference, and the
 // window's mean rate differs from the rest rate (the smallest mean rate of
 // the quiet windows) by no more than the gyroscope threshold (a
-// constant-rate turn has no rate variance). Every sample of a rest
-// centre's window counts as at rest. The thresholds are never
+// constant-rate turn has no rate variance). Each run of rest centres then
+// grows by up to half a window while the samples stay within 4 s.d. of the
+// run's own mean. The thresholds are never
 // below the absolute floors, which protect quantised sensors whose quietest
 // window has zero spread. Runs of rest shorter than `min_duration_s` are
 // dropped. This is the windowed-variance detector of Tedaldi et al. (ICRA

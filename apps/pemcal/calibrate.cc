@@ -109,6 +109,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   Optimizer* optimizer = opt.optimizer.get();
 
   const ConfigNode output = cfg.Section("output");
+  output.Accept("path");  // also when --output overrides it
   std::string output_path = request.output_path.value_or("");
   if (!request.output_path) {
     if (!output.Has("path")) {

@@ -185,6 +185,7 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
   }
 
   std::string prefix = request.output_prefix.value_or("");
+  compare.Accept("output_prefix");  // known even when --output-prefix overrides it
   if (!request.output_prefix) {
     if (!compare.Has("output_prefix")) {
       compare.AddError("output_prefix",
@@ -243,7 +244,10 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
     row.summary = optimizer.Minimize(*objective, &row.x);
     row.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
     row.label = e.label.empty() ? row.summary.optimizer : e.label;
-    if (log) *log << row.label << ": " << row.summary.BriefReport() << "\n";
+    if (log) {
+      if (row.label != row.summary.optimizer) *log << row.label << ": ";
+      *log << row.summary.BriefReport() << "\n";
+    }
     const std::vector<NamedValue> reported = problem->Report(layout.Expand(row.x));
     for (const auto& name : outcome.truth_blocks) {
       row.rms_errors.push_back(
