@@ -2,7 +2,9 @@
 
 #include <memory>
 
+#include "optimizers/ceres_optimizer.h"
 #include "optimizers/gauss_newton.h"
+#include "optimizers/nlopt_optimizer.h"
 
 namespace pemcal {
 
@@ -12,6 +14,18 @@ void RegisterBuiltinOptimizers(OptimizerRegistry* registry) {
                 [](const ConfigNode& section) {
                   return std::make_unique<GaussNewtonOptimizer>(
                       GaussNewtonOptions::FromConfig(section));
+                });
+  registry->Add("nlopt",
+                "any NLopt algorithm by its NLopt name (algorithm: LD_LBFGS, LD_SLSQP, "
+                "LN_BOBYQA, ...) on the exact cost and gradient",
+                [](const ConfigNode& section) {
+                  return std::make_unique<NloptOptimizer>(NloptOptions::FromConfig(section));
+                });
+  registry->Add("ceres",
+                "Ceres GradientProblemSolver (line_search_direction: LBFGS, BFGS, ...) on the "
+                "exact cost and gradient",
+                [](const ConfigNode& section) {
+                  return std::make_unique<CeresOptimizer>(CeresOptions::FromConfig(section));
                 });
 }
 
