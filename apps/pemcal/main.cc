@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
   std::string cmp_data, cmp_prefix;
   CLI::App* compare = app.add_subcommand(
       "compare", "Run several optimizer backends on one log; writes PREFIX.csv and PREFIX.md");
-  compare->add_option("config", cmp.config_path, "experiment YAML (model, compare, data or simulation)")
+  compare
+      ->add_option(
+          "config", cmp.config_path, "experiment YAML (model, compare, and data or simulation)")
       ->required();
   compare->add_option("--data", cmp_data, "log file (overrides data.path)");
   compare->add_option("--output-prefix", cmp_prefix,
