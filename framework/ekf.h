@@ -15,28 +15,50 @@
 //                   Mat<T, n, n>* F, Mat<T, n, n>* Q) const;
 //   // x (+) dx: applies an error-state correction to the nominal state.
 //   State Retract(const State& x, const Vec<T, n>& dx) const;
+//   // Optional: true when F is always the identity; the filter then skips
+//   // F P F^T (which would return P bit for bit).
+//   static constexpr bool kIdentityTransition = true;
 //
 // MeasurementModel concept (for the same State and T):
 //   static constexpr int kMeasDim;      // m
 //   // Predicted output y_hat(x) and H = d y_hat / d dx at dx = 0.
 //   Vec<T, m> Predict(const State& x, Mat<T, m, n>* H) const;
+//   // Optional: H is exactly zero outside its first c columns (c <= n), for
+//   // every state; the filter then skips the products with those zeros.
+//   static constexpr int kJacobianColumns = c;
 //
 // After Update the error state is reset to zero with a reset Jacobian of I
 // (THEORY.md section 2): the gradient differentiates exactly this filter.
 // Innovations are formed from the *predicted* state, before the update.
+//
+// Speed: with T = ceres::Jet every scalar operation is a small vector loop;
+// Update and Predict are flattened (every call inlined into them) for the
+// narrow Jets that calibrations use, and P is kept exactly symmetric so that
+// only its lower triangle is computed.
 #ifndef PEMCAL_FRAMEWORK_EKF_H_
 #define PEMCAL_FRAMEWORK_EKF_H_
 
 #include <string>
+#include <type_traits>
 
 #include "framework/eigen_types.h"
+#include "framework/scalar.h"
 #include "framework/small_linear_algebra.h"
+
+// Inlines every call made by the function it marks. Without it GCC leaves
+// most Jet operations as out-of-line calls, which cost more than the
+// arithmetic they do.
+#if defined(__GNUC__) || defined(__clang__)
+#define PEMCAL_FLATTEN __attribute__((flatten))
+#else
+#define PEMCAL_FLATTEN
+#endif
 
 namespace pemcal {
 
 /// How the covariance is updated after a measurement.
 enum class CovarianceUpdate {
-  kSymmetrized,  ///< P - K S K^T, then (P + P^T)/2. Cheapest.
+  kSymmetrized,  ///< P - K S K^T, kept exactly symmetric. Cheapest.
   kJoseph,       ///< (I - K H) P (I - K H)^T + K R K^T. Keeps P PSD by construction.
 };
 
@@ -57,6 +79,32 @@ struct Innovation {
   T log_det_S;         ///< log det S = 2 sum log L_ii
 };
 
+namespace ekf_internal {
+
+template <class Process, class = void>
+struct IdentityTransition : std::false_type {};
+template <class Process>
+struct IdentityTransition<Process, std::void_t<decltype(Process::kIdentityTransition)>>
+    : std::bool_constant<Process::kIdentityTransition> {};
+
+template <class Measurement, int N, class = void>
+struct JacobianColumns {
+  static constexpr int value = N;
+};
+template <class Measurement, int N>
+struct JacobianColumns<Measurement, N, std::void_t<decltype(Measurement::kJacobianColumns)>> {
+  static_assert(Measurement::kJacobianColumns >= 0 && Measurement::kJacobianColumns <= N,
+                "kJacobianColumns must lie in [0, kTangentDim]");
+  static constexpr int value = Measurement::kJacobianColumns;
+};
+
+// Flattening every Jet width would multiply compile time for widths no
+// calibration uses; the wide ones keep ordinary inlining.
+template <typename T>
+inline constexpr bool kFlatten = JetTraits<T>::kLanes <= 16;
+
+}  // namespace ekf_internal
+
 template <class ProcessModel>
 class ErrorStateEkf {
  public:
@@ -75,9 +123,11 @@ class ErrorStateEkf {
 
   /// Time update over dt seconds with input u (e.g. the gyroscope sample).
   void Predict(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
-    Cov F, Q;
-    x_ = process_.Propagate(x_, u, dt, &F, &Q);
-    P_ = F * P_ * F.transpose() + Q;
+    if constexpr (ekf_internal::kFlatten<T>) {
+      PredictFlat(u, dt);
+    } else {
+      PredictImpl(u, dt);
+    }
   }
 
   /// Measurement update with y and noise covariance R. Returns false (state
@@ -86,41 +136,117 @@ class ErrorStateEkf {
   bool Update(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
               const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
               Innovation<T, MeasurementModel::kMeasDim>* out) {
-    constexpr int M = MeasurementModel::kMeasDim;
-    using std::log;
-    Mat<T, M, kN> H;
-    const Vec<T, M> y_hat = model.Predict(x_, &H);
-    Innovation<T, M>& inn = *out;
-    inn.e = y.template cast<T>() - y_hat;
-    const Mat<T, kN, M> PHt = P_ * H.transpose();
-    inn.S = H * PHt + R;
-    if (!CholeskyLower<T, M>(inn.S, &inn.L)) return false;
-    inn.whitened = SolveLower<T, M, 1>(inn.L, inn.e);
-    inn.mahalanobis2 = inn.whitened.squaredNorm();
-    inn.log_det_S = T(0);
-    for (int i = 0; i < M; ++i) inn.log_det_S += T(2.0) * log(inn.L(i, i));
-    if (!IsFiniteAll(inn.mahalanobis2) || !IsFiniteAll(inn.log_det_S)) return false;
-
-    // K = P H^T S^-1 = (S^-1 H P)^T, from the Cholesky factor.
-    const Mat<T, M, kN> SinvHP =
-        SolveLowerTransposed<T, M, kN>(inn.L, SolveLower<T, M, kN>(inn.L, PHt.transpose()));
-    const Mat<T, kN, M> K = SinvHP.transpose();
-    const Vec<T, kN> dx = K * inn.e;
-    x_ = process_.Retract(x_, dx);
-    if (options_.covariance_update == CovarianceUpdate::kJoseph) {
-      const Cov I_KH = Cov::Identity() - K * H;
-      P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
+    if constexpr (ekf_internal::kFlatten<T>) {
+      return UpdateFlat(model, y, R, out);
     } else {
-      P_ -= K * PHt.transpose();  // K S K^T == K H P
-      P_ = T(0.5) * (P_ + P_.transpose()).eval();
+      return UpdateImpl(model, y, R, out);
     }
-    return true;
   }
 
   const State& state() const { return x_; }
   const Cov& covariance() const { return P_; }
 
  private:
+  PEMCAL_FLATTEN void PredictFlat(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
+    PredictImpl(u, dt);
+  }
+
+  template <class MeasurementModel>
+  PEMCAL_FLATTEN bool UpdateFlat(
+      const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+      const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
+      Innovation<T, MeasurementModel::kMeasDim>* out) {
+    return UpdateImpl(model, y, R, out);
+  }
+
+  void PredictImpl(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
+    Cov F, Q;
+    x_ = process_.Propagate(x_, u, dt, &F, &Q);
+    if constexpr (ekf_internal::IdentityTransition<ProcessModel>::value) {
+      P_ += Q;
+    } else {
+      P_ = F * P_ * F.transpose() + Q;
+    }
+  }
+
+  template <class MeasurementModel>
+  bool UpdateImpl(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+                  const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
+                  Innovation<T, MeasurementModel::kMeasDim>* out) {
+    constexpr int M = MeasurementModel::kMeasDim;
+    constexpr int C = ekf_internal::JacobianColumns<MeasurementModel, kN>::value;
+    using std::log;
+    Mat<T, M, kN> H;
+    const Vec<T, M> y_hat = model.Predict(x_, &H);
+    Innovation<T, M>& inn = *out;
+    for (int i = 0; i < M; ++i) inn.e[i] = y[i] - y_hat[i];
+
+    // P H^T and S = H P H^T + R, reading only the columns of H that can be
+    // nonzero. S is symmetric: its lower triangle, mirrored.
+    Mat<T, kN, M> PHt;
+    for (int i = 0; i < kN; ++i) {
+      for (int j = 0; j < M; ++j) {
+        PHt(i, j) = SumOfProducts<C>([&](int k) { return P_(i, k) * H(j, k); });
+      }
+    }
+    for (int j = 0; j < M; ++j) {
+      for (int i = j; i < M; ++i) {
+        inn.S(i, j) = SumOfProducts<C>([&](int k) { return H(i, k) * PHt(k, j); }) + R(i, j);
+        if (i != j) inn.S(j, i) = inn.S(i, j);
+      }
+    }
+    if (!CholeskyLower<T, M>(inn.S, &inn.L)) return false;
+    inn.whitened = SolveLower<T, M, 1>(inn.L, inn.e);
+    inn.mahalanobis2 = inn.whitened.squaredNorm();
+    inn.log_det_S = T(0);
+    for (int i = 0; i < M; ++i) inn.log_det_S += 2.0 * log(inn.L(i, i));
+    if (!IsFiniteAll(inn.mahalanobis2) || !IsFiniteAll(inn.log_det_S)) return false;
+
+    // W = L^-1 H P. Then K = P H^T S^-1 = W^T L^-1, so that
+    //   dx = K e = W^T (L^-1 e)   and   K S K^T = K H P = W^T W.
+    const Mat<T, M, kN> W = SolveLower<T, M, kN>(inn.L, PHt.transpose());
+    if (options_.covariance_update == CovarianceUpdate::kJoseph) {
+      const Mat<T, kN, M> K = SolveLowerTransposed<T, M, kN>(inn.L, W).transpose();
+      const Vec<T, kN> dx = K * inn.e;
+      x_ = process_.Retract(x_, dx);
+      const Cov I_KH = Cov::Identity() - K * H;
+      P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
+      return true;
+    }
+    Vec<T, kN> dx;
+    for (int i = 0; i < kN; ++i) {
+      T s = W(0, i) * inn.whitened[0];
+      for (int a = 1; a < M; ++a) s += W(a, i) * inn.whitened[a];
+      dx[i] = s;
+    }
+    x_ = process_.Retract(x_, dx);
+    // P - W^T W, lower triangle mirrored: P stays exactly symmetric.
+    for (int j = 0; j < kN; ++j) {
+      for (int i = j; i < kN; ++i) {
+        T s = W(0, i) * W(0, j);
+        for (int a = 1; a < M; ++a) s += W(a, i) * W(a, j);
+        P_(i, j) -= s;
+        if (i != j) P_(j, i) = P_(i, j);
+      }
+    }
+    return true;
+  }
+
+  // term(0) + term(1) + ... + term(C - 1), grouped as t0 + (t1 + t2 + ...):
+  // for three terms the order of Eigen's unrolled coefficient products.
+  template <int C, class Term>
+  static T SumOfProducts(const Term& term) {
+    if constexpr (C == 0) {
+      return T(0);
+    } else if constexpr (C == 1) {
+      return term(0);
+    } else {
+      T rest = term(1);
+      for (int k = 2; k < C; ++k) rest += term(k);
+      return term(0) + rest;
+    }
+  }
+
   const ProcessModel& process_;
   EkfOptions options_;
   State x_;
