@@ -6,6 +6,12 @@
 // and stacked into G_t = [de~ ; sqrt(1/2) diag(dS~) ; strict lower(dS~)], so
 // that G_t^T G_t = de^T S^-1 de + 1/2 tr(S^-1 dS_i S^-1 dS_j). The sum over t
 // is the Fisher information (THEORY.md section 5.1). O(1) memory.
+//
+// Speed: L^-1 is formed once per sample, and the whitening works on whole
+// rows of N lanes (one row per entry of e or S) instead of one lane at a
+// time. The rows of several samples are buffered and folded into the lower
+// triangle of the sum by one symmetric rank-k update, which is much cheaper
+// than one small product per sample.
 #ifndef PEMCAL_FRAMEWORK_FISHER_SINK_H_
 #define PEMCAL_FRAMEWORK_FISHER_SINK_H_
 
@@ -22,27 +28,41 @@ template <int N, int M>
 Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(
     const Innovation<ceres::Jet<double, N>, M>& inn) {
   constexpr int K = M + M * (M + 1) / 2;
+  using Row = Eigen::Matrix<double, 1, N>;
   Mat<double, M, M> L;
-  Mat<double, M, N> de;
   for (int a = 0; a < M; ++a) {
     for (int b = 0; b < M; ++b) L(a, b) = inn.L(a, b).a;
-    de.row(a) = inn.e[a].v.transpose();
   }
+  // L^-1, lower triangular (the entries above the diagonal come out 0).
+  const Mat<double, M, M> Li = SolveLower<double, M, M>(L, Mat<double, M, M>::Identity());
+
   Eigen::Matrix<double, K, N> G;
-  G.template topRows<M>() = SolveLower<double, M, N>(L, de);
+  // de~ = L^-1 de.
+  for (int a = 0; a < M; ++a) {
+    Row r = Li(a, 0) * inn.e[0].v.transpose();
+    for (int c = 1; c <= a; ++c) r += Li(a, c) * inn.e[c].v.transpose();
+    G.row(a) = r;
+  }
+  // X = L^-1 dS; only X(a, d) with d <= a is needed below.
+  Row X[M][M];
+  for (int a = 0; a < M; ++a) {
+    for (int d = 0; d <= a; ++d) {
+      Row r = Li(a, 0) * inn.S(0, d).v.transpose();
+      for (int c = 1; c <= a; ++c) r += Li(a, c) * inn.S(c, d).v.transpose();
+      X[a][d] = r;
+    }
+  }
+  // A = X L^-T = L^-1 dS L^-T; A(a, b) for b <= a.
   const double root_half = std::sqrt(0.5);
-  for (int j = 0; j < N; ++j) {
-    Mat<double, M, M> dS;
-    for (int a = 0; a < M; ++a) {
-      for (int b = 0; b < M; ++b) dS(a, b) = inn.S(a, b).v[j];
-    }
-    const Mat<double, M, M> X = SolveLower<double, M, M>(L, dS);                    // L^-1 dS
-    const Mat<double, M, M> A = SolveLower<double, M, M>(L, Mat<double, M, M>(X.transpose()));  // L^-1 dS L^-T
-    int row = M;
-    for (int a = 0; a < M; ++a) G(row++, j) = root_half * A(a, a);
-    for (int a = 0; a < M; ++a) {
-      for (int b = 0; b < a; ++b) G(row++, j) = A(a, b);
-    }
+  auto A = [&](int a, int b) {
+    Row r = Li(b, 0) * X[a][0];
+    for (int d = 1; d <= b; ++d) r += Li(b, d) * X[a][d];
+    return r;
+  };
+  int row = M;
+  for (int a = 0; a < M; ++a) G.row(row++) = root_half * A(a, a);
+  for (int a = 0; a < M; ++a) {
+    for (int b = 0; b < a; ++b) G.row(row++) = A(a, b);
   }
   return G;
 }
@@ -50,16 +70,42 @@ Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(
 template <int N>
 class FisherSink {
  public:
-  FisherSink() { fisher_.setZero(); }
-  template <int M>
-  void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
-    const auto G = FisherRows<N, M>(inn);
-    fisher_.noalias() += G.transpose() * G;
+  FisherSink() {
+    fisher_.setZero();
+    used_ = 0;
   }
-  const Eigen::Matrix<double, N, N>& fisher() const { return fisher_; }
+
+  template <int M>
+  PEMCAL_FLATTEN void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
+    constexpr int K = M + M * (M + 1) / 2;
+    static_assert(K <= kBufferRows, "measurement too large for the row buffer");
+    if (used_ + K > kBufferRows) Flush();
+    buffer_.template middleRows<K>(used_) = FisherRows<N, M>(inn);
+    used_ += K;
+  }
+
+  const Eigen::Matrix<double, N, N>& fisher() const {
+    Flush();
+    fisher_.template triangularView<Eigen::StrictlyUpper>() = fisher_.transpose();
+    return fisher_;
+  }
 
  private:
-  Eigen::Matrix<double, N, N> fisher_;
+  // 8 samples of a 3-axis measurement (9 rows each).
+  static constexpr int kBufferRows = 72;
+
+  void Flush() const {
+    if (used_ == 0) return;
+    // Only the lower triangle is accumulated (a symmetric rank-k update);
+    // fisher() mirrors it.
+    fisher_.template selfadjointView<Eigen::Lower>().rankUpdate(buffer_.topRows(used_).transpose());
+    used_ = 0;
+  }
+
+  // Buffered rows are part of the sum: fisher() folds them in first.
+  mutable Eigen::Matrix<double, N, N> fisher_;
+  mutable Eigen::Matrix<double, kBufferRows, N> buffer_;
+  mutable int used_;
 };
 
 }  // namespace pemcal
