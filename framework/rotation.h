@@ -29,6 +29,47 @@ Mat3<T> Skew(const Vec3<T>& a) {
   return m;
 }
 
+/// a (.) b, Eigen's formula term for term, for factors of possibly different
+/// scalar types: a Jet quaternion times a constant double one costs scalings
+/// of the derivative lanes only.
+template <typename T, typename U>
+Quat<T> QuatProduct(const Quat<T>& a, const Quat<U>& b) {
+  return Quat<T>(a.w() * b.w() - a.x() * b.x() - a.y() * b.y() - a.z() * b.z(),
+                 a.w() * b.x() + a.x() * b.w() + a.y() * b.z() - a.z() * b.y(),
+                 a.w() * b.y() + a.y() * b.w() + a.z() * b.x() - a.x() * b.z(),
+                 a.w() * b.z() + a.z() * b.w() + a.x() * b.y() - a.y() * b.x());
+}
+
+/// R(q) for a unit quaternion: Eigen's toRotationMatrix() with its constants
+/// as doubles, which gives the same values without Jet-by-Jet products for
+/// the factors 2 and 1.
+template <typename T>
+Mat3<T> RotationMatrix(const Quat<T>& q) {
+  const T tx = 2.0 * q.x();
+  const T ty = 2.0 * q.y();
+  const T tz = 2.0 * q.z();
+  const T twx = tx * q.w();
+  const T twy = ty * q.w();
+  const T twz = tz * q.w();
+  const T txx = tx * q.x();
+  const T txy = ty * q.x();
+  const T txz = tz * q.x();
+  const T tyy = ty * q.y();
+  const T tyz = tz * q.y();
+  const T tzz = tz * q.z();
+  Mat3<T> r;
+  r(0, 0) = 1.0 - (tyy + tzz);
+  r(0, 1) = txy - twz;
+  r(0, 2) = txz + twy;
+  r(1, 0) = txy + twz;
+  r(1, 1) = 1.0 - (txx + tzz);
+  r(1, 2) = tyz - twx;
+  r(2, 0) = txz - twy;
+  r(2, 1) = tyz + twx;
+  r(2, 2) = 1.0 - (txx + tyy);
+  return r;
+}
+
 /// Exp: rotation vector (rad) -> unit quaternion, half-angle convention.
 template <typename T>
 Quat<T> ExpQuat(const Vec3<T>& phi) {
@@ -45,8 +86,10 @@ Quat<T> ExpQuat(const Vec3<T>& phi) {
                    half_sinc * phi.z());
   }
   const T theta = sqrt(theta2);
-  const T k = sin(theta / T(2.0)) / theta;
-  return Quat<T>(cos(theta / T(2.0)), k * phi.x(), k * phi.y(), k * phi.z());
+  // theta * 0.5 equals theta / 2 exactly, without a Jet division.
+  const T half_theta = theta * 0.5;
+  const T k = sin(half_theta) / theta;
+  return Quat<T>(cos(half_theta), k * phi.x(), k * phi.y(), k * phi.z());
 }
 
 /// Log: unit quaternion -> rotation vector with |phi| <= pi (double only,

@@ -10,6 +10,45 @@
 
 namespace pemcal {
 
+/// True when x does not depend on the differentiated parameters: always for
+/// double, and for a Jet when every derivative lane is exactly zero. Lets
+/// code take a cheaper double path for inputs that happen to be constant.
+inline bool LanesAllZero(double /*x*/) { return true; }
+template <typename T, int N>
+bool LanesAllZero(const ceres::Jet<T, N>& x) {
+  for (int i = 0; i < N; ++i) {
+    if (x.v[i] != T(0)) return false;
+  }
+  return true;
+}
+template <typename Derived>
+bool LanesAllZero(const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index c = 0; c < m.cols(); ++c) {
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+      if (!LanesAllZero(m(r, c))) return false;
+    }
+  }
+  return true;
+}
+
+/// The value parts of a fixed-size matrix of scalars.
+template <typename T, int R, int C>
+Mat<double, R, C> ValuesOf(const Mat<T, R, C>& m) {
+  Mat<double, R, C> v;
+  for (int c = 0; c < C; ++c) {
+    for (int r = 0; r < R; ++r) v(r, c) = ValueOf(m(r, c));
+  }
+  return v;
+}
+
+/// a0 b0 + (a1 b1 + a2 b2) for any indexable a, b: the grouping of Eigen's
+/// unrolled three-term products, so that hand-written products give the
+/// values Eigen's would.
+template <class A, class B>
+auto Dot3(const A& a, const B& b) {
+  return a[0] * b[0] + (a[1] * b[1] + a[2] * b[2]);
+}
+
 /// Cholesky factor L (lower triangular, S = L L^T) of a symmetric M x M
 /// matrix. Returns false when S is not numerically positive definite; only
 /// the lower triangle of S is read.
