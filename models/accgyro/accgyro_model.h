@@ -25,6 +25,7 @@
 
 #include "framework/eigen_types.h"
 #include "framework/rotation.h"
+#include "framework/small_linear_algebra.h"
 
 namespace pemcal {
 namespace accgyro {
@@ -45,17 +46,49 @@ class GyroIntegration {
   using State = Quat<T>;
   static constexpr int kTangentDim = 3;
   static constexpr int kInputDim = 3;
+  /// F = I for the left deviation (see the header comment).
+  static constexpr bool kIdentityTransition = true;
 
   GyroIntegration(const Vec3<T>& gyro_bias, const Mat3<T>& gyro_noise_cov)
-      : gyro_bias_(gyro_bias), gyro_noise_cov_(gyro_noise_cov) {}
+      : gyro_bias_(gyro_bias),
+        gyro_noise_cov_(gyro_noise_cov),
+        bias_value_(ValuesOf(gyro_bias)),
+        noise_value_(ValuesOf(gyro_noise_cov)),
+        bias_is_constant_(LanesAllZero(gyro_bias)),
+        noise_is_constant_(LanesAllZero(gyro_noise_cov)) {}
 
   State Propagate(const State& q, const Vec3<double>& y_gyro, double dt, Mat3<T>* F,
                   Mat3<T>* Q) const {
-    const Vec3<T> omega = y_gyro.cast<T>() - gyro_bias_;
-    const State q_next = Normalized<T>(q * ExpQuat<T>(omega * T(dt)));
-    const Mat3<T> R = q_next.toRotationMatrix();
+    State q_next;
+    if (bias_is_constant_) {
+      // b_g is not differentiated (fixed, or plain double): the increment
+      // Exp(dt (y_g - b_g)) is a constant, computed in double and applied
+      // with Jet-by-double products.
+      const Vec3<double> phi = (y_gyro - bias_value_) * dt;
+      q_next = Normalized<T>(QuatProduct(q, ExpQuat<double>(phi)));
+    } else {
+      const Vec3<T> omega = y_gyro.cast<T>() - gyro_bias_;
+      q_next = Normalized<T>(q * ExpQuat<T>(omega * T(dt)));
+    }
+    const Mat3<T> R = RotationMatrix<T>(q_next);
     F->setIdentity();
-    *Q = (T(dt * dt) * R) * gyro_noise_cov_ * R.transpose();
+    if (noise_is_constant_) {
+      // Q = R (dt^2 Sigma_g) R^T: R Sigma by Jet-by-double products, then
+      // only the lower triangle of the symmetric result.
+      const Mat3<double> sigma = (dt * dt) * noise_value_;
+      Mat3<T> RS;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) RS(i, j) = Dot3(R.row(i), sigma.col(j));
+      }
+      for (int j = 0; j < 3; ++j) {
+        for (int i = j; i < 3; ++i) {
+          (*Q)(i, j) = Dot3(RS.row(i), R.row(j));
+          (*Q)(j, i) = (*Q)(i, j);
+        }
+      }
+    } else {
+      *Q = (T(dt * dt) * R) * gyro_noise_cov_ * R.transpose();
+    }
     return q_next;
   }
 
@@ -67,6 +100,10 @@ class GyroIntegration {
  private:
   Vec3<T> gyro_bias_;
   Mat3<T> gyro_noise_cov_;
+  Vec3<double> bias_value_;
+  Mat3<double> noise_value_;
+  bool bias_is_constant_;
+  bool noise_is_constant_;
 };
 
 /// Measurement model: the accelerometer sees gravity only.
@@ -75,16 +112,28 @@ class GravityMeasurement {
  public:
   using Scalar = T;
   static constexpr int kMeasDim = 3;
+  /// The yaw column of H is exactly zero (gravity is fixed in n).
+  static constexpr int kJacobianColumns = 2;
 
   GravityMeasurement(const Mat3<T>& gain, const Vec3<T>& bias, double gravity)
       : gain_(gain), bias_(bias), gravity_(gravity) {}
 
   Vec3<T> Predict(const Quat<T>& q_nb, Mat3<T>* H) const {
-    const Mat3<T> R_bn = q_nb.toRotationMatrix().transpose();
-    const Vec3<T> f_n(T(0), T(0), T(gravity_));
-    const Vec3<T> f_b = R_bn * f_n;
-    *H = gain_ * R_bn * Skew<T>(f_n);
-    return gain_ * f_b + bias_;
+    // With R = R(q_nb) = R_nb and f_n = (0, 0, g):
+    //   R_bn f_n = g R.row(2)^T,   R_bn [f_n]x = g [R.row(1)^T, -R.row(0)^T, 0],
+    // so y_hat and H need D times the rows of R and nothing else. The
+    // products are grouped as D R_bn [f_n]x would be, zeros left out.
+    const Mat3<T> R = RotationMatrix<T>(q_nb);
+    Vec3<T> f_b;
+    for (int k = 0; k < 3; ++k) f_b[k] = R(2, k) * gravity_;
+    Vec3<T> y_hat;
+    for (int i = 0; i < 3; ++i) {
+      (*H)(i, 0) = Dot3(gain_.row(i), R.row(1)) * gravity_;
+      (*H)(i, 1) = Dot3(gain_.row(i), R.row(0)) * (-gravity_);
+      (*H)(i, 2) = T(0);
+      y_hat[i] = Dot3(gain_.row(i), f_b) + bias_[i];
+    }
+    return y_hat;
   }
 
  private:
