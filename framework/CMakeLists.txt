@@ -4,6 +4,7 @@ add_library(pemcal_framework
   parameter_layout.cc
   sequence.cc
   stationary.cc
+  identifiability.cc
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)

@@ -39,6 +39,17 @@ bool ParameterLayout::SetFree(const std::string& name, bool free) {
   return false;
 }
 
+bool ParameterLayout::SetEntryMask(const std::string& name, const std::vector<char>& entry_free) {
+  for (auto& b : blocks_) {
+    if (b.name == name) {
+      assert(static_cast<int>(entry_free.size()) == b.size());
+      b.entry_free = entry_free;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::vector<std::string> ParameterLayout::Names() const {
   std::vector<std::string> out;
   for (const auto& b : blocks_) out.push_back(b.name);
@@ -47,7 +58,9 @@ std::vector<std::string> ParameterLayout::Names() const {
 
 int ParameterLayout::num_free() const {
   int n = 0;
-  for (const auto& b : blocks_) n += b.free ? b.size() : 0;
+  for (const auto& b : blocks_) {
+    for (int i = 0; i < b.size(); ++i) n += b.IsEntryFree(i);
+  }
   return n;
 }
 
@@ -60,8 +73,9 @@ Eigen::VectorXd ParameterLayout::BlockValues(const std::string& name) const {
 std::vector<int> ParameterLayout::FreeIndices() const {
   std::vector<int> idx;
   for (const auto& b : blocks_) {
-    if (!b.free) continue;
-    for (int i = 0; i < b.size(); ++i) idx.push_back(b.offset + i);
+    for (int i = 0; i < b.size(); ++i) {
+      if (b.IsEntryFree(i)) idx.push_back(b.offset + i);
+    }
   }
   return idx;
 }
@@ -84,8 +98,8 @@ Eigen::VectorXd ParameterLayout::FreeValues(const Eigen::VectorXd& theta) const 
 std::vector<std::string> ParameterLayout::FreeEntryNames() const {
   std::vector<std::string> out;
   for (const auto& b : blocks_) {
-    if (!b.free) continue;
     for (int i = 0; i < b.size(); ++i) {
+      if (!b.IsEntryFree(i)) continue;
       out.push_back(b.cols > 1 ? b.name + "[" + std::to_string(i / b.cols) + "][" +
                                      std::to_string(i % b.cols) + "]"
                                : b.name + "[" + std::to_string(i) + "]");

@@ -21,7 +21,12 @@ struct ParameterBlock {
   std::string unit;         ///< e.g. "m/s^2"
   std::string description;  ///< one line for `pemcal list` and the README
   bool free = false;
+  /// Per-entry override for a free block: entry i is estimated only when
+  /// entry_free[i] (e.g. the lower triangle of a matrix held at 0 to fix a
+  /// gauge). Empty: every entry follows `free`.
+  std::vector<char> entry_free;
   int size() const { return rows * cols; }
+  bool IsEntryFree(int i) const { return free && (entry_free.empty() || entry_free[i]); }
 };
 
 class ParameterLayout {
@@ -34,6 +39,8 @@ class ParameterLayout {
   const ParameterBlock* Find(const std::string& name) const;
   /// Sets a block free or fixed; returns false for an unknown name.
   bool SetFree(const std::string& name, bool free);
+  /// Restricts which entries of a block are estimated when it is free.
+  bool SetEntryMask(const std::string& name, const std::vector<char>& entry_free);
   std::vector<std::string> Names() const;
 
   int size() const { return static_cast<int>(values_.size()); }

@@ -17,16 +17,20 @@ namespace pemcal {
 
 namespace {
 
-// Standard errors of the free entries, grouped back into their blocks
-// (fixed entries of a free block cannot occur: blocks are free as a whole).
+// Standard errors of the free entries, grouped back into their blocks; an
+// entry held fixed inside a free block (a gauge) has standard error 0.
 std::vector<NamedValue> StandardErrors(const ParameterLayout& layout,
                                        const Eigen::MatrixXd& covariance) {
   std::vector<NamedValue> out;
   int i = 0;
   for (const auto& b : layout.blocks()) {
     if (!b.free) continue;
-    NamedValue v{b.name, b.rows, b.cols, Eigen::VectorXd(b.size())};
-    for (int j = 0; j < b.size(); ++j, ++i) v.values[j] = std::sqrt(std::max(0.0, covariance(i, i)));
+    NamedValue v{b.name, b.rows, b.cols, Eigen::VectorXd::Zero(b.size())};
+    for (int j = 0; j < b.size(); ++j) {
+      if (!b.IsEntryFree(j)) continue;
+      v.values[j] = std::sqrt(std::max(0.0, covariance(i, i)));
+      ++i;
+    }
     out.push_back(v);
   }
   return out;

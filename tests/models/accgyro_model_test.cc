@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "framework/ekf.h"
+#include "framework/identifiability.h"
 #include "models/accgyro/accgyro_filter.h"
 #include "tests/test_utils/test_utils.h"
 
@@ -226,6 +227,45 @@ TEST(AccGyroModel, LikelihoodOfOneSampleByHand) {
   // The unhalved log det (the poster's print) is a different number.
   const double unhalved = 0.5 * e.dot(S.inverse() * e) + std::log(S.determinant());
   EXPECT_GT(std::abs(V - unhalved), 1.0);
+}
+
+}  // namespace
+}  // namespace pemcal
+
+namespace pemcal {
+namespace {
+
+// The identifiability verdict on the Fisher information at the truth.
+IdentifiabilityReport VerdictFor(const std::vector<accgyro::ProfileSegment>& profile,
+                                 const Eigen::Vector3d& rpy_deg) {
+  accgyro::SimulationOptions sim = testing::PosterSimulation();
+  sim.profile = profile;
+  sim.initial_rpy_deg = rpy_deg;
+  const auto p = testing::MakeSimulatedProblem(sim, 5, true);
+  double V;
+  Eigen::VectorXd g;
+  Eigen::MatrixXd F;
+  EXPECT_TRUE(testing::AutoDiff(p)->Evaluate(p.setup.layout.FreeValues(p.theta_true), &V, &g, &F));
+  return AnalyzeIdentifiability(F, p.setup.layout.FreeEntryNames());
+}
+
+TEST(AccGyroIdentifiability, FlagsATurnAboutTheVerticalOnly) {
+  const IdentifiabilityReport r =
+      VerdictFor({{1.0, -1, 0}, {4.0, 2, 2 * M_PI}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
+  EXPECT_FALSE(r.identifiable);
+  ASSERT_FALSE(r.weak.empty());
+  std::printf("z only: smallest scaled eigenvalue %.3g, weak directions %zu, first involves %s\n",
+              r.eigenvalues[0], r.weak.size(), r.weak[0].involved[0].first.c_str());
+}
+
+TEST(AccGyroIdentifiability, PassesOneTurnAboutEachAxisFromARandomStart) {
+  for (const Eigen::Vector3d rpy : {Eigen::Vector3d(37, -21, 80), Eigen::Vector3d(-120, 15, -30),
+                                     Eigen::Vector3d(5, 60, 200)}) {
+    const IdentifiabilityReport r = VerdictFor(accgyro::SimulationOptions::PosterProfile(), rpy);
+    EXPECT_TRUE(r.identifiable) << rpy.transpose() << ": smallest " << r.eigenvalues[0];
+    std::printf("xyz from %g %g %g: smallest scaled eigenvalue %.3g\n", rpy.x(), rpy.y(), rpy.z(),
+                r.eigenvalues[0]);
+  }
 }
 
 }  // namespace
