@@ -83,6 +83,11 @@ class FisherSink {
     buffer_.template middleRows<K>(used_) = FisherRows<N, M>(inn);
     used_ += K;
   }
+  /// Auxiliary likelihood terms (framework/prediction_error_cost.h) count the same way.
+  template <int M>
+  void Auxiliary(int k, const Innovation<ceres::Jet<double, N>, M>& inn) {
+    (*this)(k, inn);
+  }
 
   const Eigen::Matrix<double, N, N>& fisher() const {
     Flush();

@@ -25,6 +25,10 @@ struct RecordingSink {
   int stride = 0;
   std::vector<double> values;
   template <int M>
+  void Auxiliary(int k, const Innovation<double, M>& inn) {
+    (*this)(k, inn);
+  }
+  template <int M>
   void operator()(int /*k*/, const Innovation<double, M>& inn) {
     stride = M + M * M;
     for (int a = 0; a < M; ++a) values.push_back(inn.e[a]);

@@ -26,6 +26,14 @@
 //   Vec<double, m> Measurement(int k) const;
 //   Vec<double, u> Input(int k) const;
 //   double Period(int k) const;             // t[k+1] - t[k]
+//   template <typename T, class Sink> bool AuxiliaryCost(const System<T>& s,
+//       T* cost, Sink& sink) const;
+//     // terms of the likelihood outside the filter (e.g. samples known to be
+//     // at rest); adds to *cost and passes each term, as an Innovation with
+//     // its own S, to sink.Auxiliary(k, innovation)
+//
+// A Sink has operator()(k, Innovation) for the filter's innovations and
+// Auxiliary(k, Innovation) for the auxiliary terms.
 #ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 #define PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 
@@ -42,6 +50,8 @@ namespace pemcal {
 struct NullSink {
   template <typename T, int M>
   void operator()(int /*k*/, const Innovation<T, M>& /*innovation*/) {}
+  template <typename T, int M>
+  void Auxiliary(int /*k*/, const Innovation<T, M>& /*innovation*/) {}
 };
 
 template <class Definition>
@@ -82,6 +92,7 @@ class PredictionErrorCost {
       }
     }
     static_cast<void>(sizeof(System));
+    if (!def_->AuxiliaryCost(system, cost, sink)) return false;
     return IsFiniteAll(*cost);
   }
 

@@ -1,17 +1,34 @@
 // The accgyro model as a PredictionErrorCost definition: the full parameter
 // vector theta, the data the filter runs over, and the initial state.
 //
-// theta (kNumParameters = 15), row-major blocks:
+// theta (kNumParameters = 38), row-major blocks:
 //   [0, 9)   accelerometer.gain_misalignment D (dimensionless)
 //   [9, 12)  accelerometer.bias b_a (m/s^2)
 //   [12, 15) gyroscope.bias b_g (rad/s)
-// Sigma_a and Sigma_g are fixed inputs (the rest-period estimates).
+//   [15, 24) gyroscope.gain_misalignment G (dimensionless): y_g = G omega + b_g + v
+//   [24, 27) accelerometer.noise_log_sd: log of the diagonal of L_a (Sigma_a = L_a L_a^T)
+//   [27, 30) accelerometer.noise_cholesky_offdiag: L_a(1,0), L_a(2,0), L_a(2,1) (m/s^2)
+//   [30, 33) gyroscope.noise_log_sd: log diag of L_g (Sigma_g = L_g L_g^T)
+//   [33, 36) gyroscope.noise_cholesky_offdiag: L_g(1,0), L_g(2,0), L_g(2,1) (rad/s)
+//   [36, 38) initial_tilt: roll/pitch correction (rad), navigation frame, of the
+//            first part's initial attitude (used only when estimated)
+// The Cholesky parameterisation keeps both covariances positive definite for
+// every theta.
 //
 // Initial state of each part: the tilt that points the calibrated mean
 // accelerometer of the part's first rest, D^-1 (y_mean - b_a), up, with
 // yaw = 0 (the gauge). It is recomputed from theta on every evaluation, so
 // the tilt follows D and b_a and its derivative is part of the gradient
-// (THEORY.md section 3.3, cure (i)).
+// (THEORY.md section 3.3, cure (i)). When initial_tilt is estimated, the first
+// part instead starts at Exp((tilt_x, tilt_y, 0)) (.) q_fixed with q_fixed
+// from the starting D, b_a, and a negligible tilt prior.
+//
+// Rest likelihood: on samples at rest the body does not turn, so each
+// gyroscope sample there is y_g = b_g + v, v ~ N(0, Sigma_g). These terms,
+// 1/2 (r^T Sigma_g^-1 r + log det Sigma_g) with r = y_g - b_g, are added to
+// V: they are the information about b_g and Sigma_g that the two-stage
+// procedure takes from the rests, now inside one likelihood (THEORY.md
+// section 5.3). They are constant while b_g and Sigma_g are fixed.
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 
@@ -31,7 +48,30 @@ namespace accgyro {
 inline constexpr int kGainOffset = 0;
 inline constexpr int kAccBiasOffset = 9;
 inline constexpr int kGyroBiasOffset = 12;
-inline constexpr int kNumParameters = 15;
+inline constexpr int kGyroGainOffset = 15;
+inline constexpr int kAccNoiseLogSdOffset = 24;
+inline constexpr int kAccNoiseOffdiagOffset = 27;
+inline constexpr int kGyroNoiseLogSdOffset = 30;
+inline constexpr int kGyroNoiseOffdiagOffset = 33;
+inline constexpr int kTiltOffset = 36;
+inline constexpr int kNumParameters = 38;
+
+/// Sigma = L L^T from (log diag L, strict lower L) at theta[log_sd], theta[offdiag].
+template <typename T>
+Mat3<T> CovarianceFromCholesky(const T* log_sd, const T* offdiag) {
+  using std::exp;
+  Mat3<T> L = Mat3<T>::Zero();
+  L(0, 0) = exp(log_sd[0]);
+  L(1, 1) = exp(log_sd[1]);
+  L(2, 2) = exp(log_sd[2]);
+  L(1, 0) = offdiag[0];
+  L(2, 0) = offdiag[1];
+  L(2, 1) = offdiag[2];
+  return L * L.transpose();
+}
+
+/// The inverse map: (log diag L, strict lower L) of a positive definite Sigma.
+Eigen::Matrix<double, 6, 1> CholeskyParameters(const Eigen::Matrix3d& covariance);
 
 template <typename T>
 struct AccGyroSystem {
@@ -39,7 +79,12 @@ struct AccGyroSystem {
   GravityMeasurement<T> measurement;
   Mat3<T> gain_inverse;
   Vec3<T> acc_bias;
-  bool gain_invertible;
+  Vec3<T> gyro_bias;
+  Mat3<T> acc_noise_cov;
+  Mat3<T> gyro_noise_cov;
+  Mat3<T> gyro_noise_chol;  ///< lower Cholesky factor of gyro_noise_cov
+  Vec3<T> tilt;
+  bool invertible;
 };
 
 /// One filter run: a range of samples and how its initial tilt is set.
@@ -52,9 +97,17 @@ struct FilterPart {
 struct AccGyroFilter {
   std::shared_ptr<const Sequence> log;
   std::vector<FilterPart> parts;
-  Eigen::Matrix3d acc_noise_cov = Eigen::Matrix3d::Identity() * 1e-2;   ///< (m/s^2)^2
-  Eigen::Matrix3d gyro_noise_cov = Eigen::Matrix3d::Identity() * 1e-4;  ///< (rad/s)^2
+  /// The rest estimates (m/s^2)^2 and (rad/s)^2: the start values of the
+  /// noise blocks and the scale of the initial tilt prior. The filter itself
+  /// uses the covariances in theta.
+  Eigen::Matrix3d acc_noise_cov = Eigen::Matrix3d::Identity() * 1e-2;
+  Eigen::Matrix3d gyro_noise_cov = Eigen::Matrix3d::Identity() * 1e-4;
   double gravity = 9.81;              ///< m/s^2
+  /// Rests whose gyroscope samples enter the rest likelihood.
+  std::vector<SampleRange> gyro_rests;
+  /// Whether the first part starts from the initial_tilt block.
+  bool tilt_estimated = false;
+  Eigen::Quaterniond fixed_initial_attitude = Eigen::Quaterniond::Identity();
   double yaw_variance = 1.0;          ///< P0 yaw variance (rad^2); unobservable
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
   /// motion-inflated Sigma_a of THEORY.md section 6 item 2. Empty = none.
@@ -72,45 +125,95 @@ struct AccGyroFilter {
 
   template <typename T>
   AccGyroSystem<T> MakeSystem(const T* theta) const {
-    Mat3<T> D;
+    Mat3<T> D, G;
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) D(r, c) = theta[kGainOffset + 3 * r + c];
+      for (int c = 0; c < 3; ++c) {
+        D(r, c) = theta[kGainOffset + 3 * r + c];
+        G(r, c) = theta[kGyroGainOffset + 3 * r + c];
+      }
     }
     const Vec3<T> b_a(theta[kAccBiasOffset], theta[kAccBiasOffset + 1], theta[kAccBiasOffset + 2]);
     const Vec3<T> b_g(theta[kGyroBiasOffset], theta[kGyroBiasOffset + 1],
                       theta[kGyroBiasOffset + 2]);
-    Mat3<T> D_inv = Mat3<T>::Identity();
-    const bool invertible = Inverse3<T>(D, &D_inv);
-    return AccGyroSystem<T>{GyroIntegration<T>(b_g, gyro_noise_cov.cast<T>()),
-                            GravityMeasurement<T>(D, b_a, gravity), D_inv, b_a, invertible};
+    const Mat3<T> Sigma_a =
+        CovarianceFromCholesky<T>(theta + kAccNoiseLogSdOffset, theta + kAccNoiseOffdiagOffset);
+    const Mat3<T> Sigma_g =
+        CovarianceFromCholesky<T>(theta + kGyroNoiseLogSdOffset, theta + kGyroNoiseOffdiagOffset);
+    Mat3<T> L_g;
+    CholeskyLower<T, 3>(Sigma_g, &L_g);
+    Mat3<T> D_inv = Mat3<T>::Identity(), G_inv = Mat3<T>::Identity();
+    const bool invertible = Inverse3<T>(D, &D_inv) && Inverse3<T>(G, &G_inv);
+    const Vec3<T> tilt(theta[kTiltOffset], theta[kTiltOffset + 1], T(0));
+    return AccGyroSystem<T>{GyroIntegration<T>(b_g, G_inv, Sigma_g),
+                            GravityMeasurement<T>(D, b_a, gravity),
+                            D_inv,
+                            b_a,
+                            b_g,
+                            Sigma_a,
+                            Sigma_g,
+                            L_g,
+                            tilt,
+                            invertible};
   }
 
   template <typename T>
   bool InitialState(int p, const AccGyroSystem<T>& s, Quat<T>* q0, Mat3<T>* P0) const {
-    if (!s.gain_invertible) return false;
+    if (!s.invertible) return false;
+    P0->setZero();
+    (*P0)(2, 2) = T(yaw_variance);
+    if (p == 0 && tilt_estimated) {
+      *q0 = ExpQuat<T>(s.tilt) * fixed_initial_attitude.cast<T>();
+      (*P0)(0, 0) = (*P0)(1, 1) = T(1e-12);
+      return true;
+    }
     const Vec3<T> up_b = s.gain_inverse * (parts[p].initial_acc_mean.cast<T>() - s.acc_bias);
     *q0 = TiltFromUp<T>(up_b);
-    P0->setZero();
     (*P0)(0, 0) = (*P0)(1, 1) = T(parts[p].tilt_variance);
-    (*P0)(2, 2) = T(yaw_variance);
     return true;
   }
 
   template <typename T>
-  Mat3<T> MeasurementNoise(const AccGyroSystem<T>& /*s*/, int k) const {
-    Mat3<T> R = acc_noise_cov.cast<T>();
+  Mat3<T> MeasurementNoise(const AccGyroSystem<T>& s, int k) const {
+    Mat3<T> R = s.acc_noise_cov;
     if (!extra_acc_variance.empty() && extra_acc_variance[k] > 0.0) {
       R += Mat3<T>::Identity() * T(extra_acc_variance[k]);
     }
     return R;
   }
+
+  /// The rest likelihood (see the file comment); each rest sample is passed
+  /// to the sink's Auxiliary() as an innovation with S = Sigma_g.
+  template <typename T, class Sink>
+  bool AuxiliaryCost(const AccGyroSystem<T>& s, T* cost, Sink& sink) const {
+    using std::log;
+    Innovation<T, 3> inn;
+    inn.S = s.gyro_noise_cov;
+    inn.L = s.gyro_noise_chol;
+    inn.log_det_S = T(2.0) * (log(inn.L(0, 0)) + log(inn.L(1, 1)) + log(inn.L(2, 2)));
+    T sum = T(0);
+    for (const SampleRange& r : gyro_rests) {
+      for (int k = r.begin; k < r.end; ++k) {
+        inn.e = this->log->gyro[k].template cast<T>() - s.gyro_bias;
+        inn.whitened = SolveLower<T, 3, 1>(inn.L, inn.e);
+        inn.mahalanobis2 = inn.whitened.squaredNorm();
+        sum += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
+        sink.Auxiliary(k, inn);
+      }
+    }
+    *cost += sum;
+    return IsFiniteAll(sum);
+  }
 };
 
 using AccGyroCost = PredictionErrorCost<AccGyroFilter>;
 
-/// theta from (D, b_a, b_g).
+/// theta from (D, b_a, b_g), with G = I, the given noise covariances and no
+/// tilt correction.
 Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a,
-                          const Eigen::Vector3d& b_g);
+                          const Eigen::Vector3d& b_g,
+                          const Eigen::Matrix3d& acc_noise_cov = Eigen::Matrix3d::Identity() * 1e-2,
+                          const Eigen::Matrix3d& gyro_noise_cov = Eigen::Matrix3d::Identity() * 1e-4,
+                          const Eigen::Matrix3d& G = Eigen::Matrix3d::Identity());
 /// D from theta.
 Eigen::Matrix3d GainOf(const Eigen::VectorXd& theta);
 

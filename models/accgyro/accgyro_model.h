@@ -8,10 +8,11 @@
 // (left deviation), chosen because gravity is fixed in n, so the yaw
 // component of eta drops out of the accelerometer Jacobian exactly.
 //
-// Process (gyroscope integration), sampling period dt (s):
-//   q_{t+1} = q_t (.) Exp(dt (y_g,t - b_g)),  y_g in rad/s, b_g in rad/s,
+// Process (gyroscope integration), sampling period dt (s), with the
+// gyroscope model y_g = G omega + b_g + v (G = I in the poster's model):
+//   q_{t+1} = q_t (.) Exp(dt G^-1 (y_g,t - b_g)),  y_g, b_g in rad/s,
 //   gyroscope noise v_t ~ N(0, Sigma_g) [(rad/s)^2], which enters the left
-//   deviation as F = I, Q = dt^2 R(q_{t+1}) Sigma_g R(q_{t+1})^T.
+//   deviation as F = I, Q = dt^2 R(q_{t+1}) G^-1 Sigma_g G^-T R(q_{t+1})^T.
 // Measurement (quasi-static accelerometer):
 //   y_a,t = D R(q_t)^T f + b_a + e_a,t,  f = (0, 0, g) m/s^2,
 //   e_a ~ N(0, Sigma_a) [(m/s^2)^2], D (3x3, dimensionless) is the gain /
@@ -49,13 +50,18 @@ class GyroIntegration {
   /// F = I for the left deviation (see the header comment).
   static constexpr bool kIdentityTransition = true;
 
-  GyroIntegration(const Vec3<T>& gyro_bias, const Mat3<T>& gyro_noise_cov)
+  /// gain_inverse is G^-1 of y_g = G omega + b_g + v (the identity for the
+  /// poster's model); gyro_noise_cov is Sigma_g of v.
+  GyroIntegration(const Vec3<T>& gyro_bias, const Mat3<T>& gain_inverse,
+                  const Mat3<T>& gyro_noise_cov)
       : gyro_bias_(gyro_bias),
-        gyro_noise_cov_(gyro_noise_cov),
+        gain_inverse_(gain_inverse),
+        gyro_noise_cov_(gain_inverse * gyro_noise_cov * gain_inverse.transpose()),
         bias_value_(ValuesOf(gyro_bias)),
-        noise_value_(ValuesOf(gyro_noise_cov)),
-        bias_is_constant_(LanesAllZero(gyro_bias)),
-        noise_is_constant_(LanesAllZero(gyro_noise_cov)) {}
+        gain_inverse_value_(ValuesOf(gain_inverse)),
+        noise_value_(ValuesOf(gyro_noise_cov_)),
+        bias_is_constant_(LanesAllZero(gyro_bias) && LanesAllZero(gain_inverse)),
+        noise_is_constant_(LanesAllZero(gyro_noise_cov_)) {}
 
   State Propagate(const State& q, const Vec3<double>& y_gyro, double dt, Mat3<T>* F,
                   Mat3<T>* Q) const {
@@ -64,10 +70,10 @@ class GyroIntegration {
       // b_g is not differentiated (fixed, or plain double): the increment
       // Exp(dt (y_g - b_g)) is a constant, computed in double and applied
       // with Jet-by-double products.
-      const Vec3<double> phi = (y_gyro - bias_value_) * dt;
+      const Vec3<double> phi = gain_inverse_value_ * (y_gyro - bias_value_) * dt;
       q_next = Normalized<T>(QuatProduct(q, ExpQuat<double>(phi)));
     } else {
-      const Vec3<T> omega = y_gyro.cast<T>() - gyro_bias_;
+      const Vec3<T> omega = gain_inverse_ * (y_gyro.cast<T>() - gyro_bias_);
       q_next = Normalized<T>(q * ExpQuat<T>(omega * T(dt)));
     }
     const Mat3<T> R = RotationMatrix<T>(q_next);
@@ -99,8 +105,10 @@ class GyroIntegration {
 
  private:
   Vec3<T> gyro_bias_;
-  Mat3<T> gyro_noise_cov_;
+  Mat3<T> gain_inverse_;
+  Mat3<T> gyro_noise_cov_;  ///< covariance of the rate error G^-1 v
   Vec3<double> bias_value_;
+  Mat3<double> gain_inverse_value_;
   Mat3<double> noise_value_;
   bool bias_is_constant_;
   bool noise_is_constant_;

@@ -11,14 +11,30 @@
 namespace pemcal {
 namespace accgyro {
 
+Eigen::Matrix<double, 6, 1> CholeskyParameters(const Eigen::Matrix3d& covariance) {
+  const Eigen::Matrix3d L = covariance.llt().matrixL();
+  Eigen::Matrix<double, 6, 1> p;
+  p << std::log(L(0, 0)), std::log(L(1, 1)), std::log(L(2, 2)), L(1, 0), L(2, 0), L(2, 1);
+  return p;
+}
+
 Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a,
-                          const Eigen::Vector3d& b_g) {
-  Eigen::VectorXd theta(kNumParameters);
+                          const Eigen::Vector3d& b_g, const Eigen::Matrix3d& acc_noise_cov,
+                          const Eigen::Matrix3d& gyro_noise_cov, const Eigen::Matrix3d& G) {
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(kNumParameters);
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) theta[kGainOffset + 3 * r + c] = D(r, c);
+    for (int c = 0; c < 3; ++c) {
+      theta[kGainOffset + 3 * r + c] = D(r, c);
+      theta[kGyroGainOffset + 3 * r + c] = G(r, c);
+    }
   }
   theta.segment<3>(kAccBiasOffset) = b_a;
   theta.segment<3>(kGyroBiasOffset) = b_g;
+  const auto pa = CholeskyParameters(acc_noise_cov), pg = CholeskyParameters(gyro_noise_cov);
+  theta.segment<3>(kAccNoiseLogSdOffset) = pa.head<3>();
+  theta.segment<3>(kAccNoiseOffdiagOffset) = pa.tail<3>();
+  theta.segment<3>(kGyroNoiseLogSdOffset) = pg.head<3>();
+  theta.segment<3>(kGyroNoiseOffdiagOffset) = pg.tail<3>();
   return theta;
 }
 
@@ -35,6 +51,30 @@ namespace {
 const char* kBlockGain = "accelerometer.gain_misalignment";
 const char* kBlockAccBias = "accelerometer.bias";
 const char* kBlockGyroBias = "gyroscope.bias";
+const char* kBlockGyroGain = "gyroscope.gain_misalignment";
+const char* kBlockAccNoiseSd = "accelerometer.noise_log_sd";
+const char* kBlockAccNoiseOff = "accelerometer.noise_cholesky_offdiag";
+const char* kBlockGyroNoiseSd = "gyroscope.noise_log_sd";
+const char* kBlockGyroNoiseOff = "gyroscope.noise_cholesky_offdiag";
+const char* kBlockTilt = "initial_tilt";
+
+// Every block, in theta order, with its description for `pemcal list`.
+struct BlockInfo {
+  const char* name;
+  const char* description;
+};
+const BlockInfo kBlocks[] = {
+    {kBlockGain, "(3x3, free by default) D in y_a = D R^T f + b_a"},
+    {kBlockAccBias, "(3, m/s^2, free by default) b_a"},
+    {kBlockGyroBias, "(3, rad/s; default: rest mean) b_g in y_g = G omega + b_g"},
+    {kBlockGyroGain,
+     "(3x3; default: identity) G; when free, D is held upper triangular (the frame gauge)"},
+    {kBlockAccNoiseSd, "(3; default: rest) log of the Cholesky diagonal of Sigma_a"},
+    {kBlockAccNoiseOff, "(3, m/s^2; default: rest) Cholesky off-diagonal of Sigma_a"},
+    {kBlockGyroNoiseSd, "(3; default: rest) log of the Cholesky diagonal of Sigma_g"},
+    {kBlockGyroNoiseOff, "(3, rad/s; default: rest) Cholesky off-diagonal of Sigma_g"},
+    {kBlockTilt, "(2, rad; default: from the first rest) roll/pitch of the initial attitude"},
+};
 
 Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
   Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
@@ -52,6 +92,8 @@ std::string Fmt(double v, int precision = 4) {
 constexpr double kChi2Dof3Q999 = 16.266;
 
 struct NisSink {
+  template <int M>
+  void Auxiliary(int, const Innovation<double, M>&) {}  // the rest terms are not innovations
   double sum = 0.0;
   long count = 0, above = 0;
   void operator()(int, const Innovation<double, 3>& inn) {
@@ -95,12 +137,17 @@ class AccGyroProblem : public CalibrationProblem {
     Quat<double> q0 = Quat<double>::Identity();
     Mat3<double> P0;
     f.InitialState(0, system, &q0, &P0);
-    return {{kBlockGain, 3, 3, theta.segment<9>(kGainOffset)},
-            {kBlockAccBias, 3, 1, theta.segment<3>(kAccBiasOffset)},
-            {"accelerometer.noise_covariance", 3, 3, RowMajor(f.acc_noise_cov)},
-            {kBlockGyroBias, 3, 1, theta.segment<3>(kGyroBiasOffset)},
-            {"gyroscope.noise_covariance", 3, 3, RowMajor(f.gyro_noise_cov)},
-            {"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())}};
+    std::vector<NamedValue> out = {
+        {kBlockGain, 3, 3, theta.segment<9>(kGainOffset)},
+        {kBlockAccBias, 3, 1, theta.segment<3>(kAccBiasOffset)},
+        {"accelerometer.noise_covariance", 3, 3, RowMajor(system.acc_noise_cov)},
+        {kBlockGyroBias, 3, 1, theta.segment<3>(kGyroBiasOffset)},
+        {"gyroscope.noise_covariance", 3, 3, RowMajor(system.gyro_noise_cov)}};
+    if (setup_.layout.Find(kBlockGyroGain)->free) {
+      out.push_back({kBlockGyroGain, 3, 3, theta.segment<9>(kGyroGainOffset)});
+    }
+    out.push_back({"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())});
+    return out;
   }
 
   std::vector<NamedValue> Extras() const override {
@@ -188,9 +235,9 @@ class AccGyroPlugin : public ModelPlugin {
   }
 
   std::vector<std::string> BlockNames() const override {
-    return {std::string(kBlockGain) + " (3x3, free by default): D in y_a = D R^T f + b_a",
-            std::string(kBlockAccBias) + " (3, m/s^2, free by default): b_a",
-            std::string(kBlockGyroBias) + " (3, rad/s, fixed at the rest mean by default): b_g"};
+    std::vector<std::string> out;
+    for (const auto& b : kBlocks) out.push_back(std::string(b.name) + " " + b.description);
+    return out;
   }
 };
 
@@ -201,16 +248,27 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
   model.Accept("name");
   c.gravity = model.GetDouble("gravity", c.gravity, 1.0, 30.0);
   if (model.Has("free")) c.free = model.GetStringList("free");
-  const std::vector<std::string> known = {kBlockGain, kBlockAccBias, kBlockGyroBias};
+  std::string known;
+  for (const auto& b : kBlocks) known += (known.empty() ? "" : ", ") + std::string(b.name);
   for (const auto& name : c.free) {
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
-      model.AddError("free", "unknown parameter block '" + name + "'; expected any of: " +
-                                 kBlockGain + ", " + kBlockAccBias + ", " + kBlockGyroBias);
+    bool found = false;
+    for (const auto& b : kBlocks) found = found || name == b.name;
+    if (!found) {
+      model.AddError("free", "unknown parameter block '" + name + "'; expected any of: " + known);
     }
+  }
+  const bool gyro_gain_free =
+      std::find(c.free.begin(), c.free.end(), kBlockGyroGain) != c.free.end();
+  if (gyro_gain_free && (std::abs(c.initial_gain(1, 0)) + std::abs(c.initial_gain(2, 0)) +
+                         std::abs(c.initial_gain(2, 1))) > 0.0) {
+    model.AddError("initial", "with gyroscope.gain_misalignment free, the accelerometer's "
+                              "gain_misalignment must start upper triangular (the frame gauge)");
   }
   const ConfigNode acc = model.Section("initial").Section("accelerometer");
   c.initial_gain = acc.GetMatrix3("gain_misalignment", c.initial_gain);
   c.initial_acc_bias = acc.GetVector("bias", c.initial_acc_bias, 3);
+  c.initial_gyro_gain = model.Section("initial").Section("gyroscope").GetMatrix3(
+      "gain_misalignment", c.initial_gyro_gain);
   c.motion_accel_sigma = model.GetDouble("motion_accel_sigma", 0.0, 0.0, 100.0);
   c.pool_rests = model.GetBool("pool_rests", c.pool_rests);
   const ConfigNode st = model.Section("stationary");
@@ -319,16 +377,50 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     filter->parts.push_back(fp);
   }
 
+  // The rest likelihood uses the same rests as the nuisance estimates.
+  filter->gyro_rests = config.pool_rests ? setup.detection.segments
+                                         : std::vector<SampleRange>{setup.rest};
+
   ParameterLayout& layout = setup.layout;
   auto is_free = [&](const std::string& name) {
     return std::find(config.free.begin(), config.free.end(), name) != config.free.end();
   };
-  layout.Add(kBlockGain, 3, 3, RowMajor(config.initial_gain), "",
+  const Eigen::VectorXd theta0 =
+      PackTheta(config.initial_gain, config.initial_acc_bias, gyro_mean, filter->acc_noise_cov,
+                filter->gyro_noise_cov, config.initial_gyro_gain);
+  layout.Add(kBlockGain, 3, 3, theta0.segment<9>(kGainOffset), "",
              "gain/misalignment D: y_a = D R^T f + b_a", is_free(kBlockGain));
-  layout.Add(kBlockAccBias, 3, 1, config.initial_acc_bias, "m/s^2", "accelerometer bias b_a",
-             is_free(kBlockAccBias));
-  layout.Add(kBlockGyroBias, 3, 1, gyro_mean, "rad/s", "gyroscope bias b_g",
-             is_free(kBlockGyroBias));
+  layout.Add(kBlockAccBias, 3, 1, theta0.segment<3>(kAccBiasOffset), "m/s^2",
+             "accelerometer bias b_a", is_free(kBlockAccBias));
+  layout.Add(kBlockGyroBias, 3, 1, theta0.segment<3>(kGyroBiasOffset), "rad/s",
+             "gyroscope bias b_g", is_free(kBlockGyroBias));
+  layout.Add(kBlockGyroGain, 3, 3, theta0.segment<9>(kGyroGainOffset), "",
+             "gyroscope gain/misalignment G: y_g = G omega + b_g", is_free(kBlockGyroGain));
+  layout.Add(kBlockAccNoiseSd, 3, 1, theta0.segment<3>(kAccNoiseLogSdOffset), "log(m/s^2)",
+             "log Cholesky diagonal of Sigma_a", is_free(kBlockAccNoiseSd));
+  layout.Add(kBlockAccNoiseOff, 3, 1, theta0.segment<3>(kAccNoiseOffdiagOffset), "m/s^2",
+             "Cholesky off-diagonal of Sigma_a", is_free(kBlockAccNoiseOff));
+  layout.Add(kBlockGyroNoiseSd, 3, 1, theta0.segment<3>(kGyroNoiseLogSdOffset), "log(rad/s)",
+             "log Cholesky diagonal of Sigma_g", is_free(kBlockGyroNoiseSd));
+  layout.Add(kBlockGyroNoiseOff, 3, 1, theta0.segment<3>(kGyroNoiseOffdiagOffset), "rad/s",
+             "Cholesky off-diagonal of Sigma_g", is_free(kBlockGyroNoiseOff));
+  layout.Add(kBlockTilt, 2, 1, Eigen::Vector2d::Zero(), "rad",
+             "roll/pitch correction of the initial attitude", is_free(kBlockTilt));
+  if (is_free(kBlockGyroGain) && is_free(kBlockGain)) {
+    // Gauge: with both gains free, one common rotation of the body frame is
+    // unobservable (D Q^T, G Q^T fit equally). The body frame is then defined
+    // by the accelerometer: x along its x axis, y in its x-y plane, so D is
+    // upper triangular (its lower triangle stays at 0).
+    layout.SetEntryMask(kBlockGain, {1, 1, 1, 0, 1, 1, 0, 0, 1});
+  }
+  if (is_free(kBlockTilt)) {
+    const auto sys = filter->MakeSystem(theta0.data());
+    Quat<double> q0;
+    Mat3<double> P0;
+    filter->InitialState(0, sys, &q0, &P0);  // the recomputed tilt at the start values
+    filter->fixed_initial_attitude = q0;
+    filter->tilt_estimated = true;
+  }
   setup.filter = filter;
   return setup;
 }

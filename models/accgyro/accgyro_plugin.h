@@ -6,7 +6,10 @@
 //   name: accgyro
 //   gravity: 9.81                      # local |g|, m/s^2
 //   free: [accelerometer.gain_misalignment, accelerometer.bias]
-//   initial: {accelerometer: {gain_misalignment: [[..]], bias: [..]}}
+//   initial: {accelerometer: {gain_misalignment: [[..]], bias: [..]},
+//             gyroscope: {gain_misalignment: [[..]]}}
+//   (free may list any block of accgyro_filter.h: the noise covariances,
+//    the gyroscope bias and gain, the initial tilt)
 //   motion_accel_sigma: 0.0            # m/s^2, extra accelerometer noise s.d.
 //                                      # on samples the detector flags as moving
 //   pool_rests: true                   # b_g, Sigma_g, Sigma_a from every rest
@@ -31,6 +34,7 @@ struct AccGyroConfig : public ModelConfig {
   std::vector<std::string> free = {"accelerometer.gain_misalignment", "accelerometer.bias"};
   Eigen::Matrix3d initial_gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d initial_acc_bias = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d initial_gyro_gain = Eigen::Matrix3d::Identity();
   double motion_accel_sigma = 0.0;
   /// b_g, Sigma_g and Sigma_a from every rest of the first part (true) or
   /// from the first rest only (false: the poster's procedure).

@@ -46,6 +46,11 @@ TEST(AccGyroModel, MeasurementJacobianMatchesLeftPerturbation) {
 // Records innovations (double).
 struct InnovationLog {
   std::vector<double> e_max, log_det;
+  double auxiliary_max_e = 0.0, auxiliary_half_log_det = 0.0;
+  void Auxiliary(int, const Innovation<double, 3>& inn) {
+    auxiliary_max_e = std::max(auxiliary_max_e, inn.e.cwiseAbs().maxCoeff());
+    auxiliary_half_log_det += 0.5 * inn.log_det_S;
+  }
   void operator()(int, const Innovation<double, 3>& inn) {
     e_max.push_back(inn.e.cwiseAbs().maxCoeff());
     log_det.push_back(inn.log_det_S);
@@ -66,8 +71,9 @@ TEST(AccGyroModel, NoiseFreeDataHasZeroInnovationsAtTheTruth) {
     half_log_det += 0.5 * log.log_det[k];
   }
   EXPECT_LT(max_e, 1e-10);
+  EXPECT_LT(log.auxiliary_max_e, 1e-15);  // the rest gyroscope residuals y_g - b_g
   // V reduces to 1/2 sum log det S when every innovation is zero.
-  EXPECT_NEAR(V, half_log_det, 1e-9 * std::abs(V));
+  EXPECT_NEAR(V, half_log_det + log.auxiliary_half_log_det, 1e-9 * std::abs(V));
   EXPECT_EQ(static_cast<int>(log.e_max.size()), p.log->size());
 }
 
@@ -156,6 +162,7 @@ TEST(AccGyroModel, FisherRankFollowsTheMotion) {
 // Runs the filter by hand from a given initial state (for the gauge test).
 double CostFrom(const AccGyroFilter& f, const Eigen::VectorXd& theta, const Quat<double>& q0) {
   const auto sys = f.MakeSystem(theta.data());
+  NullSink none;
   ErrorStateEkf<accgyro::GyroIntegration<double>> ekf(sys.process, f.ekf);
   Eigen::Matrix3d P0 = Eigen::Matrix3d::Zero();
   P0(0, 0) = P0(1, 1) = f.parts[0].tilt_variance;
@@ -169,6 +176,7 @@ double CostFrom(const AccGyroFilter& f, const Eigen::VectorXd& theta, const Quat
     V += 0.5 * (inn.mahalanobis2 + inn.log_det_S);
     if (k + 1 < r.end) ekf.Predict(f.Input(k), f.Period(k));
   }
+  EXPECT_TRUE(f.AuxiliaryCost(sys, &V, none));
   return V;
 }
 
@@ -177,22 +185,24 @@ TEST(AccGyroModel, YawOfTheInitialStateIsAGauge) {
   // gauge must survive as well.
   auto p = testing::MakeSimulatedProblem(testing::PosterSimulation(), 2, false);
   AccGyroFilter& f = *p.setup.filter;
-  f.gyro_noise_cov = Eigen::Vector3d(0.01, 0.02, 0.005).asDiagonal();
-  const auto sys = f.MakeSystem(p.theta_true.data());
+  const Eigen::VectorXd theta = accgyro::PackTheta(
+      p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.09,
+      Eigen::Vector3d(0.01, 0.02, 0.005).asDiagonal());
+  const auto sys = f.MakeSystem(theta.data());
   Quat<double> q0;
   Eigen::Matrix3d P0;
   ASSERT_TRUE(f.InitialState(0, sys, &q0, &P0));
-  const double V0 = CostFrom(f, p.theta_true, q0);
+  const double V0 = CostFrom(f, theta, q0);
   double V_cost;
-  ASSERT_TRUE(p.cost->Evaluate(p.theta_true.data(), &V_cost));
+  ASSERT_TRUE(p.cost->Evaluate(theta.data(), &V_cost));
   EXPECT_NEAR(V0, V_cost, 1e-9 * std::abs(V0));
   for (double yaw : {0.7, -2.0, 3.0}) {
     const Quat<double> q_yawed = ExpQuat<double>(Eigen::Vector3d(0, 0, yaw)) * q0;
-    EXPECT_NEAR(CostFrom(f, p.theta_true, q_yawed), V0, 1e-9 * std::abs(V0)) << yaw;
+    EXPECT_NEAR(CostFrom(f, theta, q_yawed), V0, 1e-9 * std::abs(V0)) << yaw;
   }
   // A tilt change is not a gauge: it changes V.
   const Quat<double> q_tilted = ExpQuat<double>(Eigen::Vector3d(0.05, 0, 0)) * q0;
-  EXPECT_GT(std::abs(CostFrom(f, p.theta_true, q_tilted) - V0), 1.0);
+  EXPECT_GT(std::abs(CostFrom(f, theta, q_tilted) - V0), 1.0);
 }
 
 TEST(AccGyroModel, LikelihoodOfOneSampleByHand) {
@@ -204,12 +214,12 @@ TEST(AccGyroModel, LikelihoodOfOneSampleByHand) {
   log->parts = {{0, 1}};
   AccGyroFilter f;
   f.log = log;
-  f.acc_noise_cov = Eigen::Vector3d(0.04, 0.09, 0.01).asDiagonal();
+  const Eigen::Matrix3d acc_cov = Eigen::Vector3d(0.04, 0.09, 0.01).asDiagonal();
   f.parts = {{{0, 1}, Eigen::Vector3d(0.1, 0.2, 9.8), 0.02}};
   Eigen::Matrix3d D;
   D << 1.02, 0.01, 0.0, -0.02, 0.98, 0.03, 0.0, 0.01, 1.01;
   const Eigen::Vector3d b(0.05, -0.1, 0.2);
-  const Eigen::VectorXd theta = accgyro::PackTheta(D, b, Eigen::Vector3d::Zero());
+  const Eigen::VectorXd theta = accgyro::PackTheta(D, b, Eigen::Vector3d::Zero(), acc_cov);
   accgyro::AccGyroCost cost(std::make_shared<AccGyroFilter>(f));
   double V;
   ASSERT_TRUE(cost.Evaluate(theta.data(), &V));
@@ -221,7 +231,7 @@ TEST(AccGyroModel, LikelihoodOfOneSampleByHand) {
   const Eigen::Vector3d e = log->acc[0] - (D * Rt * fn + b);
   const Eigen::Matrix3d H = D * Rt * Skew<double>(fn);
   const Eigen::Matrix3d P0 = Eigen::Vector3d(0.02, 0.02, 1.0).asDiagonal();
-  const Eigen::Matrix3d S = H * P0 * H.transpose() + f.acc_noise_cov;
+  const Eigen::Matrix3d S = H * P0 * H.transpose() + acc_cov;
   const double by_hand = 0.5 * (e.dot(S.inverse() * e) + std::log(S.determinant()));
   EXPECT_NEAR(V, by_hand, 1e-12 * std::abs(by_hand));
   // The unhalved log det (the poster's print) is a different number.

@@ -30,17 +30,25 @@ SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std
   accgyro::AccGyroConfig c = config;
   c.gravity = sim.gravity;
   p.setup = accgyro::SetUpAccGyro(c, p.log);
+  const Eigen::Matrix3d acc_cov =
+      Eigen::Matrix3d::Identity() * std::max(sim.acc_sigma * sim.acc_sigma, 1e-12);
+  const Eigen::Matrix3d gyro_cov =
+      Eigen::Matrix3d::Identity() * std::max(sim.gyro_sigma * sim.gyro_sigma, 1e-14);
   if (known_nuisance) {
-    auto& f = *p.setup.filter;
-    f.acc_noise_cov = Eigen::Matrix3d::Identity() * std::max(sim.acc_sigma * sim.acc_sigma, 1e-12);
-    f.gyro_noise_cov =
-        Eigen::Matrix3d::Identity() * std::max(sim.gyro_sigma * sim.gyro_sigma, 1e-14);
     Eigen::VectorXd theta = p.setup.layout.values();
-    theta.segment<3>(accgyro::kGyroBiasOffset) = p.truth.gyro_bias;
+    const Eigen::VectorXd truth =
+        accgyro::PackTheta(p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias, acc_cov, gyro_cov);
+    theta.segment(accgyro::kGyroBiasOffset, 3) = truth.segment(accgyro::kGyroBiasOffset, 3);
+    theta.segment(accgyro::kAccNoiseLogSdOffset, 12) =
+        truth.segment(accgyro::kAccNoiseLogSdOffset, 12);
     p.setup.layout.set_values(theta);
+    p.setup.filter->acc_noise_cov = acc_cov;
+    p.setup.filter->gyro_noise_cov = gyro_cov;
   }
   p.cost = std::make_shared<accgyro::AccGyroCost>(p.setup.filter);
-  p.theta_true = accgyro::PackTheta(p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias);
+  // The truth's noise covariances are those simulated (isotropic).
+  p.theta_true =
+      accgyro::PackTheta(p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias, acc_cov, gyro_cov);
   return p;
 }
 

@@ -32,7 +32,7 @@ struct SimulatedProblem {
   accgyro::SimulatedTruth truth;
   accgyro::AccGyroSetup setup;
   std::shared_ptr<accgyro::AccGyroCost> cost;
-  Eigen::VectorXd theta_true;  ///< full theta at the truth
+  Eigen::VectorXd theta_true;  ///< full theta at the truth (noise: as simulated)
 };
 SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std::uint64_t seed,
                                       bool known_nuisance,
