@@ -41,6 +41,11 @@ struct Diagnostics {
   long samples = 0;
   double mean_nis = 0.0;           ///< mean of e^T S^-1 e; expect measurement_dim
   double fraction_above_999 = 0.0; ///< share of samples with NIS above chi2(0.999)
+  /// Whiteness: the largest |autocorrelation| of any component of the
+  /// whitened innovations L^-1 e at lags 1..10; a white sequence stays below
+  /// autocorrelation_bound = 3 / sqrt(samples) (about 3 s.d.).
+  double max_autocorrelation = 0.0;
+  double autocorrelation_bound = 0.0;
 };
 
 enum class DerivativeMethod { kAutoDiff, kNumeric };
@@ -65,6 +70,11 @@ class CalibrationProblem {
   virtual std::vector<NamedValue> Extras() const { return {}; }
   /// One paragraph for stderr on what the model found before estimation.
   virtual std::string Preamble() const { return ""; }
+  /// What motion or recording would determine a weak direction that involves
+  /// these free entries (names as ParameterLayout::FreeEntryNames()).
+  virtual std::string Advice(const std::vector<std::string>& /*entries*/) const {
+    return "record a longer log with more varied motion";
+  }
 };
 
 class Simulator {

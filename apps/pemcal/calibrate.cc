@@ -12,6 +12,7 @@
 #include "framework/atomic_file.h"
 #include "framework/autodiff_objective.h"
 #include "framework/error.h"
+#include "framework/identifiability.h"
 
 namespace pemcal {
 
@@ -162,11 +163,10 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   if (!exact->Evaluate(x, &cost, &g, &out.fisher)) {
     throw Error(data_path + ": the Fisher information cannot be evaluated at the estimate");
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.fisher);
-  const double lmax = eig.eigenvalues().maxCoeff();
-  out.fisher_invertible = eig.eigenvalues().minCoeff() > 1e-12 * lmax && lmax > 0;
-  out.covariance = out.fisher_invertible ? Eigen::MatrixXd(out.fisher.inverse())
-                                         : Eigen::MatrixXd::Constant(x.size(), x.size(), NAN);
+  const std::vector<std::string> entries = layout.FreeEntryNames();
+  out.identifiability = AnalyzeIdentifiability(out.fisher, entries);
+  out.fisher_invertible = out.identifiability.identifiable;
+  out.covariance = out.identifiability.covariance;
   out.diagnostics = out.problem->Diagnose(out.theta);
 
   YamlTree result;
@@ -185,14 +185,52 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.SetAll("parameters", out.problem->Report(out.theta));
   result.SetMap("standard_errors");
   if (out.fisher_invertible) result.SetAll("standard_errors", StandardErrors(layout, out.covariance));
-  result.SetBool("diagnostics.fisher_invertible", out.fisher_invertible);
-  result.Set("diagnostics.fisher_condition_number",
-             out.fisher_invertible ? lmax / eig.eigenvalues().minCoeff() : INFINITY);
+
+  // Identifiability verdict (framework/identifiability.h).
+  const IdentifiabilityReport& id = out.identifiability;
+  result.SetBool("identifiability.identifiable", id.identifiable);
+  result.Set("identifiability.threshold", id.threshold);
+  const int shown = std::min<int>(5, id.eigenvalues.size());
+  result.Set("identifiability.smallest_scaled_eigenvalues",
+             NamedValue{"", shown, 1, id.eigenvalues.head(shown)});
+  for (std::size_t w = 0; w < id.weak.size(); ++w) {
+    const std::string key = "identifiability.weak_direction_" + std::to_string(w + 1);
+    std::vector<std::string> names;
+    for (const auto& [name, loading] : id.weak[w].involved) names.push_back(name);
+    result.Set(key + ".scaled_eigenvalue", id.weak[w].eigenvalue);
+    result.SetStrings(key + ".parameters", names);
+    result.Set(key + ".advice", out.problem->Advice(names));
+  }
+  // The free entries' correlation matrix and the Fisher information itself.
+  const int n = static_cast<int>(entries.size());
+  result.SetStrings("uncertainty.free_parameters", entries);
+  auto flat = [](const Eigen::MatrixXd& m) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = m;
+    return Eigen::VectorXd(Eigen::Map<Eigen::VectorXd>(r.data(), r.size()));
+  };
+  result.Set("uncertainty.correlation", NamedValue{"", n, n, flat(id.correlation)});
+  result.Set("uncertainty.fisher_information", NamedValue{"", n, n, flat(out.fisher)});
+
   result.Set("diagnostics.mean_nis", out.diagnostics.mean_nis);
   result.Set("diagnostics.expected_mean_nis", static_cast<double>(out.diagnostics.measurement_dim));
   result.Set("diagnostics.fraction_nis_above_chi2_999", out.diagnostics.fraction_above_999);
+  result.Set("diagnostics.max_autocorrelation_lags_1_10", out.diagnostics.max_autocorrelation);
+  result.Set("diagnostics.autocorrelation_bound", out.diagnostics.autocorrelation_bound);
   result.Set("diagnostics.gradient_max_norm", out.summary.gradient_max_norm);
   result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
+  if (log && !id.identifiable) {
+    *log << "warning: the estimate is not identifiable from this recording:\n";
+    for (std::size_t w = 0; w < id.weak.size(); ++w) {
+      std::vector<std::string> names;
+      std::string list;
+      for (const auto& [name, loading] : id.weak[w].involved) {
+        names.push_back(name);
+        list += (list.empty() ? "" : ", ") + name;
+      }
+      *log << "  weak direction " << w + 1 << " (scaled eigenvalue " << id.weak[w].eigenvalue
+           << "): " << list << "\n    to fix it: " << out.problem->Advice(names) << "\n";
+    }
+  }
   out.result_yaml = result.Emit(
       "pemcal calibration result (schema version 1). Calibrated accelerometer: "
       "D^-1 (y_a - b_a); gyroscope: y_g - b_g.");

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "framework/config.h"
+#include "framework/identifiability.h"
 #include "framework/model_plugin.h"
 #include "framework/sequence.h"
 #include "optimizers/optimizer.h"
@@ -44,7 +45,8 @@ struct CalibrationOutcome {
   Eigen::VectorXd theta;            ///< full parameter vector at the estimate
   Eigen::MatrixXd fisher;           ///< free x free, at the estimate
   Eigen::MatrixXd covariance;       ///< inverse Fisher (free x free)
-  bool fisher_invertible = false;
+  bool fisher_invertible = false;   ///< identifiable: covariance is meaningful
+  IdentifiabilityReport identifiability;
   Diagnostics diagnostics;
   std::string model_name, output_path, result_yaml;
 };

@@ -62,7 +62,9 @@ int main(int argc, char** argv) {
     if (calibrate->parsed()) {
       if (!cal_data.empty()) cal.data_path = cal_data;
       if (!cal_output.empty()) cal.output_path = cal_output;
-      Calibrate(cal, &std::cerr);
+      const CalibrationOutcome out = Calibrate(cal, &std::cerr);
+      // Documented exit status: 3 = estimated, but not identifiable.
+      if (!out.identifiability.identifiable) return 3;
     } else if (simulate->parsed()) {
       if (!sim_truth.empty()) sim.truth_path = sim_truth;
       if (seed_opt->count() > 0) sim.seed = sim_seed;
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "pemcal: internal error: " << e.what() << "\n";
-    return 3;
+    return 70;
   }
   return 0;
 }

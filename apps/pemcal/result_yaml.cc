@@ -48,6 +48,12 @@ void YamlTree::SetBool(const std::string& dotted, bool value) {
   n->flag = value;
 }
 
+void YamlTree::SetStrings(const std::string& dotted, const std::vector<std::string>& values) {
+  Node* n = Walk(dotted);
+  n->kind = Node::Kind::kStrings;
+  n->texts = values;
+}
+
 void YamlTree::SetAll(const std::string& prefix, const std::vector<NamedValue>& values) {
   for (const auto& v : values) Set(prefix.empty() ? v.name : prefix + "." + v.name, v);
 }
@@ -98,6 +104,11 @@ void EmitNode(void* emitter, const YamlTree::Node& node) {
       return;
     case Kind::kBool:
       out << node.flag;
+      return;
+    case Kind::kStrings:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (const auto& t : node.texts) out << t;
+      out << YAML::EndSeq;
       return;
     case Kind::kMap:
       break;

@@ -19,6 +19,7 @@ class YamlTree {
   void Set(const std::string& dotted, double value);
   void Set(const std::string& dotted, const std::string& value);
   void SetBool(const std::string& dotted, bool value);
+  void SetStrings(const std::string& dotted, const std::vector<std::string>& values);
   /// Adds every value under `prefix` ("" for the top level).
   void SetAll(const std::string& prefix, const std::vector<NamedValue>& values);
   /// An empty map at dotted (so that it is written as {} when nothing is added).
@@ -28,9 +29,10 @@ class YamlTree {
  private:
   struct Node {
     std::string key;
-    enum class Kind { kMap, kValue, kString, kBool } kind = Kind::kMap;
+    enum class Kind { kMap, kValue, kString, kBool, kStrings } kind = Kind::kMap;
     NamedValue value;
     std::string text;
+    std::vector<std::string> texts;
     bool flag = false;
     std::vector<Node> children;
   };

@@ -91,15 +91,39 @@ std::string Fmt(double v, int precision = 4) {
 // Chi-square 0.999 quantile for 3 degrees of freedom.
 constexpr double kChi2Dof3Q999 = 16.266;
 
+// Diagnostics of the filter's innovations; keeps the whitened innovations
+// (O(N) memory: diagnostics only, once per calibration).
 struct NisSink {
   template <int M>
   void Auxiliary(int, const Innovation<double, M>&) {}  // the rest terms are not innovations
   double sum = 0.0;
   long count = 0, above = 0;
+  std::vector<Eigen::Vector3d> whitened;
   void operator()(int, const Innovation<double, 3>& inn) {
     sum += inn.mahalanobis2;
     ++count;
     above += inn.mahalanobis2 > kChi2Dof3Q999;
+    whitened.push_back(inn.whitened);
+  }
+  double MaxAutocorrelation(int max_lag) const {
+    const int n = static_cast<int>(whitened.size());
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& w : whitened) mean += w;
+    mean /= std::max(1, n);
+    double worst = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      double var = 0.0;
+      for (const auto& w : whitened) var += (w[c] - mean[c]) * (w[c] - mean[c]);
+      if (var <= 0.0) continue;
+      for (int lag = 1; lag <= max_lag && lag < n; ++lag) {
+        double acc = 0.0;
+        for (int t = 0; t + lag < n; ++t) {
+          acc += (whitened[t][c] - mean[c]) * (whitened[t + lag][c] - mean[c]);
+        }
+        worst = std::max(worst, std::abs(acc / var));
+      }
+    }
+    return worst;
   }
 };
 
@@ -128,7 +152,36 @@ class AccGyroProblem : public CalibrationProblem {
     d.samples = sink.count;
     d.mean_nis = sink.count ? sink.sum / sink.count : 0.0;
     d.fraction_above_999 = sink.count ? static_cast<double>(sink.above) / sink.count : 0.0;
+    d.max_autocorrelation = sink.MaxAutocorrelation(10);
+    d.autocorrelation_bound = sink.count ? 3.0 / std::sqrt(static_cast<double>(sink.count)) : 0.0;
     return d;
+  }
+
+  std::string Advice(const std::vector<std::string>& entries) const override {
+    auto any = [&](const char* prefix) {
+      for (const auto& e : entries) {
+        if (e.rfind(prefix, 0) == 0) return true;
+      }
+      return false;
+    };
+    std::vector<std::string> advice;
+    if (any("accelerometer.gain") || any("accelerometer.bias")) {
+      advice.push_back(
+          "rotate about an axis not parallel to gravity: turn 360 deg about at least two body "
+          "axes, each started with that axis horizontal, so that gravity is seen along +-x, +-y "
+          "and +-z");
+    }
+    if (any("gyroscope.gain")) {
+      advice.push_back("turn about each of the three body axes at a rate of at least 1 rad/s");
+    }
+    if (any("gyroscope.bias")) advice.push_back("rest longer, and turn about all three axes");
+    if (any("accelerometer.noise") || any("gyroscope.noise")) {
+      advice.push_back("record a longer rest");
+    }
+    if (any("initial_tilt")) advice.push_back("start the log at rest");
+    std::string out;
+    for (const auto& a : advice) out += (out.empty() ? "" : "; ") + a;
+    return out.empty() ? "record a longer log with more varied motion" : out;
   }
 
   std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
@@ -219,6 +272,9 @@ class AccGyroPlugin : public ModelPlugin {
     const Eigen::Matrix3d D = ReadMatrix(acc, "gain_misalignment");
     const Eigen::Vector3d b_a = ReadVector(acc, "bias");
     const Eigen::Vector3d b_g = ReadVector(gyro, "bias");
+    const Eigen::Matrix3d G = gyro.Has("gain_misalignment")
+                                  ? gyro.GetMatrix3("gain_misalignment", Eigen::Matrix3d::Identity())
+                                  : Eigen::Matrix3d::Identity();
     parameters.ThrowIfErrors();  // missing keys; other quantities in the file are ignored
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(D);
     if (!lu.isInvertible()) {
@@ -226,10 +282,15 @@ class AccGyroPlugin : public ModelPlugin {
                   ": the gain/misalignment matrix is singular");
     }
     const Eigen::Matrix3d D_inv = lu.inverse();
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu_g(G);
+    if (!lu_g.isInvertible()) {
+      throw Error(parameters.Where("gyroscope.gain_misalignment") + ": the matrix is singular");
+    }
+    const Eigen::Matrix3d G_inv = lu_g.inverse();
     Sequence out = log;
     for (int k = 0; k < out.size(); ++k) {
       out.acc[k] = D_inv * (log.acc[k] - b_a);
-      out.gyro[k] = log.gyro[k] - b_g;
+      out.gyro[k] = G_inv * (log.gyro[k] - b_g);
     }
     return out;
   }

@@ -45,6 +45,7 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
   o.gain = acc.GetMatrix3("gain_misalignment", o.gain);
   o.acc_bias = acc.GetVector("bias", o.acc_bias, 3);
   o.gyro_bias = truth.Section("gyroscope").GetVector("bias", o.gyro_bias, 3);
+  o.gyro_gain = truth.Section("gyroscope").GetMatrix3("gain_misalignment", o.gyro_gain);
   const ConfigNode spread = sim.Section("random_truth");
   o.gain_sigma = spread.GetDouble("gain_sigma", 0.0, 0.0, 1.0);
   o.acc_bias_sigma = spread.GetDouble("acc_bias_sigma", 0.0, 0.0, 100.0);
@@ -59,6 +60,7 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   truth.gain = o.gain;
   truth.acc_bias = o.acc_bias;
   truth.gyro_bias = o.gyro_bias;
+  truth.gyro_gain = o.gyro_gain;
   for (int i = 0; i < 9; ++i) truth.gain.data()[i] += o.gain_sigma * normal(rng);
   for (int i = 0; i < 3; ++i) truth.acc_bias[i] += o.acc_bias_sigma * normal(rng);
   for (int i = 0; i < 3; ++i) truth.gyro_bias[i] += o.gyro_bias_sigma * normal(rng);
@@ -88,7 +90,7 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
     for (int i = 0; i < 3; ++i) ng[i] = o.gyro_sigma * normal(rng);
     seq.t.push_back(k * dt);
     seq.acc.push_back(truth.gain * (q.toRotationMatrix().transpose() * f_n) + truth.acc_bias + na);
-    seq.gyro.push_back(omega[k] + truth.gyro_bias + ng);
+    seq.gyro.push_back(truth.gyro_gain * omega[k] + truth.gyro_bias + ng);
     q = (q * ExpQuat<double>(omega[k] * dt)).normalized();
   }
   seq.parts = {{0, seq.size()}};
@@ -116,6 +118,7 @@ class AccGyroSimulator : public Simulator {
           {"accelerometer.noise_covariance", 3, 3,
            mat(Eigen::Matrix3d::Identity() * o_.acc_sigma * o_.acc_sigma)},
           {"gyroscope.bias", 3, 1, truth.gyro_bias},
+          {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
           {"gyroscope.noise_covariance", 3, 3,
            mat(Eigen::Matrix3d::Identity() * o_.gyro_sigma * o_.gyro_sigma)},
           {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())}};

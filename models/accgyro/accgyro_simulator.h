@@ -14,7 +14,7 @@
 //   repeat: 1                                         # profile repetitions
 //   noise: {accelerometer_sigma: 0.3, gyroscope_sigma: 0.1}  # per axis; m/s^2, rad/s
 //   truth: {accelerometer: {gain_misalignment: [[..]], bias: [..]},
-//           gyroscope: {bias: [..]}}
+//           gyroscope: {bias: [..], gain_misalignment: [[..]]}}
 //   random_truth: {gain_sigma: 0, acc_bias_sigma: 0, gyro_bias_sigma: 0}
 //     # per-run Gaussian spread added to `truth` (seeded)
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_SIMULATOR_H_
@@ -48,6 +48,7 @@ struct SimulationOptions {
   Eigen::Matrix3d gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d acc_bias = Eigen::Vector3d::Zero();
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d gyro_gain = Eigen::Matrix3d::Identity();  ///< G in y_g = G omega + b_g + v
   double gain_sigma = 0.0, acc_bias_sigma = 0.0, gyro_bias_sigma = 0.0;
 
   /// The poster protocol: rest 1 s, x/y/z turns of 4 s with 1 s rests.
@@ -60,6 +61,7 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& simulation, double gr
 struct SimulatedTruth {
   Eigen::Matrix3d gain;
   Eigen::Vector3d acc_bias, gyro_bias;
+  Eigen::Matrix3d gyro_gain;
   Eigen::Quaterniond initial_orientation;
 };
 
