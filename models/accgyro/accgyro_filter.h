@@ -28,7 +28,10 @@
 // 1/2 (r^T Sigma_g^-1 r + log det Sigma_g) with r = y_g - b_g, are added to
 // V: they are the information about b_g and Sigma_g that the two-stage
 // procedure takes from the rests, now inside one likelihood (THEORY.md
-// section 5.3). They are constant while b_g and Sigma_g are fixed.
+// section 5.3). They are constant while b_g and Sigma_g are fixed. With
+// these terms the gyroscope samples of a rest are used once: the filter holds
+// the attitude over steps inside a rest (dt = 0, no process noise) instead of
+// integrating the same samples as a random walk.
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 
@@ -105,6 +108,9 @@ struct AccGyroFilter {
   double gravity = 9.81;              ///< m/s^2
   /// Rests whose gyroscope samples enter the rest likelihood.
   std::vector<SampleRange> gyro_rests;
+  /// rest_step[k]: the step k -> k+1 lies inside a rest and the attitude is
+  /// held (empty: every step integrates the gyroscope).
+  std::vector<char> rest_step;
   /// Whether the first part starts from the initial_tilt block.
   bool tilt_estimated = false;
   Eigen::Quaterniond fixed_initial_attitude = Eigen::Quaterniond::Identity();
@@ -121,7 +127,12 @@ struct AccGyroFilter {
   const EkfOptions& ekf_options() const { return ekf; }
   const Vec3<double>& Measurement(int k) const { return log->acc[k]; }
   const Vec3<double>& Input(int k) const { return log->gyro[k]; }
-  double Period(int k) const { return log->t[k + 1] - log->t[k]; }
+  /// t[k+1] - t[k]; 0 for a step inside a rest when the attitude is held
+  /// there (the body does not turn, so the gyroscope is not integrated).
+  double Period(int k) const {
+    if (!rest_step.empty() && rest_step[k]) return 0.0;
+    return log->t[k + 1] - log->t[k];
+  }
 
   template <typename T>
   AccGyroSystem<T> MakeSystem(const T* theta) const {

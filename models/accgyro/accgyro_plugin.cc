@@ -332,6 +332,7 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
       "gain_misalignment", c.initial_gyro_gain);
   c.motion_accel_sigma = model.GetDouble("motion_accel_sigma", 0.0, 0.0, 100.0);
   c.pool_rests = model.GetBool("pool_rests", c.pool_rests);
+  c.hold_attitude_at_rest = model.GetBool("hold_attitude_at_rest", c.hold_attitude_at_rest);
   const ConfigNode st = model.Section("stationary");
   c.stationary.window_s = st.GetDouble("window_s", c.stationary.window_s, 0.02, 60.0);
   c.stationary.threshold_factor =
@@ -441,6 +442,12 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   // The rest likelihood uses the same rests as the nuisance estimates.
   filter->gyro_rests = config.pool_rests ? setup.detection.segments
                                          : std::vector<SampleRange>{setup.rest};
+  if (config.hold_attitude_at_rest) {
+    filter->rest_step.assign(seq.size(), 0);
+    for (const SampleRange& r : filter->gyro_rests) {
+      for (int k = r.begin; k + 1 < r.end; ++k) filter->rest_step[k] = 1;
+    }
+  }
 
   ParameterLayout& layout = setup.layout;
   auto is_free = [&](const std::string& name) {

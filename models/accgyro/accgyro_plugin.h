@@ -14,6 +14,7 @@
 //                                      # on samples the detector flags as moving
 //   pool_rests: true                   # b_g, Sigma_g, Sigma_a from every rest
 //                                      # (false: the first rest only)
+//   hold_attitude_at_rest: true        # no gyroscope integration inside rests
 //   stationary: {window_s: 0.5, threshold_factor: 3.0, min_duration_s: 0.5}
 // (section `simulation`, for `pemcal simulate`: see accgyro_simulator.h)
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_
@@ -39,6 +40,9 @@ struct AccGyroConfig : public ModelConfig {
   /// b_g, Sigma_g and Sigma_a from every rest of the first part (true) or
   /// from the first rest only (false: the poster's procedure).
   bool pool_rests = true;
+  /// Inside a rest the body does not turn: hold the attitude instead of
+  /// integrating the gyroscope (whose rest samples enter the rest likelihood).
+  bool hold_attitude_at_rest = true;
   StationaryOptions stationary;
   EkfOptions ekf;
 };

@@ -1,3 +1,4 @@
 pemcal_add_test(accgyro_model_test SOURCES accgyro_model_test.cc)
 pemcal_add_test(accgyro_recovery_test SOURCES accgyro_recovery_test.cc)
 pemcal_add_test(accgyro_real_data_test SOURCES accgyro_real_data_test.cc)
+pemcal_add_test(accgyro_joint_ml_test SOURCES accgyro_joint_ml_test.cc)
