@@ -60,3 +60,41 @@ TEST(AccGyroRealData, BundledLogCalibratesAndImprovesTheNormAtRest) {
 
 }  // namespace
 }  // namespace pemcal
+
+namespace pemcal {
+namespace {
+
+// Joint ML of every block on the same log (configs/accgyro_joint.yaml). The
+// authors' table (PROVENANCE.md, unit #1) lists accelerometer scale errors
+// 0.363, 0.315, 0.647 %, biases 0.103, 0.097, 0.344 m/s^2, and gyroscope
+// scale errors 0.041, 0.457, 0.826 %. Their model and procedure differ from
+// ours (and the frame conventions of their misalignments are not stated), so
+// only the diagonal scales and the biases are compared: to 0.1 percentage
+// points, 0.02 m/s^2 and, for the gyroscope scales, 0.15 points.
+TEST(AccGyroRealData, JointEstimateAgreesWithThePublishedTable) {
+  const std::string dir = testing::MakeTempDir("joint");
+  CalibrateRequest request;
+  request.config_path = "configs/accgyro_joint.yaml";
+  request.output_path = dir + "/result.yaml";
+  const CalibrationOutcome out = Calibrate(request, nullptr);
+  ASSERT_EQ(out.summary.termination, TerminationType::kConverged);
+  EXPECT_TRUE(out.identifiability.identifiable);
+  const Eigen::Matrix3d D = accgyro::GainOf(out.theta);
+  const Eigen::Vector3d b = out.theta.segment<3>(accgyro::kAccBiasOffset);
+  const Eigen::Vector3d acc_scale(0.00363, 0.00315, 0.00647), acc_bias(0.103, 0.097, 0.344);
+  const Eigen::Vector3d gyro_scale(0.00041, 0.00457, 0.00826);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(D(i, i) - 1.0, acc_scale[i], 0.001) << "axis " << i;
+    EXPECT_NEAR(b[i], acc_bias[i], 0.02) << "axis " << i;
+    EXPECT_NEAR(out.theta[accgyro::kGyroGainOffset + 4 * i] - 1.0, gyro_scale[i], 0.0015)
+        << "axis " << i;
+  }
+  // The gauge holds: D's lower triangle stays 0.
+  EXPECT_EQ(D(1, 0), 0.0);
+  EXPECT_EQ(D(2, 0), 0.0);
+  EXPECT_EQ(D(2, 1), 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pemcal
