@@ -18,6 +18,7 @@
 // removed at exit. Counters: samples, iterations, Fisher (curvature)
 // evaluations and cost-only evaluations of the optimizer; items_per_second
 // is samples per second of the whole calibration.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -161,20 +162,37 @@ const char* kProfile21s =
 // An empty profile means the simulator's default, the poster profile (16 s).
 const char* kPosterProfile = "";
 
+// With --benchmark_repetitions, the fastest repetition is the least disturbed
+// by other load on the machine.
+double Fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+// The folders are prepared on first use (inside the lambda, so that a failure
+// becomes a skipped benchmark rather than an exception out of it).
 void BM_Calibrate_Sim21s_100Hz(benchmark::State& state) {
-  static const std::string config = PrepareSimulated("bench_sim21", 100.0, 1, kProfile21s);
-  RunCalibrate(state, [] { return config; });
+  RunCalibrate(state, [] {
+    static const std::string config = PrepareSimulated("bench_sim21", 100.0, 1, kProfile21s);
+    return config;
+  });
 }
-BENCHMARK(BM_Calibrate_Sim21s_100Hz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Calibrate_Sim21s_100Hz)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", Fastest);
 
 void BM_Calibrate_RealLog(benchmark::State& state) {
-  static const std::string config = PrepareRealLog();
-  RunCalibrate(state, [] { return config; });
+  RunCalibrate(state, [] {
+    static const std::string config = PrepareRealLog();
+    return config;
+  });
 }
-BENCHMARK(BM_Calibrate_RealLog)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Calibrate_RealLog)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", Fastest);
 
 void BM_Calibrate_OneHour_1kHz(benchmark::State& state) {
-  RunCalibrate(state, [] { return PrepareSimulated("bench_1h", 1000.0, 225, kPosterProfile); });
+  RunCalibrate(state, [] {
+    static const std::string config = PrepareSimulated("bench_1h", 1000.0, 225, kPosterProfile);
+    return config;
+  });
 }
 
 bool LongRunRequested(int argc, char** argv) {

@@ -19,7 +19,9 @@
 //   passes            filter passes per evaluation
 //
 // Filter one N with --benchmark_filter='/samples:1000000/' to measure, e.g.,
-// the process's maximum RSS (/usr/bin/time -v) at that N alone.
+// the process's maximum RSS (/usr/bin/time -v) at that N alone. With
+// --benchmark_repetitions=K a "min" row is reported besides mean and median.
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <utility>
@@ -157,6 +159,11 @@ void Sizes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 10000, 100000, 1000000}) b->Args({n, 12});
   b->Args({10000, 15});
   b->Unit(benchmark::kMillisecond);
+  // With --benchmark_repetitions, the fastest repetition is the least
+  // disturbed by other load on the machine.
+  b->ComputeStatistics("min", [](const std::vector<double>& v) {
+    return *std::min_element(v.begin(), v.end());
+  });
 }
 
 BENCHMARK(BM_Cost)->Apply(Sizes);
