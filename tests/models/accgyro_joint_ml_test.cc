@@ -32,21 +32,7 @@ TEST(AccGyroJointMl, GradientOfEveryBlockMatchesCentralDifferences) {
   ASSERT_EQ(objective->NumParameters(), 9 + 3 + 3 + 9 + 12 + 2 - 3);  // D upper triangular
   Eigen::VectorXd x = p.setup.layout.FreeValues();
   for (int i = 0; i < x.size(); ++i) x[i] += 0.005 * std::cos(2.0 + i);
-  double V;
-  Eigen::VectorXd g;
-  ASSERT_TRUE(objective->Evaluate(x, &V, &g, nullptr));
-  const Eigen::VectorXd fd = testing::CentralGradient(
-      [&](const Eigen::VectorXd& xi) {
-        double v;
-        EXPECT_TRUE(objective->Evaluate(xi, &v, nullptr, nullptr));
-        return v;
-      },
-      x, 1e-5);
-  const std::vector<std::string> names = p.setup.layout.FreeEntryNames();
-  for (int i = 0; i < x.size(); ++i) {
-    EXPECT_LE(std::abs(g[i] - fd[i]), 1e-6 * std::max(1.0, std::abs(g[i])))
-        << names[i] << ": autodiff " << g[i] << " vs central " << fd[i];
-  }
+  testing::ExpectGradientMatchesCentralDifferences(*objective, x, p.setup.layout.FreeEntryNames());
 }
 
 TEST(AccGyroJointMl, GyroscopeGainIsRecoveredWithTheAccelerometerFrameGauge) {
@@ -82,11 +68,8 @@ TEST(AccGyroJointMl, BothGainsFreeWithoutTheGaugeWouldBeSingular) {
   sim.initial_rpy_deg = Eigen::Vector3d(25, -35, 10);
   auto p = testing::MakeSimulatedProblem(sim, 2, true, config);
   p.setup.layout.SetEntryMask("accelerometer.gain_misalignment", {1, 1, 1, 1, 1, 1, 1, 1, 1});
-  double V;
-  Eigen::VectorXd g;
-  Eigen::MatrixXd F;
-  ASSERT_TRUE(testing::AutoDiff(p)->Evaluate(p.setup.layout.FreeValues(p.theta_true), &V, &g, &F));
-  const IdentifiabilityReport r = AnalyzeIdentifiability(F, p.setup.layout.FreeEntryNames());
+  const IdentifiabilityReport r =
+      AnalyzeIdentifiability(testing::FisherAtTruth(p), p.setup.layout.FreeEntryNames());
   EXPECT_FALSE(r.identifiable);
   EXPECT_EQ(r.weak.size(), 3u);
 }

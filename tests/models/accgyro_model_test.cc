@@ -87,6 +87,7 @@ TEST(AccGyroModel, AutodiffGradientMatchesCentralDifferences) {
   ASSERT_EQ(objective->NumParameters(), 15);
   Eigen::VectorXd x = p.setup.layout.FreeValues(p.theta_true);
   for (int i = 0; i < x.size(); ++i) x[i] += 0.01 * std::sin(1.0 + i);  // off the truth
+  testing::ExpectGradientMatchesCentralDifferences(*objective, x, p.setup.layout.FreeEntryNames());
   double V;
   Eigen::VectorXd g;
   ASSERT_TRUE(objective->Evaluate(x, &V, &g, nullptr));
@@ -97,10 +98,6 @@ TEST(AccGyroModel, AutodiffGradientMatchesCentralDifferences) {
         return v;
       },
       x, 1e-5);
-  for (int i = 0; i < x.size(); ++i) {
-    EXPECT_LE(std::abs(g[i] - fd[i]), 1e-6 * std::max(1.0, std::abs(g[i])))
-        << "parameter " << i << ": autodiff " << g[i] << " vs central " << fd[i];
-  }
   // A checker that cannot fail is no checker: a 1e-4 relative error in one
   // entry of the gradient is detected at this tolerance.
   Eigen::VectorXd wrong = g;
@@ -133,11 +130,7 @@ Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> FisherEigen(
   sim.profile = profile;
   sim.initial_rpy_deg = rpy_deg;
   const auto p = testing::MakeSimulatedProblem(sim, 5, true);
-  double V;
-  Eigen::VectorXd g;
-  Eigen::MatrixXd F;
-  EXPECT_TRUE(testing::AutoDiff(p)->Evaluate(p.setup.layout.FreeValues(p.theta_true), &V, &g, &F));
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(F);
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(testing::FisherAtTruth(p));
 }
 
 TEST(AccGyroModel, FisherRankFollowsTheMotion) {
@@ -252,11 +245,7 @@ IdentifiabilityReport VerdictFor(const std::vector<accgyro::ProfileSegment>& pro
   sim.profile = profile;
   sim.initial_rpy_deg = rpy_deg;
   const auto p = testing::MakeSimulatedProblem(sim, 5, true);
-  double V;
-  Eigen::VectorXd g;
-  Eigen::MatrixXd F;
-  EXPECT_TRUE(testing::AutoDiff(p)->Evaluate(p.setup.layout.FreeValues(p.theta_true), &V, &g, &F));
-  return AnalyzeIdentifiability(F, p.setup.layout.FreeEntryNames());
+  return AnalyzeIdentifiability(testing::FisherAtTruth(p), p.setup.layout.FreeEntryNames());
 }
 
 TEST(AccGyroIdentifiability, FlagsATurnAboutTheVerticalOnly) {

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <gtest/gtest.h>
+
 #include "framework/autodiff_objective.h"
 #include "framework/numeric_diff_objective.h"
 
@@ -71,6 +73,32 @@ Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd
     g[i] = (f(xp) - f(xm)) / (2.0 * step);
   }
   return g;
+}
+
+void ExpectGradientMatchesCentralDifferences(const Objective& objective, const Eigen::VectorXd& x,
+                                             const std::vector<std::string>& names) {
+  double V;
+  Eigen::VectorXd g;
+  ASSERT_TRUE(objective.Evaluate(x, &V, &g, nullptr));
+  const Eigen::VectorXd fd = CentralGradient(
+      [&](const Eigen::VectorXd& xi) {
+        double v;
+        EXPECT_TRUE(objective.Evaluate(xi, &v, nullptr, nullptr));
+        return v;
+      },
+      x, 1e-5);
+  for (int i = 0; i < x.size(); ++i) {
+    EXPECT_LE(std::abs(g[i] - fd[i]), 1e-6 * std::max(1.0, std::abs(g[i])))
+        << names[i] << ": autodiff " << g[i] << " vs central " << fd[i];
+  }
+}
+
+Eigen::MatrixXd FisherAtTruth(const SimulatedProblem& p) {
+  double V;
+  Eigen::VectorXd g;
+  Eigen::MatrixXd F;
+  EXPECT_TRUE(AutoDiff(p)->Evaluate(p.setup.layout.FreeValues(p.theta_true), &V, &g, &F));
+  return F;
 }
 
 std::string MakeTempDir(const std::string& tag) {

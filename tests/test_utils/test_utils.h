@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -45,6 +46,15 @@ std::unique_ptr<Objective> NumericDiff(const SimulatedProblem& p);
 /// Central-difference gradient of f at x with step h max(1, |x_i|).
 Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd&)>& f,
                                 const Eigen::VectorXd& x, double h);
+
+/// Checks the objective's gradient at x against central differences
+/// (h = 1e-5): |autodiff - central| <= 1e-6 max(1, |autodiff|) per entry
+/// (THEORY.md T4), naming each failing entry.
+void ExpectGradientMatchesCentralDifferences(const Objective& objective, const Eigen::VectorXd& x,
+                                             const std::vector<std::string>& names);
+
+/// The Fisher information of the free blocks at the truth of a problem.
+Eigen::MatrixXd FisherAtTruth(const SimulatedProblem& p);
 
 /// A fresh empty folder under the system temp dir (removed by the caller).
 std::string MakeTempDir(const std::string& tag);
