@@ -20,5 +20,7 @@ foreach(target cost_benchmark calibration_benchmark)
   target_compile_definitions(${target} PRIVATE PEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
-# A slot for a later backend-comparison program (optimizers side by side on
-# the same objective): add it here with pemcal_add_benchmark.
+#   build/bench/backend_benchmark       whole minimisations per optimizer backend
+pemcal_add_benchmark(backend_benchmark
+  SOURCES backend_benchmark.cc
+  LIBS pemcal_test_utils pemcal_app)
