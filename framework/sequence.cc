@@ -4,6 +4,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -132,34 +134,55 @@ Layout ParseHeader(const std::string& path, const std::vector<std::string>& name
 }  // namespace
 
 Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw Error(path + ": is a folder; expected a CSV log file");
+  }
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the log file for reading");
+  if (!in) {
+    const int e = errno;
+    throw Error(path + ": cannot open the log file for reading" +
+                (e != 0 ? " (" + std::string(std::strerror(e)) + ")" : std::string()));
+  }
   Sequence seq;
   seq.source = path;
   std::string line;
-  if (!std::getline(in, line) || Trim(line).empty()) {
+  const bool has_first_line = static_cast<bool>(std::getline(in, line));
+  // A UTF-8 byte order mark (spreadsheet exports) is not part of the header.
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+  if (!line.empty() && line.back() == '\r') line.pop_back();  // Windows line ends
+  if (!has_first_line || Trim(line).empty()) {
+    std::string rest;
+    while (std::getline(in, rest)) {
+      if (!Trim(rest).empty()) {
+        throw Error(path + ":1: the first line is blank; expected the CSV header line, such "
+                           "as t,ax,ay,az,gx,gy,gz");
+      }
+    }
     throw Error(path + ":1: the file is empty; expected a CSV header line such as "
                        "t,ax,ay,az,gx,gy,gz");
   }
-  if (!line.empty() && line.back() == '\r') line.pop_back();
   const std::vector<std::string> header = SplitFields(line);
+  if (header.size() == 1 && line.find_first_of(";\t") != std::string::npos) {
+    throw Error(path + ":1: the header has no commas; fields must be separated by commas (not "
+                       "semicolons or tabs), e.g. t,ax,ay,az,gx,gy,gz");
+  }
   const Layout layout = ParseHeader(path, header);
   const double time_scale =
       options.units.time_explicit ? options.units.time_to_s : (layout.euroc ? 1e-9 : 1.0);
-  int max_col = layout.t;
-  for (int i = 0; i < 3; ++i) {
-    max_col = std::max({max_col, layout.acc[i], layout.gyro[i], layout.mag[i]});
-  }
 
   int line_no = 1;
-  std::vector<double> values(header.size());
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (Trim(line).empty()) continue;
     const std::vector<std::string> fields = SplitFields(line);
-    if (static_cast<int>(fields.size()) <= max_col) {
-      throw Error(path + ":" + std::to_string(line_no) + ": expected " +
+    if (fields.size() != header.size()) {
+      // Too many fields: the column of the first one the header does not have.
+      const std::string column =
+          fields.size() > header.size() ? ":" + std::to_string(header.size() + 1) : "";
+      throw Error(path + ":" + std::to_string(line_no) + column + ": expected " +
                   std::to_string(header.size()) + " comma-separated fields as in the header, got " +
                   std::to_string(fields.size()));
     }

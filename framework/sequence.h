@@ -60,9 +60,11 @@ struct LoadOptions {
 ///  * plain: columns t, ax, ay, az, gx, gy, gz (and optionally mx, my, mz),
 ///    found by name in any order; extra columns are ignored;
 ///  * EuRoC/ASL: "#timestamp [ns],w_RS_S_x [rad s^-1],...,a_RS_S_x [m s^-2],...".
-/// Throws Error naming the file, line and column for: a missing file, an
-/// empty file, a header without samples, missing or duplicated columns,
-/// non-numeric, NaN or infinite values, and non-increasing timestamps.
+/// Throws Error naming the file, line and column for: a missing file, a
+/// folder, an empty file, a header without samples, missing or duplicated
+/// columns, a line with more or fewer fields than the header, non-numeric,
+/// NaN or infinite values, and non-increasing timestamps. Accepted as they
+/// are: Windows (CRLF) line ends, a UTF-8 byte order mark, blank lines.
 Sequence LoadSequence(const std::string& path, const LoadOptions& options);
 
 /// Writes a plain CSV log (t, ax..az, gx..gz[, mx..mz]) with 17 significant

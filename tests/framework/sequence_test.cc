@@ -100,6 +100,29 @@ TEST_F(SequenceTest, BadInputErrorsNameFileLineAndColumn) {
   EXPECT_THROW(LoadSequence(dir_ + "/absent.csv", {}), Error);
 }
 
+TEST_F(SequenceTest, ByteOrderMarkCrlfAndBlankLinesAreAcceptedExtraFieldsAreNot) {
+  const std::string h = "t,ax,ay,az,gx,gy,gz";
+  const Sequence s = LoadSequence(
+      Write("\xEF\xBB\xBF" + h + "\r\n0,0,0,9.8,0,0,0\r\n\r\n0.01,0,0,9.8,0,0,0\r\n\n"), {});
+  EXPECT_EQ(s.size(), 2);
+  const std::string extra = ErrorOf(h + "\n0,0,0,9.8,0,0,0\n0.01,0,0,9.8,0,0,0,1\n");
+  EXPECT_NE(extra.find("log.csv:3:8: expected 7 comma-separated fields as in the header, got 8"),
+            std::string::npos)
+      << extra;
+  const std::string blank_first = ErrorOf("\n" + h + "\n0,0,0,9.8,0,0,0\n");
+  EXPECT_NE(blank_first.find("log.csv:1: the first line is blank"), std::string::npos)
+      << blank_first;
+  const std::string folder = [&] {
+    try {
+      LoadSequence(dir_, {});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(folder.find("is a folder; expected a CSV log file"), std::string::npos) << folder;
+}
+
 TEST_F(SequenceTest, SaveAndLoadRoundTripsExactly) {
   Sequence s;
   s.t = {0.0, 0.01};
