@@ -1,6 +1,9 @@
 #include "framework/config.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -38,8 +41,17 @@ ConfigNode::ConfigNode(YAML::Node node, std::string path, std::shared_ptr<Contex
 }
 
 ConfigNode ConfigNode::LoadFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw Error(path + ": is a folder; expected a YAML configuration file");
+  }
+  errno = 0;
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the configuration file for reading");
+  if (!in) {
+    const int e = errno;
+    throw Error(path + ": cannot open the configuration file for reading" +
+                (e != 0 ? " (" + std::string(std::strerror(e)) + ")" : std::string()));
+  }
   std::stringstream ss;
   ss << in.rdbuf();
   return LoadString(ss.str(), path);
@@ -56,8 +68,10 @@ ConfigNode ConfigNode::LoadString(const std::string& text, const std::string& so
                 std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) {
-    throw Error(source + ": expected a YAML map of sections at the top level (data, model, "
-                         "optimizer, output)");
+    throw Error(source + (root.IsDefined() && !root.IsNull() ? ":" + MarkOf(root) : "") +
+                (root.IsNull() ? ": the file is empty or has no keys" : ": not a map of keys") +
+                "; expected a YAML map of sections at the top level (data, model, optimizer, "
+                "output)");
   }
   return ConfigNode(root, "", context);
 }
@@ -292,11 +306,21 @@ void ConfigNode::Finish() const {
   std::vector<std::string> problems = context_->errors;
   for (const auto& [path, node] : context_->opened) {
     const std::set<std::string>& known = context_->known[path];
+    std::map<std::string, std::string> first_seen;  // key -> its first line:column
     for (auto it = node.begin(); it != node.end(); ++it) {
       const std::string key = it->first.Scalar();
+      const std::string mark = MarkOf(it->first);
+      const auto [first, inserted] = first_seen.emplace(key, mark);
+      if (!inserted) {
+        // YAML readers keep one of the two values; which one is not what the
+        // user should have to know.
+        problems.push_back(context_->source + (mark.empty() ? "" : ":" + mark) +
+                           ": duplicated key '" + (path.empty() ? key : path + "." + key) +
+                           "' (first at " + first->second + ")");
+        continue;
+      }
       if (known.count(key)) continue;
       std::string msg = context_->source;
-      const std::string mark = MarkOf(it->first);
       if (!mark.empty()) msg += ":" + mark;
       msg += ": unknown key '" + (path.empty() ? key : path + "." + key) + "'";
       msg += known.empty() ? "; this section takes no keys" : "; expected one of: " + Join(known);

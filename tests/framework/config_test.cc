@@ -66,6 +66,28 @@ TEST(Config, MissingFileIsAnError) {
   EXPECT_THROW(ConfigNode::LoadFile("/nonexistent/config.yaml"), Error);
 }
 
+TEST(Config, DuplicatedKeysAreReportedWithBothPlaces) {
+  const ConfigNode cfg = ConfigNode::LoadString(
+      "model:\n  gravity: 9.8\n  gravity: 9.7\nmodel:\n  name: x\n", "d.yaml");
+  cfg.Section("model").GetDouble("gravity", 9.81, 1, 30);
+  const std::string msg = FinishMessage(cfg);
+  EXPECT_NE(msg.find("d.yaml:3:3: duplicated key 'model.gravity' (first at 2:3)"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("d.yaml:4:1: duplicated key 'model' (first at 1:1)"), std::string::npos)
+      << msg;
+}
+
+TEST(Config, EmptyFileIsNamed) {
+  try {
+    ConfigNode::LoadString("", "e.yaml");
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("e.yaml: the file is empty"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Config, WrongShapeOfAMatrixIsNamed) {
   const ConfigNode cfg = ConfigNode::LoadString("gain: [[1, 0], [0, 1]]\n", "m.yaml");
   cfg.GetMatrix3("gain", Eigen::Matrix3d::Identity());
