@@ -8,13 +8,17 @@
 
 namespace pemcal {
 
-/// Replaces `path` with `contents`; throws Error (naming the path and the
-/// system's reason) if the folder is not writable. On failure the old file,
-/// if any, is untouched and no temporary file is left behind.
+/// Replaces `path` with `contents`, creating its folder if it is missing;
+/// throws Error (naming the path and the system's reason) if the folder is
+/// not writable or `path` is a folder, device or pipe. A symbolic link is
+/// followed (its target gets the contents). On failure the old file, if
+/// any, is untouched and no temporary file is left behind.
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
-/// Throws Error if a file could not be created in the folder of `path`
-/// (checked before long work starts, so that the user learns early).
+/// Throws Error if WriteFileAtomically(path, ...) would fail for a reason
+/// known now: `path` is a folder, device or pipe, its folder is not writable,
+/// or a missing folder could not be created. Creates nothing (checked before
+/// long work starts, so that the user learns early).
 void CheckWritable(const std::string& path);
 
 }  // namespace pemcal

@@ -1,4 +1,5 @@
 #include "apps/pemcal/commands.h"
+#include "framework/atomic_file.h"
 #include "framework/error.h"
 
 namespace pemcal {
@@ -17,6 +18,9 @@ void ApplyCommand(const ApplyRequest& request) {
   const ConfigNode parameters = result.Section("parameters");
   if (!parameters.IsDefined()) result.AddError("parameters", "missing");
   result.ThrowIfErrors();
+  CheckWritable(request.output_path);
+  CheckNotAnInput(request.output_path, "the calibrated log",
+                  {request.result_path, request.data_path});
   LoadOptions load;  // the log is read in SI units, as `calibrate` reads it by default
   const Sequence log = LoadSequence(request.data_path, load);
   const Sequence calibrated = plugin->Apply(parameters, log);

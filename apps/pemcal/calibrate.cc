@@ -100,6 +100,23 @@ void EnsureParentFolder(const std::string& path) {
   if (ec) throw Error(path + ": cannot create the output folder (" + ec.message() + ")");
 }
 
+void CheckNotAnInput(const std::string& output, const std::string& what,
+                     const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(output, ec);
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    std::error_code ec_in;
+    const bool same = fs::equivalent(output, input, ec_in) ||
+                      (!ec && out == fs::weakly_canonical(input, ec_in) && !ec_in);
+    if (same) {
+      throw Error(output + ": is also an input of this run (" + input + "); writing " + what +
+                  " there would replace it; choose another output file");
+    }
+  }
+}
+
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log) {
   const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
   const ConfigNode data = cfg.Section("data");
@@ -129,11 +146,14 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
   cfg.Finish();  // every configuration problem, at once, before any work
 
-  EnsureParentFolder(output_path);
+  // The outputs, before any work: writable, and none of them an input. The
+  // folders are created only when the results are written.
   CheckWritable(output_path);
+  CheckNotAnInput(output_path, "the result", {data_path, request.config_path});
   if (!calibrated_csv.empty()) {
-    EnsureParentFolder(calibrated_csv);
     CheckWritable(calibrated_csv);
+    CheckNotAnInput(calibrated_csv, "the calibrated log",
+                    {data_path, request.config_path, output_path});
   }
 
   CalibrationOutcome out;

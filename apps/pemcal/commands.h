@@ -109,6 +109,11 @@ std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelChoice& 
 /// Creates the folder of `path` if needed; throws Error if it cannot.
 void EnsureParentFolder(const std::string& path);
 
+/// Throws Error if the output file `output` (described as `what` in the
+/// message) is one of `inputs`, so that no run overwrites its own input.
+void CheckNotAnInput(const std::string& output, const std::string& what,
+                     const std::vector<std::string>& inputs);
+
 /// `pemcal compare`: every optimizer of `compare.optimizers` on one log
 /// (read from `data`, or simulated from `simulation` with compare.simulate:
 /// true), all from the same start. Writes PREFIX.csv and PREFIX.md

@@ -201,9 +201,10 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
   outcome.csv_path = prefix + ".csv";
   outcome.markdown_path = prefix + ".md";
   outcome.simulated = simulate;
-  EnsureParentFolder(outcome.csv_path);
-  CheckWritable(outcome.csv_path);
+  CheckWritable(outcome.csv_path);  // the folder is created when the tables are written
   CheckWritable(outcome.markdown_path);
+  CheckNotAnInput(outcome.csv_path, "the table", {data_path, request.config_path});
+  CheckNotAnInput(outcome.markdown_path, "the table", {data_path, request.config_path});
 
   std::vector<NamedValue> truth;
   std::shared_ptr<const Sequence> sequence;

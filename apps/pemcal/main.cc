@@ -57,7 +57,13 @@ int main(int argc, char** argv) {
 
   CLI::App* list = app.add_subcommand("list", "List the models and optimizer backends");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints the usage and succeeds; any other command-line problem
+    // (a missing argument, an unknown flag) is bad input: status 2.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     if (calibrate->parsed()) {
       if (!cal_data.empty()) cal.data_path = cal_data;

@@ -25,10 +25,11 @@ void SimulateCommand(const SimulateRequest& request, std::ostream* log) {
   cfg.Finish();
   for (const std::string& path : {request.output_path, request.truth_path.value_or("")}) {
     if (path.empty()) continue;
-    const auto parent = std::filesystem::path(path).parent_path();
-    std::error_code ec;
-    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-    CheckWritable(path);
+    CheckWritable(path);  // the folder is created when the file is written
+    CheckNotAnInput(path, "the simulated log", {request.config_path});
+  }
+  if (request.truth_path) {
+    CheckNotAnInput(*request.truth_path, "the truth", {request.output_path});
   }
   const std::uint64_t seed = request.seed.value_or(static_cast<std::uint64_t>(config_seed));
   std::vector<NamedValue> truth;
