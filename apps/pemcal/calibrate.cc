@@ -240,6 +240,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
   if (log && !id.identifiable) {
     *log << "warning: the estimate is not identifiable from this recording:\n";
+    std::string previous_advice;
     for (std::size_t w = 0; w < id.weak.size(); ++w) {
       std::vector<std::string> names;
       std::string list;
@@ -247,8 +248,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
         names.push_back(name);
         list += (list.empty() ? "" : ", ") + name;
       }
+      const std::string advice = out.problem->Advice(names);
       *log << "  weak direction " << w + 1 << " (scaled eigenvalue " << id.weak[w].eigenvalue
-           << "): " << list << "\n    to fix it: " << out.problem->Advice(names) << "\n";
+           << "): " << list << "\n    to fix it: "
+           << (advice == previous_advice ? std::string("as above") : advice) << "\n";
+      previous_advice = advice;
     }
   }
   out.result_yaml = result.Emit(
