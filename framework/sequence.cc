@@ -186,7 +186,8 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
                   std::to_string(header.size()) + " comma-separated fields as in the header, got " +
                   std::to_string(fields.size()));
     }
-    auto parse = [&](int col) {
+    // Reads column col and converts it to SI with the factor to_si.
+    auto parse = [&](int col, double to_si) {
       const std::string f = Trim(fields[col]);
       const char* begin = f.c_str();
       char* end = nullptr;
@@ -199,9 +200,12 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
         throw Error(where + ": expected a number, got '" + f + "'");
       }
       if (!std::isfinite(v)) throw Error(where + ": value '" + f + "' is not finite");
-      return v;
+      if (!std::isfinite(v * to_si)) {
+        throw Error(where + ": value '" + f + "' is not finite in SI units (check data.units)");
+      }
+      return v * to_si;
     };
-    const double t = parse(layout.t) * time_scale;
+    const double t = parse(layout.t, time_scale);
     if (!seq.t.empty() && !(t > seq.t.back())) {
       throw Error(path + ":" + std::to_string(line_no) + ":" + std::to_string(layout.t + 1) +
                   ": timestamp " + Trim(fields[layout.t]) +
@@ -210,9 +214,9 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
     }
     Eigen::Vector3d a, g, m;
     for (int i = 0; i < 3; ++i) {
-      a[i] = parse(layout.acc[i]) * options.units.acc_to_mps2;
-      g[i] = parse(layout.gyro[i]) * options.units.gyro_to_radps;
-      if (layout.has_mag) m[i] = parse(layout.mag[i]);
+      a[i] = parse(layout.acc[i], options.units.acc_to_mps2);
+      g[i] = parse(layout.gyro[i], options.units.gyro_to_radps);
+      if (layout.has_mag) m[i] = parse(layout.mag[i], 1.0);
     }
     seq.t.push_back(t);
     seq.acc.push_back(a);

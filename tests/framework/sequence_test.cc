@@ -136,5 +136,18 @@ TEST_F(SequenceTest, SaveAndLoadRoundTripsExactly) {
   EXPECT_EQ(r.gyro[0], s.gyro[0]);
 }
 
+// Found by fuzz/sequence_fuzzer: a finite number that the unit conversion
+// makes infinite (1e308 g) was loaded as an infinite sample.
+TEST_F(SequenceTest, ValueThatIsInfiniteInSiUnitsIsAnError) {
+  LoadOptions in_g;
+  in_g.units.acc_to_mps2 = 9.80665;
+  const std::string text = "t,ax,ay,az,gx,gy,gz\n0,0,0,1,0,0,0\n0.01,0,1e308,1,0,0,0\n";
+  const std::string e = ErrorOf(text, in_g);
+  EXPECT_NE(e.find("log.csv:3:3: column 'ay': value '1e308' is not finite in SI units"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(ErrorOf(text), "");  // the same value in m/s^2 is finite
+}
+
 }  // namespace
 }  // namespace pemcal
