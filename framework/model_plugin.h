@@ -75,6 +75,24 @@ class CalibrationProblem {
   virtual std::string Advice(const std::vector<std::string>& /*entries*/) const {
     return "record a longer log with more varied motion";
   }
+
+  // --- Frozen, theta-dependent data weights (framework/robust.h) ---
+  // Robust likelihoods and motion masks depend on theta. They are held fixed
+  // during one minimisation, so that the optimizer sees a smooth cost, and
+  // recomputed at its estimate between minimisations
+  // (optimizers/frozen_weights.h drives this). A problem without such
+  // weights keeps the defaults and is minimised once.
+
+  /// Outer iterations at most (0: the weights never change).
+  virtual int MaxOuterIterations() const { return 0; }
+  /// Converged when no weight changes by more than this.
+  virtual double WeightTolerance() const { return 0.0; }
+  /// Puts every weight back to its start value (before any Refreeze).
+  virtual void ResetFrozenWeights() {}
+  /// Recomputes the weights at theta (full parameter vector); returns the
+  /// largest change of any weight. Objectives made earlier see the new
+  /// weights.
+  virtual double Refreeze(const Eigen::VectorXd& /*theta*/) { return 0.0; }
 };
 
 class Simulator {

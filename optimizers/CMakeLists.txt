@@ -1,5 +1,6 @@
 add_library(pemcal_optimizers
   optimizer.cc
+  frozen_weights.cc
   gauss_newton.cc
   nlopt_optimizer.cc
   ceres_optimizer.cc

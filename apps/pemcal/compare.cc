@@ -20,6 +20,7 @@
 #include "apps/pemcal/commands.h"
 #include "framework/atomic_file.h"
 #include "framework/error.h"
+#include "optimizers/frozen_weights.h"
 
 namespace pemcal {
 
@@ -217,6 +218,8 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
     sequence = std::make_shared<const Sequence>(LoadSequence(data_path, load));
     source = data_path;
   }
+  // Each backend starts from the same weights (MinimizeWithFrozenWeights
+  // resets them), so robust configurations compare like with like.
   const std::unique_ptr<CalibrationProblem> problem =
       CreateCalibrationProblem(model, sequence, cfg);
   const ParameterLayout& layout = problem->layout();
@@ -242,7 +245,8 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
     optimizer.set_log(iteration_log ? log : nullptr);
     row.x = x0;
     const auto start = Clock::now();
-    row.summary = optimizer.Minimize(*objective, &row.x);
+    row.summary =
+        MinimizeWithFrozenWeights(*problem, optimizer, *objective, &row.x, nullptr).summary;
     row.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
     row.label = e.label.empty() ? row.summary.optimizer : e.label;
     if (log) {

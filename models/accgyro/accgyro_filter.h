@@ -118,6 +118,9 @@ struct AccGyroFilter {
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
   /// motion-inflated Sigma_a of THEORY.md section 6 item 2. Empty = none.
   std::vector<double> extra_acc_variance;
+  /// Per-sample factor 1/w_k on the accelerometer noise (robust weights of
+  /// framework/robust.h, frozen during a minimisation). Empty = all 1.
+  std::vector<double> noise_scale;
   EkfOptions ekf;
 
   // --- PredictionErrorCost definition concept ---
@@ -189,6 +192,7 @@ struct AccGyroFilter {
     if (!extra_acc_variance.empty() && extra_acc_variance[k] > 0.0) {
       R += Mat3<T>::Identity() * T(extra_acc_variance[k]);
     }
+    if (!noise_scale.empty() && noise_scale[k] != 1.0) R *= T(noise_scale[k]);
     return R;
   }
 

@@ -133,7 +133,22 @@ class AccGyroProblem : public CalibrationProblem {
   AccGyroProblem(AccGyroSetup setup, const AccGyroConfig& config)
       : setup_(std::move(setup)),
         cost_(std::make_shared<AccGyroCost>(setup_.filter)),
-        config_(config) {}
+        config_(config),
+        initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {}
+
+  int MaxOuterIterations() const override {
+    const bool refrozen = config_.robust.loss != RobustLoss::kGaussian ||
+                          (config_.calibrated_motion_detector && config_.motion_accel_sigma > 0.0);
+    return refrozen ? config_.robust.max_outer_iterations : 0;
+  }
+  double WeightTolerance() const override { return config_.robust.weight_tolerance; }
+  void ResetFrozenWeights() override {
+    setup_.filter->extra_acc_variance = initial_extra_acc_variance_;
+    setup_.filter->noise_scale.clear();
+  }
+  double Refreeze(const Eigen::VectorXd& theta) override {
+    return RefreezeAccGyro(config_, theta, setup_.filter.get());
+  }
 
   const ParameterLayout& layout() const override { return setup_.layout; }
 
@@ -206,8 +221,22 @@ class AccGyroProblem : public CalibrationProblem {
 
   std::vector<NamedValue> Extras() const override {
     const Sequence& log = *setup_.filter->log;
-    return {{"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
-            {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
+    const AccGyroFilter& f = *setup_.filter;
+    std::vector<NamedValue> out = {
+        {"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
+        {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
+    if (!f.extra_acc_variance.empty()) {
+      long moving = 0;
+      for (double v : f.extra_acc_variance) moving += v > 0.0;
+      out.push_back({"motion.inflated_samples", 1, 1, Eigen::VectorXd::Constant(1, moving)});
+    }
+    if (config_.robust.loss != RobustLoss::kGaussian) {
+      // Samples whose final weight is below 1/2: what the robust loss set aside.
+      long low = 0;
+      for (double v : f.noise_scale) low += v > 2.0;
+      out.push_back({"robust.downweighted_samples", 1, 1, Eigen::VectorXd::Constant(1, low)});
+    }
+    return out;
   }
 
   std::string Preamble() const override {
@@ -234,6 +263,7 @@ class AccGyroProblem : public CalibrationProblem {
   AccGyroSetup setup_;
   std::shared_ptr<AccGyroCost> cost_;
   AccGyroConfig config_;
+  std::vector<double> initial_extra_acc_variance_;  ///< from the rest detector
 };
 
 Eigen::Matrix3d ReadMatrix(const ConfigNode& node, const std::string& key) {
@@ -334,6 +364,24 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
                  "must start upper triangular (the frame gauge)");
   }
   c.motion_accel_sigma = model.GetDouble("motion_accel_sigma", 0.0, 0.0, 100.0);
+  c.calibrated_motion_detector =
+      model.GetChoice("motion_detector", "stationary", {"stationary", "calibrated"}) ==
+      "calibrated";
+  c.motion_threshold_sigma =
+      model.GetDouble("motion_threshold_sigma", c.motion_threshold_sigma, 1.0, 1000.0);
+  const ConfigNode robust = model.Section("robust");
+  const std::string loss =
+      robust.GetChoice("loss", "gaussian", {"gaussian", "student_t", "huber"});
+  c.robust.loss = loss == "student_t" ? RobustLoss::kStudentT
+                  : loss == "huber"   ? RobustLoss::kHuber
+                                      : RobustLoss::kGaussian;
+  c.robust.dof = robust.GetDouble("dof", c.robust.dof, 0.5, 1e6);
+  c.robust.huber_threshold =
+      robust.GetDouble("huber_threshold", c.robust.huber_threshold, 0.1, 1e3);
+  c.robust.max_outer_iterations =
+      robust.GetInt("max_outer_iterations", c.robust.max_outer_iterations, 1, 1000);
+  c.robust.weight_tolerance =
+      robust.GetDouble("weight_tolerance", c.robust.weight_tolerance, 0.0, 1.0);
   c.pool_rests = model.GetBool("pool_rests", c.pool_rests);
   c.hold_attitude_at_rest = model.GetBool("hold_attitude_at_rest", c.hold_attitude_at_rest);
   const ConfigNode st = model.Section("stationary");
@@ -617,6 +665,100 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   }
   setup.filter = filter;
   return setup;
+}
+
+std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& filter,
+                             const Eigen::VectorXd& theta) {
+  const Sequence& log = *filter.log;
+  const AccGyroSystem<double> s = filter.MakeSystem(theta.data());
+  const Eigen::Matrix3d G = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      theta.data() + kGyroGainOffset);
+  const Eigen::Matrix3d G_inv = G.inverse();
+  const double sigma_a = std::sqrt(s.acc_noise_cov.trace() / 3.0);
+  const double sigma_g = std::sqrt(s.gyro_noise_cov.trace() / 3.0);
+  const double k = config.motion_threshold_sigma;
+  const int n = log.size();
+  std::vector<char> turning(n, 0), mask(n, 0);
+  for (int i = 0; i < n; ++i) {
+    const double rate = (G_inv * (log.gyro[i] - s.gyro_bias)).norm();
+    const double norm = (s.gain_inverse * (log.acc[i] - s.acc_bias)).norm();
+    turning[i] = rate > k * sigma_g;
+    mask[i] = std::abs(norm - filter.gravity) > k * sigma_a;
+  }
+  // Widen every turn by `half` samples on each side, in O(n). Norm flags are
+  // not widened: an isolated spike must not cost the rest around it.
+  const double period = log.MedianPeriod();
+  const int half =
+      period > 0.0 ? static_cast<int>(std::lround(0.5 * config.stationary.window_s / period)) : 0;
+  int since = half + 1;  // samples since the last turning one
+  for (int i = 0; i < n; ++i) {
+    since = turning[i] ? 0 : since + 1;
+    if (since <= half) mask[i] = 1;
+  }
+  since = half + 1;
+  for (int i = n - 1; i >= 0; --i) {
+    since = turning[i] ? 0 : since + 1;
+    if (since <= half) mask[i] = 1;
+  }
+  return mask;
+}
+
+namespace {
+
+// New robust weights from the innovations of one filter run with the
+// current frozen weights; d2 is taken under the nominal S (weight 1).
+struct RobustWeightSink {
+  const AccGyroFilter* filter;
+  const AccGyroSystem<double>* system;
+  const RobustOptions* options;
+  std::vector<double>* scale;  ///< out: 1 / w per sample
+  template <int M>
+  void Auxiliary(int, const Innovation<double, M>&) {}
+  void operator()(int k, const Innovation<double, 3>& inn) {
+    Eigen::Matrix3d R = system->acc_noise_cov;
+    if (!filter->extra_acc_variance.empty()) {
+      R += Eigen::Matrix3d::Identity() * filter->extra_acc_variance[k];
+    }
+    const double old_scale = filter->noise_scale.empty() ? 1.0 : filter->noise_scale[k];
+    const Eigen::Matrix3d S_nominal = inn.S - R * (old_scale - 1.0);
+    const Eigen::LLT<Eigen::Matrix3d> llt(S_nominal);
+    const double d2 = llt.info() == Eigen::Success ? inn.e.dot(llt.solve(inn.e))
+                                                   : inn.mahalanobis2 * old_scale;
+    (*scale)[k] = 1.0 / RobustWeight(*options, d2, 3);
+  }
+};
+
+}  // namespace
+
+double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
+                       AccGyroFilter* filter) {
+  double change = 0.0;
+  const int n = filter->log->size();
+  if (config.calibrated_motion_detector && config.motion_accel_sigma > 0.0) {
+    const std::vector<char> mask = MotionMask(config, *filter, theta);
+    const double motion_var = config.motion_accel_sigma * config.motion_accel_sigma;
+    filter->extra_acc_variance.resize(n, 0.0);
+    for (int k = 0; k < n; ++k) {
+      const double extra = mask[k] ? motion_var : 0.0;
+      if (extra != filter->extra_acc_variance[k]) change = 1.0;
+      filter->extra_acc_variance[k] = extra;
+    }
+  }
+  if (config.robust.loss != RobustLoss::kGaussian) {
+    std::vector<double> scale(n, 1.0);
+    const AccGyroSystem<double> system = filter->MakeSystem(theta.data());
+    RobustWeightSink sink{filter, &system, &config.robust, &scale};
+    // A non-owning view: the cost runs once, here.
+    const AccGyroCost cost(std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), filter));
+    double v;
+    if (!cost.Evaluate(theta.data(), &v, sink)) return change;  // keep the old weights
+    if (filter->noise_scale.empty()) filter->noise_scale.assign(n, 1.0);
+    for (int k = 0; k < n; ++k) {
+      change = std::max(change, std::abs(1.0 / scale[k] - 1.0 / filter->noise_scale[k]));
+      filter->noise_scale[k] = scale[k];
+    }
+  }
+  return change;
 }
 
 void RegisterAccGyro(ModelRegistry* registry) {

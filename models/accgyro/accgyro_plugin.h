@@ -12,6 +12,14 @@
 //    the gyroscope bias and gain, the initial tilt)
 //   motion_accel_sigma: 0.0            # m/s^2, extra accelerometer noise s.d.
 //                                      # on samples the detector flags as moving
+//   motion_detector: stationary        # stationary: not at rest by the rest
+//                                      # detector on the raw log (fixed);
+//                                      # calibrated: see MotionMask below,
+//                                      # recomputed at every outer iteration
+//   motion_threshold_sigma: 5.0        # calibrated detector threshold, in noise s.d.
+//   robust: {loss: gaussian, dof: 4, huber_threshold: 3.0,
+//            max_outer_iterations: 10, weight_tolerance: 0.01}
+//                                      # framework/robust.h; gaussian|student_t|huber
 //   pool_rests: true                   # b_g, Sigma_g, Sigma_a from every rest
 //                                      # (false: the first rest only)
 //   hold_attitude_at_rest: true        # no gyroscope integration inside rests
@@ -24,6 +32,7 @@
 
 #include "framework/ekf.h"
 #include "framework/model_plugin.h"
+#include "framework/robust.h"
 #include "framework/stationary.h"
 #include "models/accgyro/accgyro_filter.h"
 
@@ -37,6 +46,11 @@ struct AccGyroConfig : public ModelConfig {
   Eigen::Vector3d initial_acc_bias = Eigen::Vector3d::Zero();
   Eigen::Matrix3d initial_gyro_gain = Eigen::Matrix3d::Identity();
   double motion_accel_sigma = 0.0;
+  /// Whether the motion mask comes from the calibrated norm and rate at the
+  /// current estimate (true) or from the rest detector on the raw log.
+  bool calibrated_motion_detector = false;
+  double motion_threshold_sigma = 5.0;
+  RobustOptions robust;
   /// b_g, Sigma_g and Sigma_a from every rest of the first part (true) or
   /// from the first rest only (false: the poster's procedure).
   bool pool_rests = true;
@@ -60,6 +74,23 @@ struct AccGyroSetup {
   StationaryResult detection;
 };
 AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Sequence> log);
+
+/// The calibrated motion detector: sample k moves when, at theta,
+///   |G^-1 (y_g - b_g)| > k_sigma * sigma_g   or
+///   | |D^-1 (y_a - b_a)| - g | > k_sigma * sigma_a,
+/// with sigma the mean per-axis noise s.d. of Sigma_g, Sigma_a in theta. The
+/// rate flags are widened by half a detector window on each side (a hand turn
+/// starts and ends with small rates); the norm flags are not, so that a spike
+/// in the accelerometer norm inflates its own sample only.
+std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& filter,
+                             const Eigen::VectorXd& theta);
+
+/// Recomputes the frozen weights of `filter` at theta: the motion mask
+/// (calibrated detector only) and the robust weights of the accelerometer
+/// innovations. Returns the largest change of a weight w = 1 / noise_scale,
+/// or 1 when a sample's motion flag changed.
+double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
+                       AccGyroFilter* filter);
 
 /// Registers "accgyro".
 void RegisterAccGyro(ModelRegistry* registry);

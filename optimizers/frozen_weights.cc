@@ -1,0 +1,63 @@
+#include "optimizers/frozen_weights.h"
+
+#include <ostream>
+
+namespace pemcal {
+
+FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
+                                               const Optimizer& optimizer,
+                                               const Objective& objective, Eigen::VectorXd* x,
+                                               std::ostream* log) {
+  FrozenWeightsSummary out;
+  problem.ResetFrozenWeights();
+  objective.ForgetCache();
+  const ParameterLayout& layout = problem.layout();
+  const int max_outer = problem.MaxOuterIterations();
+  Summary total;
+  for (int outer = 0;; ++outer) {
+    const Summary s = optimizer.Minimize(objective, x);
+    if (outer == 0) {
+      total = s;
+    } else {
+      const int iterations = total.iterations + s.iterations;
+      const double wall = total.wall_time_s + s.wall_time_s;
+      EvaluationCounts counts = total.evaluations;
+      counts.cost += s.evaluations.cost;
+      counts.gradient += s.evaluations.gradient;
+      counts.curvature += s.evaluations.curvature;
+      const double initial = total.initial_cost;
+      std::vector<IterationRecord> records = std::move(total.records);
+      records.insert(records.end(), s.records.begin(), s.records.end());
+      total = s;
+      total.iterations = iterations;
+      total.wall_time_s = wall;
+      total.evaluations = counts;
+      total.initial_cost = initial;  // of the first weights; later costs use other weights
+      total.records = std::move(records);
+    }
+    OuterIterationRecord record;
+    record.outer_iteration = outer;
+    record.inner_iterations = s.iterations;
+    record.cost = s.final_cost;
+    if (!s.IsUsable() || outer >= max_outer) {
+      // The budget ran out before a refreeze confirmed the weights.
+      if (s.IsUsable() && max_outer > 0) out.weights_converged = false;
+      out.records.push_back(record);
+      break;
+    }
+    record.max_weight_change = problem.Refreeze(layout.Expand(*x));
+    objective.ForgetCache();  // the same x now has another cost
+    out.records.push_back(record);
+    ++out.outer_iterations;
+    if (log) {
+      *log << "outer iteration " << outer << ": cost " << s.final_cost << " after "
+           << s.iterations << " iterations; largest weight change "
+           << record.max_weight_change << "\n";
+    }
+    if (record.max_weight_change <= problem.WeightTolerance()) break;
+  }
+  out.summary = total;
+  return out;
+}
+
+}  // namespace pemcal

@@ -1,0 +1,48 @@
+// Minimisation with frozen, theta-dependent weights (framework/robust.h):
+//
+//   reset the weights; x = argmin V(x | w_0)
+//   repeat: w_{i+1} = weights at x; stop if max |w_{i+1} - w_i| <= tolerance
+//           x = argmin V(x | w_{i+1}), warm-started at the previous x
+//
+// Every inner minimisation sees a smooth cost. For a problem without such
+// weights (MaxOuterIterations() == 0) this is one Minimize call.
+#ifndef PEMCAL_OPTIMIZERS_FROZEN_WEIGHTS_H_
+#define PEMCAL_OPTIMIZERS_FROZEN_WEIGHTS_H_
+
+#include <iosfwd>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "framework/model_plugin.h"
+#include "optimizers/optimizer.h"
+
+namespace pemcal {
+
+struct OuterIterationRecord {
+  int outer_iteration = 0;        ///< 0: the minimisation with the start weights
+  int inner_iterations = 0;
+  double cost = 0.0;              ///< final cost of that minimisation
+  double max_weight_change = 0.0; ///< of the refreeze that followed it
+};
+
+struct FrozenWeightsSummary {
+  /// The last inner minimisation's termination, message, costs and gradient;
+  /// iterations, evaluations and wall time summed over all of them.
+  Summary summary;
+  int outer_iterations = 0;       ///< refreezes done
+  bool weights_converged = true;  ///< the last refreeze changed no weight beyond the tolerance
+  std::vector<OuterIterationRecord> records;
+};
+
+/// Minimises `objective` (made by `problem`) from *x (free parameters) with
+/// refrozen weights; leaves the estimate in *x. Stops early when an inner
+/// minimisation is not usable.
+FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
+                                               const Optimizer& optimizer,
+                                               const Objective& objective, Eigen::VectorXd* x,
+                                               std::ostream* log);
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_OPTIMIZERS_FROZEN_WEIGHTS_H_
