@@ -50,6 +50,12 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
   o.gain_sigma = spread.GetDouble("gain_sigma", 0.0, 0.0, 1.0);
   o.acc_bias_sigma = spread.GetDouble("acc_bias_sigma", 0.0, 0.0, 100.0);
   o.gyro_bias_sigma = spread.GetDouble("gyro_bias_sigma", 0.0, 0.0, 100.0);
+  o.smooth_turns = sim.GetChoice("turn_shape", "constant", {"constant", "smooth"}) == "smooth";
+  o.lever_arm = sim.GetVector("lever_arm_m", o.lever_arm, 3);
+  const ConfigNode outliers = sim.Section("outliers");
+  o.outlier_fraction = outliers.GetDouble("fraction", 0.0, 0.0, 0.5);
+  o.outlier_sigma = outliers.GetDouble("sigma", o.outlier_sigma, 0.0, 1000.0);
+  o.timing_jitter = sim.GetDouble("timing_jitter", 0.0, 0.0, 0.9);
   return o;
 }
 
@@ -71,15 +77,32 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
 
   // Body rate of every step: constant within each profile segment.
   const double dt = 1.0 / o.sample_rate_hz;
-  std::vector<Eigen::Vector3d> omega;
+  // Smooth turns: omega(t) = (A/T)(1 - cos(2 pi t/T)); its samples at
+  // t = s dt sum to A/dt exactly, so a turn still ends at angle A.
+  std::vector<Eigen::Vector3d> omega, alpha;
   for (int r = 0; r < o.repeat; ++r) {
     for (const auto& seg : o.profile) {
       const int steps = std::max(1, static_cast<int>(std::lround(seg.duration_s / dt)));
-      Eigen::Vector3d w = Eigen::Vector3d::Zero();
-      if (seg.axis >= 0) w[seg.axis] = seg.angle_rad / (steps * dt);
-      for (int s = 0; s < steps; ++s) omega.push_back(w);
+      const double mean_rate = seg.axis >= 0 ? seg.angle_rad / (steps * dt) : 0.0;
+      const double w0 = 2.0 * M_PI / (steps * dt);
+      for (int s = 0; s < steps; ++s) {
+        Eigen::Vector3d w = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+        if (seg.axis >= 0) {
+          w[seg.axis] = o.smooth_turns ? mean_rate * (1.0 - std::cos(w0 * s * dt)) : mean_rate;
+          a[seg.axis] = o.smooth_turns ? mean_rate * w0 * std::sin(w0 * s * dt) : 0.0;
+        }
+        omega.push_back(w);
+        alpha.push_back(a);
+      }
     }
   }
+  // Outliers draw from their own stream, so that adding them leaves every
+  // other sample of a seed unchanged.
+  std::mt19937_64 outlier_rng(seed ^ 0x5bd1e9955bd1e995ULL);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> spike(0.0, 1.0);
+  std::mt19937_64 timing_rng(seed ^ 0x2545f4914f6cdd1dULL);
+  double t = 0.0;
   Sequence seq;
   seq.source = "simulation(seed=" + std::to_string(seed) + ")";
   const Eigen::Vector3d f_n(0.0, 0.0, o.gravity);
@@ -88,10 +111,22 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
     Eigen::Vector3d na, ng;
     for (int i = 0; i < 3; ++i) na[i] = o.acc_sigma * normal(rng);
     for (int i = 0; i < 3; ++i) ng[i] = o.gyro_sigma * normal(rng);
-    seq.t.push_back(k * dt);
-    seq.acc.push_back(truth.gain * (q.toRotationMatrix().transpose() * f_n) + truth.acc_bias + na);
+    // Irregular sampling: the step after sample k lasts dt_k; the rate
+    // profile is per step, so a turn's angle varies a little with the jitter.
+    const double dt_k =
+        o.timing_jitter > 0.0 ? dt * (1.0 + o.timing_jitter * (2.0 * uniform(timing_rng) - 1.0))
+                              : dt;
+    seq.t.push_back(o.timing_jitter > 0.0 ? t : k * dt);
+    t += dt_k;
+    const Eigen::Vector3d& r = o.lever_arm;
+    const Eigen::Vector3d f_b = q.toRotationMatrix().transpose() * f_n + alpha[k].cross(r) +
+                                omega[k].cross(omega[k].cross(r));
+    if (o.outlier_fraction > 0.0 && uniform(outlier_rng) < o.outlier_fraction) {
+      for (int i = 0; i < 3; ++i) na[i] += o.outlier_sigma * spike(outlier_rng);
+    }
+    seq.acc.push_back(truth.gain * f_b + truth.acc_bias + na);
     seq.gyro.push_back(truth.gyro_gain * omega[k] + truth.gyro_bias + ng);
-    q = (q * ExpQuat<double>(omega[k] * dt)).normalized();
+    q = (q * ExpQuat<double>(omega[k] * dt_k)).normalized();
   }
   seq.parts = {{0, seq.size()}};
   if (truth_out) *truth_out = truth;

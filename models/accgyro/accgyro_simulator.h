@@ -1,5 +1,12 @@
-// Simulated accelerometer + gyroscope logs with known parameters, following
-// the accgyro model exactly (gravity only, no linear acceleration).
+// Simulated accelerometer + gyroscope logs with known parameters. By default
+// they follow the accgyro model exactly (gravity only, no linear
+// acceleration); hand-like dynamics and outliers that the model does not
+// describe can be added to test robustness:
+//   - smooth turns: the rate rises and falls as (A/T)(1 - cos(2 pi t/T)),
+//     so the body has angular acceleration alpha;
+//   - a lever arm r (body frame, m): the sensor sits at r from the centre of
+//     rotation and measures f_b = R^T f_n + alpha x r + omega x (omega x r);
+//   - outliers: a share of accelerometer samples gets a spike N(0, s^2 I).
 //
 // Default profile: the poster's protocol — rest, then one constant-rate
 // 360 deg turn about body x, y and z, with rests between, starting level.
@@ -17,6 +24,11 @@
 //           gyroscope: {bias: [..], gain_misalignment: [[..]]}}
 //   random_truth: {gain_sigma: 0, acc_bias_sigma: 0, gyro_bias_sigma: 0}
 //     # per-run Gaussian spread added to `truth` (seeded)
+//   turn_shape: constant                              # constant | smooth
+//   lever_arm_m: [0, 0, 0]                            # body frame, m
+//   outliers: {fraction: 0, sigma: 5.0}               # share of samples; m/s^2
+//   timing_jitter: 0                                  # each step lasts dt (1 + u),
+//                                                     # u uniform in +-jitter
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_SIMULATOR_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_SIMULATOR_H_
 
@@ -50,6 +62,11 @@ struct SimulationOptions {
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   Eigen::Matrix3d gyro_gain = Eigen::Matrix3d::Identity();  ///< G in y_g = G omega + b_g + v
   double gain_sigma = 0.0, acc_bias_sigma = 0.0, gyro_bias_sigma = 0.0;
+  bool smooth_turns = false;
+  Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();  ///< m, body frame
+  double outlier_fraction = 0.0;
+  double outlier_sigma = 5.0;  ///< m/s^2 per axis
+  double timing_jitter = 0.0;  ///< irregular sampling: relative spread of the step
 
   /// The poster protocol: rest 1 s, x/y/z turns of 4 s with 1 s rests.
   static std::vector<ProfileSegment> PosterProfile();
