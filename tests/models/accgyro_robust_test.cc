@@ -1,0 +1,415 @@
+// Robust estimation on hand-held-like logs: the simulator's lever arm,
+// smooth turns and outliers; the robust weights and the calibrated motion
+// detector; and a Monte Carlo showing that the robust variant stays near its
+// clean-data accuracy where the plain Gaussian one does not.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "framework/autodiff_objective.h"
+#include "framework/robust.h"
+#include "models/accgyro/accgyro_plugin.h"
+#include "models/accgyro/accgyro_simulator.h"
+#include "models/register_models.h"
+#include "optimizers/frozen_weights.h"
+#include "optimizers/gauss_newton.h"
+
+namespace pemcal {
+namespace {
+
+using accgyro::AccGyroConfig;
+using accgyro::ProfileSegment;
+using accgyro::SimulationOptions;
+
+TEST(RobustWeight, FormulasAndTheirLimits) {
+  RobustOptions t;
+  t.loss = RobustLoss::kStudentT;
+  t.dof = 4.0;
+  EXPECT_DOUBLE_EQ(RobustWeight(t, 3.0, 3), 1.0);          // d2 = m: weight 1
+  EXPECT_DOUBLE_EQ(RobustWeight(t, 0.0, 3), 7.0 / 4.0);    // more peaked than N
+  EXPECT_NEAR(RobustWeight(t, 100.0, 3), 7.0 / 104.0, 1e-15);  // a 10-sigma spike
+  RobustOptions h;
+  h.loss = RobustLoss::kHuber;
+  h.huber_threshold = 3.0;
+  EXPECT_DOUBLE_EQ(RobustWeight(h, 8.99, 3), 1.0);
+  EXPECT_NEAR(RobustWeight(h, 36.0, 3), 0.5, 1e-15);       // d = 6 = 2c
+  EXPECT_DOUBLE_EQ(RobustWeight(RobustOptions{}, 1e6, 3), 1.0);  // gaussian
+  // Student-t tends to the Gaussian as nu grows.
+  t.dof = 1e9;
+  EXPECT_NEAR(RobustWeight(t, 50.0, 3), 1.0, 1e-6);
+}
+
+SimulationOptions Quiet() {
+  SimulationOptions o;
+  o.acc_sigma = 0.0;
+  o.gyro_sigma = 0.0;
+  return o;
+}
+
+// The centripetal acceleration points from the sensor to the centre of
+// rotation: with r along +y and a turn about z, the sensor reads -w^2 r on y.
+// A sign error (or omega x r x omega) would read +w^2 r.
+TEST(RobustSimulator, LeverArmAddsCentripetalAccelerationTowardsTheCentre) {
+  SimulationOptions o = Quiet();
+  o.profile = {{1.0, -1, 0.0}, {2.0, 2, M_PI}};  // half a turn about z in 2 s
+  o.lever_arm = Eigen::Vector3d(0.0, 0.1, 0.0);
+  const Sequence s = accgyro::Simulate(o, 1, nullptr);
+  const double w = M_PI / 2.0;
+  const int k = 150;  // inside the turn
+  EXPECT_NEAR(s.acc[k].y(), -w * w * 0.1, 1e-12);
+  EXPECT_NEAR(s.acc[k].x(), 0.0, 1e-12);  // constant rate: no tangential part
+  EXPECT_NEAR(s.acc[k].z(), o.gravity, 1e-12);
+  EXPECT_NEAR(s.acc[50].y(), 0.0, 1e-15);  // at rest
+}
+
+// A smooth turn ends at its angle and has angular acceleration alpha: the
+// tangential term alpha x r. After a smooth +90 deg turn about x from level,
+// gravity in the body frame is f_b = R^T (0,0,g) = (0, g, 0).
+TEST(RobustSimulator, SmoothTurnEndsAtItsAngleWithTangentialAcceleration) {
+  SimulationOptions o = Quiet();
+  o.smooth_turns = true;
+  o.profile = {{0.5, -1, 0.0}, {1.0, 0, M_PI / 2.0}, {0.5, -1, 0.0}};
+  o.lever_arm = Eigen::Vector3d(0.0, 0.0, 0.2);
+  const Sequence s = accgyro::Simulate(o, 1, nullptr);
+  const Eigen::Vector3d last = s.acc.back();
+  EXPECT_NEAR(last.x(), 0.0, 1e-9);
+  EXPECT_NEAR(last.y(), o.gravity, 1e-9);
+  EXPECT_NEAR(last.z(), 0.0, 1e-9);
+  // At a quarter of the turn the rate is (A/T)(1 - cos(pi/2)) = A/T and
+  // alpha = (A/T)(2 pi/T): tangential alpha x r with r = 0.2 z, about x is
+  // (alpha, 0, 0) x (0, 0, 0.2) = (0, -0.2 alpha, 0) on top of gravity and
+  // the centripetal -w^2 r along z.
+  const int k = 50 + 25;
+  const double A = M_PI / 2.0, T = 1.0, w = A / T, alpha = A / T * 2.0 * M_PI / T;
+  SimulationOptions no_arm = o;
+  no_arm.lever_arm.setZero();
+  const Sequence s0 = accgyro::Simulate(no_arm, 1, nullptr);
+  const Eigen::Vector3d dyn = s.acc[k] - s0.acc[k];
+  EXPECT_NEAR(dyn.y(), -0.2 * alpha, 1e-9);
+  EXPECT_NEAR(dyn.z(), -w * w * 0.2, 1e-9);
+  EXPECT_NEAR(dyn.x(), 0.0, 1e-12);
+}
+
+TEST(RobustSimulator, OutliersHitTheirShareOfSamplesAndNothingElse) {
+  SimulationOptions o;  // noisy: outliers must not shift the other samples
+  o.profile = SimulationOptions::PosterProfile();
+  SimulationOptions dirty = o;
+  dirty.outlier_fraction = 0.05;
+  dirty.outlier_sigma = 5.0;
+  const Sequence a = accgyro::Simulate(o, 7, nullptr), b = accgyro::Simulate(dirty, 7, nullptr);
+  ASSERT_EQ(a.size(), b.size());
+  int hit = 0;
+  for (int k = 0; k < a.size(); ++k) {
+    hit += (a.acc[k] - b.acc[k]).norm() > 0.0;
+    EXPECT_EQ(a.gyro[k], b.gyro[k]);
+  }
+  // Binomial(n, 0.05): mean 0.05 n, s.d. sqrt(0.0475 n); 4 s.d. either way.
+  const double n = a.size(), sd = std::sqrt(0.0475 * n);
+  EXPECT_NEAR(hit, 0.05 * n, 4.0 * sd);
+}
+
+// A hand-held protocol: 2 s rests between smooth 90 deg turns of 1.5 s that
+// put gravity along +-x, +-y and +-z; MEMS-like noise. The information on D
+// and b_a is in the rests at many attitudes, as in a real hand-held log.
+SimulationOptions HandHeld(double lever_arm_m, double outlier_fraction) {
+  SimulationOptions o;
+  o.acc_sigma = 0.02;
+  o.gyro_sigma = 0.002;
+  o.smooth_turns = true;
+  const double q = M_PI / 2.0;
+  o.profile.push_back({3.0, -1, 0.0});
+  auto turn = [&](int axis, int times) {
+    for (int i = 0; i < times; ++i) {
+      o.profile.push_back({1.5, axis, q});
+      o.profile.push_back({2.0, -1, 0.0});
+    }
+  };
+  turn(0, 4);
+  turn(1, 4);
+  turn(0, 1);
+  turn(2, 4);
+  o.gain << 1.02, 0.01, -0.005, 0.0, 0.98, 0.008, 0.0, 0.0, 1.01;
+  o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
+  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
+  // The lever arm's direction is fixed; its length is the experiment's knob.
+  o.lever_arm = lever_arm_m * Eigen::Vector3d(0.6, 0.48, 0.64);
+  o.outlier_fraction = outlier_fraction;
+  o.outlier_sigma = 2.0;  // 100 sigma of the accelerometer noise
+  return o;
+}
+
+AccGyroConfig Gaussian() {
+  AccGyroConfig c;
+  c.stationary.window_s = 0.5;
+  return c;
+}
+
+AccGyroConfig Robust(RobustLoss loss) {
+  AccGyroConfig c = Gaussian();
+  c.motion_accel_sigma = 1.0;
+  c.calibrated_motion_detector = true;
+  c.robust.loss = loss;
+  return c;
+}
+
+struct Fit {
+  Eigen::Matrix3d D;
+  Eigen::Vector3d b_a;
+  Eigen::VectorXd theta;
+  std::shared_ptr<accgyro::AccGyroFilter> filter;
+  FrozenWeightsSummary summary;
+};
+
+Fit Calibrate(const SimulationOptions& sim, std::uint64_t seed, const AccGyroConfig& config,
+              accgyro::SimulatedTruth* truth) {
+  auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, seed, truth));
+  AccGyroConfig c = config;
+  c.gravity = sim.gravity;
+  ModelRegistry registry("model");
+  RegisterBuiltinModels(&registry);
+  const std::unique_ptr<ModelPlugin> plugin = registry.Create("accgyro");
+  std::unique_ptr<CalibrationProblem> problem = plugin->CreateProblem(c, log);
+  const std::unique_ptr<Objective> objective = problem->MakeObjective(DerivativeMethod::kAutoDiff);
+  Eigen::VectorXd x = problem->layout().FreeValues();
+  Fit fit;
+  fit.summary =
+      MinimizeWithFrozenWeights(*problem, GaussNewtonOptimizer(), *objective, &x, nullptr);
+  EXPECT_TRUE(fit.summary.summary.IsUsable()) << fit.summary.summary.BriefReport();
+  fit.theta = problem->layout().Expand(x);
+  fit.D = accgyro::GainOf(fit.theta);
+  fit.b_a = fit.theta.segment<3>(accgyro::kAccBiasOffset);
+  return fit;
+}
+
+// Theta at the simulated truth of D and b_a, the rest estimates elsewhere.
+Eigen::VectorXd TruthTheta(const accgyro::AccGyroSetup& setup, const accgyro::SimulatedTruth& t) {
+  Eigen::VectorXd theta = setup.layout.values();
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> D = t.gain;
+  theta.segment<9>(accgyro::kGainOffset) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(D.data());
+  theta.segment<3>(accgyro::kAccBiasOffset) = t.acc_bias;
+  return theta;
+}
+
+// The Student-t weights find the injected spikes: on a log with 3 % outliers
+// of 100 sigma, at the truth, nearly every spiked sample gets weight below
+// 1/2 and almost no clean sample does (a clean 3-vector has d2 > 10 with
+// probability 2 %, and w < 1/2 needs d2 > 10 for nu = 4).
+TEST(RobustWeights, StudentTSetsTheSpikesAside) {
+  const SimulationOptions dirty = HandHeld(0.0, 0.03);
+  SimulationOptions clean = dirty;
+  clean.outlier_fraction = 0.0;
+  accgyro::SimulatedTruth truth;
+  const Sequence a = accgyro::Simulate(clean, 3, nullptr);
+  auto log = std::make_shared<const Sequence>(accgyro::Simulate(dirty, 3, &truth));
+  AccGyroConfig c = Robust(RobustLoss::kStudentT);
+  c.motion_accel_sigma = 0.0;  // the weights alone
+  c.gravity = dirty.gravity;
+  accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(c, log);
+  const Eigen::VectorXd theta = TruthTheta(setup, truth);
+  // Twice: the second pass runs the filter with the spikes already set aside.
+  accgyro::RefreezeAccGyro(c, theta, setup.filter.get());
+  accgyro::RefreezeAccGyro(c, theta, setup.filter.get());
+  const std::vector<double>& scale = setup.filter->noise_scale;
+  const Sequence& b = *log;
+  ASSERT_EQ(static_cast<int>(scale.size()), b.size());
+  int spikes = 0, found = 0, clean_samples = 0, false_alarms = 0;
+  for (int k = 1; k < b.size(); ++k) {
+    const bool spike = (a.acc[k] - b.acc[k]).norm() > 0.5;  // 25 sigma
+    const bool low = scale[k] > 2.0;
+    spikes += spike;
+    found += spike && low;
+    clean_samples += !spike;
+    false_alarms += !spike && low;
+  }
+  ASSERT_GT(spikes, 50);
+  EXPECT_GT(found, 0.95 * spikes) << found << " of " << spikes;
+  EXPECT_LT(false_alarms, 0.04 * clean_samples) << false_alarms << " of " << clean_samples;
+}
+
+// The calibrated motion detector flags the turns and leaves the middle of the
+// rests alone.
+TEST(RobustWeights, CalibratedMotionDetectorFlagsTurnsNotRests) {
+  const SimulationOptions sim = HandHeld(0.1, 0.0);
+  accgyro::SimulatedTruth truth;
+  auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, 5, &truth));
+  AccGyroConfig c = Robust(RobustLoss::kGaussian);
+  c.gravity = sim.gravity;
+  accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(c, log);
+  const Eigen::VectorXd theta = TruthTheta(setup, truth);
+  const std::vector<char> mask = accgyro::MotionMask(c, *setup.filter, theta);
+  // Walk the profile: turn samples must be flagged except the first and last
+  // 5 % of the turn (rate below threshold), rest samples more than half a
+  // window from a turn must not be.
+  int k = 0, missed = 0, turn_samples = 0, wrong = 0, rest_samples = 0;
+  const int half = 25 + 1;
+  for (const ProfileSegment& seg : sim.profile) {
+    const int steps = static_cast<int>(std::lround(seg.duration_s * sim.sample_rate_hz));
+    for (int s = 0; s < steps; ++s, ++k) {
+      if (seg.axis >= 0 && s > 0.05 * steps && s < 0.95 * steps) {
+        ++turn_samples;
+        missed += !mask[k];
+      } else if (seg.axis < 0 && s > half && s < steps - half) {
+        ++rest_samples;
+        wrong += mask[k];
+      }
+    }
+  }
+  EXPECT_EQ(missed, 0) << "of " << turn_samples;
+  EXPECT_EQ(wrong, 0) << "of " << rest_samples;
+}
+
+// Irregular sampling and a log in two parts: with every step's own T and
+// each part filtered on its own (sharing the parameters), a noise-free log is
+// recovered exactly. The same samples with the time stamps replaced by a
+// regular grid (the mirror mistake: one nominal T for every step) are not.
+Eigen::VectorXd FitNoiseFree(const Sequence& seq, const accgyro::SimulatedTruth& truth,
+                             const SimulationOptions& sim) {
+  AccGyroConfig c = Gaussian();
+  c.gravity = sim.gravity;
+  // Integrate every step: a smooth turn starts at zero rate, so holding the
+  // attitude over the detected rests would drop the first few samples of
+  // slow rotation (about 1e-6 of error here) and blur what is tested.
+  c.hold_attitude_at_rest = false;
+  auto log = std::make_shared<const Sequence>(seq);
+  accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(c, log);
+  Eigen::VectorXd theta = setup.layout.values();
+  const Eigen::VectorXd known = accgyro::PackTheta(
+      truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 1e-10,
+      Eigen::Matrix3d::Identity() * 1e-12);
+  theta.segment(accgyro::kGyroBiasOffset, 3) = known.segment(accgyro::kGyroBiasOffset, 3);
+  theta.segment(accgyro::kAccNoiseLogSdOffset, 12) = known.segment(accgyro::kAccNoiseLogSdOffset, 12);
+  setup.layout.set_values(theta);
+  auto cost = std::make_shared<accgyro::AccGyroCost>(setup.filter);
+  AutoDiffObjective<accgyro::AccGyroCost> objective(cost, setup.layout);
+  Eigen::VectorXd x = setup.layout.FreeValues();
+  GaussNewtonOptions options;
+  options.max_iterations = 30;
+  const Summary summary = GaussNewtonOptimizer(options).Minimize(objective, &x);
+  EXPECT_TRUE(summary.IsUsable()) << summary.BriefReport();
+  EXPECT_EQ(static_cast<int>(setup.filter->parts.size()), static_cast<int>(seq.parts.size()));
+  return x - setup.layout.FreeValues(known);
+}
+
+TEST(RobustRecordings, IrregularSamplingAndTimeJumpsAreRecoveredExactly) {
+  SimulationOptions sim = HandHeld(0.0, 0.0);
+  sim.acc_sigma = 0.0;
+  sim.gyro_sigma = 0.0;
+  sim.timing_jitter = 0.3;  // steps of 7-13 ms
+  accgyro::SimulatedTruth truth;
+  Sequence seq = accgyro::Simulate(sim, 11, &truth);
+  // A 30 s jump in the middle of the rest after the sixth turn (22.5-24 s):
+  // two parts, the second starting at rest.
+  const int jump = static_cast<int>((3.0 + 5 * 3.5 + 1.5 + 1.0) * sim.sample_rate_hz);
+  for (int k = jump; k < seq.size(); ++k) seq.t[k] += 30.0;
+  seq.SplitParts(5.0);
+  ASSERT_EQ(seq.parts.size(), 2u);
+  const Eigen::VectorXd error = FitNoiseFree(seq, truth, sim);
+  EXPECT_LT(error.cwiseAbs().maxCoeff(), 1e-7) << error.transpose();
+
+  Sequence regular = seq;
+  for (int k = 0; k < regular.size(); ++k) regular.t[k] = k / sim.sample_rate_hz;
+  for (int k = jump; k < regular.size(); ++k) regular.t[k] += 30.0;
+  regular.SplitParts(5.0);
+  const Eigen::VectorXd wrong = FitNoiseFree(regular, truth, sim);
+  EXPECT_GT(wrong.cwiseAbs().maxCoeff(), 1e-4) << wrong.transpose();
+}
+
+double Rmse(const std::vector<double>& squared_errors) {
+  double sum = 0.0;
+  for (double e : squared_errors) sum += e;
+  return std::sqrt(sum / std::max<std::size_t>(1, squared_errors.size()));
+}
+
+struct McResult {
+  double d_rmse = 0.0, b_rmse = 0.0;
+};
+
+McResult MonteCarlo(const SimulationOptions& sim, const AccGyroConfig& config, int runs) {
+  std::vector<double> de, be;
+  for (int r = 0; r < runs; ++r) {
+    accgyro::SimulatedTruth truth;
+    const Fit fit = Calibrate(sim, 1000 + r, config, &truth);
+    for (int i = 0; i < 9; ++i) {
+      const double e = fit.D.data()[i] - truth.gain.data()[i];
+      de.push_back(e * e);
+    }
+    for (int i = 0; i < 3; ++i) {
+      const double e = fit.b_a[i] - truth.acc_bias[i];
+      be.push_back(e * e);
+    }
+  }
+  return {Rmse(de), Rmse(be)};
+}
+
+int Runs() {
+  const char* env = std::getenv("PEMCAL_ROBUST_MC_RUNS");
+  return env ? std::max(1, std::atoi(env)) : 8;
+}
+
+// The robustness experiment (README "Robust estimation"): hand-held logs
+// with a lever arm of 0.05-0.15 m and 1-5 % outliers. The robust variant
+// (Student-t weights with the calibrated motion inflation) keeps its RMSE of
+// D and b_a within 2x of its own clean-data RMSE in every condition; the plain
+// Gaussian variant's grows past 2x with the 0.1 m lever arm and with outliers.
+// 8 runs per cell by default (PEMCAL_ROBUST_MC_RUNS for more): the RMSE over
+// 8 x 9 entries has a relative s.d. of about 1/sqrt(2 x 72) = 8 %, small
+// against the factors tested.
+TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
+  const int runs = Runs();
+  struct Condition {
+    const char* name;
+    double arm, outliers;
+  };
+  const Condition conditions[] = {{"clean", 0.0, 0.0},          {"lever arm 0.05 m", 0.05, 0.0},
+                                  {"lever arm 0.10 m", 0.10, 0.0}, {"lever arm 0.15 m", 0.15, 0.0},
+                                  {"outliers 1 %", 0.0, 0.01},      {"outliers 5 %", 0.0, 0.05},
+                                  {"0.10 m and 5 %", 0.10, 0.05}};
+  struct Variant {
+    const char* name;
+    AccGyroConfig config;
+  };
+  // The asserted pair first; with PEMCAL_ROBUST_MC_RUNS set (the README's
+  // table) the other two variants are run as well.
+  std::vector<Variant> variants = {{"gaussian", Gaussian()},
+                                   {"student_t + motion inflation", Robust(RobustLoss::kStudentT)}};
+  if (std::getenv("PEMCAL_ROBUST_MC_RUNS")) {
+    variants.push_back({"gaussian + motion inflation", Robust(RobustLoss::kGaussian)});
+    variants.push_back({"huber + motion inflation", Robust(RobustLoss::kHuber)});
+  }
+  const int nv = static_cast<int>(variants.size());
+  std::vector<McResult> clean(nv);
+  std::printf("%d runs per cell; RMSE of D (dimensionless) / b_a (m/s^2)\n", runs);
+  std::printf("%-18s", "condition");
+  for (const Variant& v : variants) std::printf(" | %-29s", v.name);
+  std::printf("\n");
+  for (const Condition& cond : conditions) {
+    std::printf("%-18s", cond.name);
+    const SimulationOptions sim = HandHeld(cond.arm, cond.outliers);
+    for (int v = 0; v < nv; ++v) {
+      const McResult r = MonteCarlo(sim, variants[v].config, runs);
+      if (cond.arm == 0.0 && cond.outliers == 0.0) clean[v] = r;
+      std::printf(" | %.5f / %.5f (%.1fx %.1fx)", r.d_rmse, r.b_rmse, r.d_rmse / clean[v].d_rmse,
+                  r.b_rmse / clean[v].b_rmse);
+      const bool robust = v == 1;
+      if (robust) {
+        EXPECT_LT(r.d_rmse, 2.0 * clean[v].d_rmse) << cond.name;
+        EXPECT_LT(r.b_rmse, 2.0 * clean[v].b_rmse) << cond.name;
+      }
+      const bool gaussian = v == 0;
+      if (gaussian && (cond.arm >= 0.1 || cond.outliers >= 0.05)) {
+        EXPECT_GT(std::max(r.d_rmse / clean[v].d_rmse, r.b_rmse / clean[v].b_rmse), 2.0)
+            << cond.name;
+      }
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+}  // namespace pemcal
