@@ -40,6 +40,16 @@ class AutoDiffObjective : public Objective {
 
   bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
                 Eigen::MatrixXd* fisher) const override {
+    // The last evaluation with the Fisher information is remembered: an
+    // optimizer ends at a point where it has evaluated it, and the
+    // uncertainty step then asks for the same point again (a whole filter
+    // pass on a long log).
+    if (fisher && memo_valid_ && x.size() == memo_x_.size() && x == memo_x_) {
+      *cost = memo_cost_;
+      if (gradient) *gradient = memo_gradient_;
+      *fisher = memo_fisher_;
+      return true;
+    }
     Count(gradient != nullptr, fisher != nullptr);
     const Eigen::VectorXd theta = layout_.Expand(x);
     if (!gradient && !fisher) {
@@ -47,16 +57,36 @@ class AutoDiffObjective : public Objective {
       return cost_->Evaluate(theta.data(), cost, sink);
     }
     const int n = NumParameters();
-    if (n <= 6) return EvaluateJet<6>(theta, cost, gradient, fisher);
-    if (n <= 12) return EvaluateJet<12>(theta, cost, gradient, fisher);
-    if (n <= 16) return EvaluateJet<16>(theta, cost, gradient, fisher);
-    if (n <= 24) return EvaluateJet<24>(theta, cost, gradient, fisher);
-    if (n <= 32) return EvaluateJet<32>(theta, cost, gradient, fisher);
-    if (n <= kMaxAutoDiffParameters) {
-      return EvaluateJet<kMaxAutoDiffParameters>(theta, cost, gradient, fisher);
+    Eigen::VectorXd g;
+    Eigen::MatrixXd F;
+    bool ok = false;
+    if (n <= 6) {
+      ok = EvaluateJet<6>(theta, cost, &g, fisher ? &F : nullptr);
+    } else if (n <= 12) {
+      ok = EvaluateJet<12>(theta, cost, &g, fisher ? &F : nullptr);
+    } else if (n <= 16) {
+      ok = EvaluateJet<16>(theta, cost, &g, fisher ? &F : nullptr);
+    } else if (n <= 24) {
+      ok = EvaluateJet<24>(theta, cost, &g, fisher ? &F : nullptr);
+    } else if (n <= 32) {
+      ok = EvaluateJet<32>(theta, cost, &g, fisher ? &F : nullptr);
+    } else if (n <= kMaxAutoDiffParameters) {
+      ok = EvaluateJet<kMaxAutoDiffParameters>(theta, cost, &g, fisher ? &F : nullptr);
+    }  // else: callers check NumParameters() against kMaxAutoDiffParameters
+    if (!ok) return false;
+    if (gradient) *gradient = g;
+    if (fisher) {
+      *fisher = F;
+      memo_valid_ = true;
+      memo_x_ = x;
+      memo_cost_ = *cost;
+      memo_gradient_ = std::move(g);
+      memo_fisher_ = std::move(F);
     }
-    return false;  // callers check NumParameters() against kMaxAutoDiffParameters
+    return true;
   }
+
+  void ForgetCache() const override { memo_valid_ = false; }
 
  private:
   template <int N>
@@ -86,6 +116,11 @@ class AutoDiffObjective : public Objective {
   std::shared_ptr<const Cost> cost_;
   ParameterLayout layout_;
   std::vector<int> free_;
+  // The last evaluation with the Fisher information (see Evaluate).
+  mutable bool memo_valid_ = false;
+  mutable Eigen::VectorXd memo_x_, memo_gradient_;
+  mutable double memo_cost_ = 0.0;
+  mutable Eigen::MatrixXd memo_fisher_;
 };
 
 }  // namespace pemcal

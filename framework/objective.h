@@ -30,6 +30,11 @@ class Objective {
                         Eigen::MatrixXd* fisher) const = 0;
   /// Whether Evaluate can fill `fisher`.
   virtual bool HasCurvature() const { return true; }
+  /// An objective may remember its last evaluation (the Fisher at an
+  /// optimizer's final x is asked for again by the uncertainty step). Called
+  /// when the data behind it change (refrozen weights), so that the memory
+  /// is not reused.
+  virtual void ForgetCache() const {}
 
   const EvaluationCounts& counts() const { return counts_; }
   void ResetCounts() const { counts_ = EvaluationCounts(); }

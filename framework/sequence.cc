@@ -25,6 +25,20 @@ double Sequence::MedianPeriod() const {
   return dts[dts.size() / 2];
 }
 
+Sequence Sequence::Head(int n) const {
+  Sequence out;
+  out.source = source;
+  n = std::max(0, std::min(n, size()));
+  out.t.assign(t.begin(), t.begin() + n);
+  out.acc.assign(acc.begin(), acc.begin() + n);
+  out.gyro.assign(gyro.begin(), gyro.begin() + n);
+  if (!mag.empty()) out.mag.assign(mag.begin(), mag.begin() + n);
+  for (const SampleRange& p : parts) {
+    if (p.begin < n) out.parts.push_back({p.begin, std::min(p.end, n)});
+  }
+  return out;
+}
+
 void Sequence::SplitParts(double gap_factor) {
   parts.clear();
   if (t.empty()) return;

@@ -39,6 +39,8 @@ struct Sequence {
   double MedianPeriod() const;
   /// Splits into parts wherever the step exceeds gap_factor * median period.
   void SplitParts(double gap_factor);
+  /// The first n samples (all when n >= size()), parts clipped to them.
+  Sequence Head(int n) const;
 };
 
 /// Units of the numbers in a log file; each is the factor to SI.

@@ -13,6 +13,7 @@
 #include "framework/autodiff_objective.h"
 #include "framework/error.h"
 #include "framework/identifiability.h"
+#include "optimizers/frozen_weights.h"
 
 namespace pemcal {
 
@@ -60,6 +61,8 @@ OptimizerChoice ParseOptimizerSection(const ConfigNode& section) {
       section.GetChoice("derivatives", "autodiff", {"autodiff", "numeric"}) == "numeric"
           ? DerivativeMethod::kNumeric
           : DerivativeMethod::kAutoDiff;
+  choice.warm_start_samples =
+      section.GetInt("warm_start_samples", choice.warm_start_samples, 0, 1 << 30);
   if (!Optimizers().Has(choice.name)) {
     section.AddError("name", Optimizers().UnknownMessage(choice.name));
   } else {
@@ -117,6 +120,36 @@ void CheckNotAnInput(const std::string& output, const std::string& what,
   }
 }
 
+// Continuation for long logs: each full-log iteration is a filter pass over
+// every sample, so the first iterations, which only need to get near the
+// optimum, run on the log's head instead. The full fit then starts there and
+// typically needs one or two iterations; its own convergence tests decide,
+// so the estimate is the full log's. Any failure of the head fit (e.g. the
+// head has no rest) just leaves the usual start.
+void WarmStart(const ModelChoice& model, const OptimizerChoice& opt, const Sequence& log,
+               const ConfigNode& cfg, Eigen::VectorXd* x, std::ostream* out) {
+  const int n = opt.warm_start_samples;
+  if (n <= 0 || log.size() <= 4 * static_cast<long>(n)) return;
+  try {
+    auto head = std::make_shared<const Sequence>(log.Head(n));
+    const std::unique_ptr<CalibrationProblem> problem = CreateCalibrationProblem(model, head, cfg);
+    const std::unique_ptr<Objective> objective = problem->MakeObjective(opt.derivatives);
+    Eigen::VectorXd xh = problem->layout().FreeValues();
+    if (xh.size() != x->size()) return;
+    opt.optimizer->set_log(nullptr);
+    const FrozenWeightsSummary s =
+        MinimizeWithFrozenWeights(*problem, *opt.optimizer, *objective, &xh, nullptr);
+    if (!s.summary.IsUsable()) return;
+    *x = xh;
+    if (out) {
+      *out << "warm start: the first " << n << " samples, " << s.summary.iterations
+           << " iterations in " << s.summary.wall_time_s << " s\n";
+    }
+  } catch (const Error& e) {
+    if (out) *out << "warm start skipped (" << e.what() << ")\n";
+  }
+}
+
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log) {
   const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
   const ConfigNode data = cfg.Section("data");
@@ -167,8 +200,12 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
 
   const std::unique_ptr<Objective> objective = out.problem->MakeObjective(derivatives);
   Eigen::VectorXd x = layout.FreeValues();
+  WarmStart(model, opt, *out.log, cfg, &x, log);
   optimizer->set_log(log);
-  out.summary = optimizer->Minimize(*objective, &x);
+  // One minimisation, or several with refrozen robust weights / motion mask.
+  const FrozenWeightsSummary refit =
+      MinimizeWithFrozenWeights(*out.problem, *optimizer, *objective, &x, log);
+  out.summary = refit.summary;
   if (log) *log << out.summary.BriefReport() << "\n";
   if (!out.summary.IsUsable()) {
     throw Error(data_path + ": no usable estimate: " + ToString(out.summary.termination) + " (" +
@@ -176,11 +213,16 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   out.theta = layout.Expand(x);
 
-  // Uncertainty from the Fisher information at the estimate (autodiff).
-  const std::unique_ptr<Objective> exact = out.problem->MakeObjective(DerivativeMethod::kAutoDiff);
+  // Uncertainty from the Fisher information at the estimate (autodiff; the
+  // autodiff objective remembers it when the optimizer ended there).
+  std::unique_ptr<Objective> autodiff_for_fisher;
+  if (derivatives != DerivativeMethod::kAutoDiff) {
+    autodiff_for_fisher = out.problem->MakeObjective(DerivativeMethod::kAutoDiff);
+  }
+  const Objective& exact = autodiff_for_fisher ? *autodiff_for_fisher : *objective;
   double cost;
   Eigen::VectorXd g;
-  if (!exact->Evaluate(x, &cost, &g, &out.fisher)) {
+  if (!exact.Evaluate(x, &cost, &g, &out.fisher)) {
     throw Error(data_path + ": the Fisher information cannot be evaluated at the estimate");
   }
   const std::vector<std::string> entries = layout.FreeEntryNames();
@@ -202,6 +244,10 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("sample_rate_hz", period > 0 ? 1.0 / period : 0.0);
   result.Set("data", data_path);
   result.SetAll("", out.problem->Extras());
+  if (out.problem->MaxOuterIterations() > 0) {
+    result.Set("robust.outer_iterations", static_cast<double>(refit.outer_iterations));
+    result.SetBool("robust.weights_converged", refit.weights_converged);
+  }
   result.SetAll("parameters", out.problem->Report(out.theta));
   result.SetMap("standard_errors");
   if (out.fisher_invertible) result.SetAll("standard_errors", StandardErrors(layout, out.covariance));

@@ -91,6 +91,9 @@ struct OptimizerChoice {
   std::string name;
   DerivativeMethod derivatives = DerivativeMethod::kAutoDiff;
   std::unique_ptr<Optimizer> optimizer;
+  /// Logs longer than 4x this many samples are first fitted on their first
+  /// warm_start_samples samples; that estimate starts the full fit (0: off).
+  int warm_start_samples = 200000;
 };
 OptimizerChoice ParseOptimizerSection(const ConfigNode& section);
 
