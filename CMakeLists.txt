@@ -22,6 +22,7 @@ find_package(yaml-cpp 0.6 REQUIRED)
 find_package(CLI11 2.0 REQUIRED)
 
 include(cmake/pemcal_helpers.cmake)
+include(cmake/pemcal_sanitizers.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(models)
@@ -38,4 +39,8 @@ endif()
 if(PEMCAL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(PEMCAL_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

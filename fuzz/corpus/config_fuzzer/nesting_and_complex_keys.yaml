@@ -1,0 +1,6 @@
+model:
+  name: accgyro
+  free: [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[x]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]
+? [complex, key]
+: value
+"": empty key

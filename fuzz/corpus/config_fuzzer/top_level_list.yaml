@@ -1,0 +1,2 @@
+- not a map
+- at the top
