@@ -9,9 +9,9 @@
 //
 // Speed: L^-1 is formed once per sample, and the whitening works on whole
 // rows of N lanes (one row per entry of e or S) instead of one lane at a
-// time. The rows of several samples are buffered and folded into the lower
-// triangle of the sum by one symmetric rank-k update, which is much cheaper
-// than one small product per sample.
+// time. The rows of several samples are buffered and folded into the sum by
+// one fixed-size product, which is much cheaper than one small product per
+// sample.
 #ifndef PEMCAL_FRAMEWORK_FISHER_SINK_H_
 #define PEMCAL_FRAMEWORK_FISHER_SINK_H_
 
@@ -91,7 +91,6 @@ class FisherSink {
 
   const Eigen::Matrix<double, N, N>& fisher() const {
     Flush();
-    fisher_.template triangularView<Eigen::StrictlyUpper>() = fisher_.transpose();
     return fisher_;
   }
 
@@ -101,9 +100,11 @@ class FisherSink {
 
   void Flush() const {
     if (used_ == 0) return;
-    // Only the lower triangle is accumulated (a symmetric rank-k update);
-    // fisher() mirrors it.
-    fisher_.template selfadjointView<Eigen::Lower>().rankUpdate(buffer_.topRows(used_).transpose());
+    // A fixed-size coefficient-wise product: at these sizes (N x 72 rows)
+    // Eigen's general matrix kernel spends more on packing than on the
+    // arithmetic. Unused rows of a partial buffer are zeroed first.
+    if (used_ < kBufferRows) buffer_.bottomRows(kBufferRows - used_).setZero();
+    fisher_.noalias() += buffer_.transpose().lazyProduct(buffer_);
     used_ = 0;
   }
 

@@ -1,6 +1,7 @@
 #include "framework/sequence.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <string_view>
 #include <sstream>
 
 #include "framework/atomic_file.h"
@@ -62,21 +64,38 @@ void Sequence::SplitParts(double gap_factor) {
 
 namespace {
 
+// What surrounds a field's text: blanks, a stray carriage return, quotes.
+constexpr const char* kBlank = " \t\r\"";
+
 std::string Trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\"");
+  const auto b = s.find_first_not_of(kBlank);
   if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\"");
+  const auto e = s.find_last_not_of(kBlank);
   return s.substr(b, e - b + 1);
 }
 
-std::vector<std::string> SplitFields(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream ss(line);
-  while (std::getline(ss, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
+// The comma-separated fields of a line, as views into it (this runs once
+// per line of logs with millions of lines: no copies).
+void SplitFieldsInto(const std::string& line, std::vector<std::string_view>* out) {
+  out->clear();
+  const std::string_view view(line);
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = view.find(',', begin);
+    const std::size_t end = comma == std::string_view::npos ? view.size() : comma;
+    out->push_back(view.substr(begin, end - begin));
+    if (comma == std::string_view::npos) break;
+    begin = comma + 1;
+  }
 }
+
+std::vector<std::string> SplitFields(const std::string& line) {
+  std::vector<std::string_view> views;
+  SplitFieldsInto(line, &views);
+  return std::vector<std::string>(views.begin(), views.end());
+}
+
+bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '"'; }
 
 struct Layout {
   bool euroc = false;
@@ -187,11 +206,26 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
       options.units.time_explicit ? options.units.time_to_s : (layout.euroc ? 1e-9 : 1.0);
 
   int line_no = 1;
+  std::vector<std::string_view> fields;
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (Trim(line).empty()) continue;
-    const std::vector<std::string> fields = SplitFields(line);
+    if (seq.t.empty()) {
+      // Reserve from the file size and this first data line's length (give
+      // or take the digits of later lines): growing the vectors of a long
+      // log copies them repeatedly and faults in fresh pages each time.
+      std::error_code size_ec;
+      const auto bytes = std::filesystem::file_size(path, size_ec);
+      if (!size_ec) {
+        const std::size_t estimate = std::min<std::size_t>(
+            bytes / (line.size() + 1) + 16, std::size_t{1} << 27);
+        seq.t.reserve(estimate);
+        seq.acc.reserve(estimate);
+        seq.gyro.reserve(estimate);
+      }
+    }
+    SplitFieldsInto(line, &fields);
     if (fields.size() != header.size()) {
       // Too many fields: the column of the first one the header does not have.
       const std::string column =
@@ -200,29 +234,47 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
                   std::to_string(header.size()) + " comma-separated fields as in the header, got " +
                   std::to_string(fields.size()));
     }
-    // Reads column col and converts it to SI with the factor to_si.
+    // Reads column col and converts it to SI with the factor to_si. The
+    // message prefix is built only on error: this runs for every field of
+    // logs with millions of lines.
+    auto where = [&](int col) {
+      return path + ":" + std::to_string(line_no) + ":" + std::to_string(col + 1) + ": column '" +
+             Trim(header[col]) + "'";
+    };
     auto parse = [&](int col, double to_si) {
-      const std::string f = Trim(fields[col]);
-      const char* begin = f.c_str();
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(begin, &end);
-      const std::string where =
-          path + ":" + std::to_string(line_no) + ":" + std::to_string(col + 1) + ": column '" +
-          Trim(header[col]) + "'";
-      if (f.empty() || end == begin || *end != '\0') {
-        throw Error(where + ": expected a number, got '" + f + "'");
+      const std::string_view raw = fields[col];
+      const char* begin = raw.data();
+      const char* stop = raw.data() + raw.size();
+      while (begin < stop && IsBlank(*begin)) ++begin;
+      while (stop > begin && IsBlank(stop[-1])) --stop;
+      // std::from_chars (exact, locale-free and several times faster than
+      // strtod); it takes no leading '+', and strtod handles what it calls
+      // out of range (overflow to inf, underflow to 0 or a denormal).
+      const char* digits = begin + (begin < stop && *begin == '+' && begin + 1 < stop &&
+                                    begin[1] != '-' && begin[1] != '+');
+      double v = 0.0;
+      auto [end, ec] = std::from_chars(digits, stop, v);
+      if (ec == std::errc::result_out_of_range) {
+        char* e = nullptr;
+        v = std::strtod(begin, &e);
+        end = e;
+        ec = std::errc();
       }
-      if (!std::isfinite(v)) throw Error(where + ": value '" + f + "' is not finite");
+      auto text = [&] { return std::string(begin, stop); };
+      if (begin == stop || ec != std::errc() || end != stop) {
+        throw Error(where(col) + ": expected a number, got '" + text() + "'");
+      }
+      if (!std::isfinite(v)) throw Error(where(col) + ": value '" + text() + "' is not finite");
       if (!std::isfinite(v * to_si)) {
-        throw Error(where + ": value '" + f + "' is not finite in SI units (check data.units)");
+        throw Error(where(col) + ": value '" + text() +
+                    "' is not finite in SI units (check data.units)");
       }
       return v * to_si;
     };
     const double t = parse(layout.t, time_scale);
     if (!seq.t.empty() && !(t > seq.t.back())) {
       throw Error(path + ":" + std::to_string(line_no) + ":" + std::to_string(layout.t + 1) +
-                  ": timestamp " + Trim(fields[layout.t]) +
+                  ": timestamp " + Trim(std::string(fields[layout.t])) +
                   (t == seq.t.back() ? " repeats the previous one" : " is earlier than the previous one") +
                   "; timestamps must increase strictly");
     }

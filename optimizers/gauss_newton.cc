@@ -94,6 +94,13 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
     PrintIterationRow(*log_, r0);
   }
   double lambda = 0.0;
+  // Speculation: a Gauss-Newton step near the optimum is accepted at full
+  // length, so its first trial point is evaluated with the gradient and the
+  // Fisher information at once; when it is accepted that evaluation serves
+  // the next iteration and no cost-only pass is spent on it. After a rejected
+  // full step the line search goes back to cost-only trials until a full
+  // step is accepted again.
+  bool speculate = true;
   summary.termination = TerminationType::kMaxIterations;
   summary.message = "reached max_iterations";
   for (int it = 1; it <= options_.max_iterations; ++it) {
@@ -128,7 +135,11 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         double c;
         const bool want_grad = options_.wolfe;
         Eigen::VectorXd gt;
-        const bool ok = objective.Evaluate(x_new, &c, want_grad ? &gt : nullptr, nullptr);
+        const bool speculative = speculate && e == 0;
+        const bool ok = speculative
+                            ? objective.Evaluate(x_new, &c, &gt, &fisher_new)
+                            : objective.Evaluate(x_new, &c, want_grad ? &gt : nullptr, nullptr);
+        speculate = false;  // one speculative trial per iteration at most
         if (!ok || c > cost + options_.armijo_c1 * alpha * slope) {
           hi = alpha;
         } else if (want_grad && gt.dot(delta) < options_.wolfe_c2 * slope) {
@@ -141,6 +152,10 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         } else {
           cost_new = c;
           accepted = true;
+          if (speculative) {
+            g_new = gt;
+            have_derivatives_at_new = true;
+          }
           break;
         }
         alpha = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * alpha;
@@ -173,13 +188,13 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       }
       break;
     }
-    if (!objective.Evaluate(x_new, &cost_new, &g_new, &fisher_new)) {
+    speculate = have_derivatives_at_new;  // the full step was accepted at once
+    if (!have_derivatives_at_new &&
+        !objective.Evaluate(x_new, &cost_new, &g_new, &fisher_new)) {
       summary.termination = TerminationType::kNumericalFailure;
       summary.message = "the cost cannot be evaluated at an accepted step";
       break;
     }
-    have_derivatives_at_new = true;
-    static_cast<void>(have_derivatives_at_new);
     const double step_norm = (alpha * delta).norm();
     const double change = cost - cost_new;
     const double x_norm = x->norm();

@@ -93,7 +93,7 @@ struct OptimizerChoice {
   std::unique_ptr<Optimizer> optimizer;
   /// Logs longer than 4x this many samples are first fitted on their first
   /// warm_start_samples samples; that estimate starts the full fit (0: off).
-  int warm_start_samples = 200000;
+  int warm_start_samples = 100000;
 };
 OptimizerChoice ParseOptimizerSection(const ConfigNode& section);
 
