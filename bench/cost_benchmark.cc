@@ -116,6 +116,7 @@ void RunEvaluation(benchmark::State& state, Kind kind) {
   Eigen::VectorXd gradient;
   Eigen::MatrixXd fisher;
   auto evaluate = [&] {
+    objective->ForgetCache();  // time a whole pass, not the remembered last one
     return objective->Evaluate(p.x, &cost, want_gradient ? &gradient : nullptr,
                                want_fisher ? &fisher : nullptr);
   };
