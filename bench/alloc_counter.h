@@ -1,7 +1,12 @@
 // Heap accounting for the benchmark programs: the global operator new and
-// delete of the binary that links alloc_counter.cc count every allocation
-// and track the live and peak heap bytes, so that a benchmark can report how
-// much memory one evaluation needs (and show it does not grow with the log).
+// delete of the binary that links alloc_counter.cc count the C++ allocations
+// (every new, including those of std containers and Eigen's dynamic
+// matrices) and track the live and peak heap bytes, so that a benchmark can
+// report how much memory one evaluation needs (and show it does not grow
+// with the log). Direct calls of malloc/calloc/realloc (C libraries such as
+// yaml-cpp's or NLopt's internals) are not seen; pemcal's own code allocates
+// only through new. For the whole process's peak memory, see
+// scripts/time_process.sh (maximum resident set size).
 #ifndef PEMCAL_BENCH_ALLOC_COUNTER_H_
 #define PEMCAL_BENCH_ALLOC_COUNTER_H_
 

@@ -52,8 +52,8 @@ simulation:
 optimizer:
   name: gauss_newton              # gauss_newton (`pemcal list` shows all backends)
   derivatives: autodiff           # autodiff (exact, ceres::Jet) | numeric (finite differences, the poster's)
-  max_iterations: 50
-  line_search: armijo             # armijo | wolfe
+  max_iterations: 100
+  scaled_gradient_tolerance: 1e-3 # converged: within 1e-3 standard errors of the optimum
 
 output:
   path: ../results/accgyro_sim_result.yaml

@@ -50,8 +50,7 @@ compare:
   iteration_log: false            # true: print every backend's iteration table to stderr
   optimizers:                     # one row each; every entry is an `optimizer` section
                                   # (see `pemcal list`), plus an optional `label` for the table
-    - {name: gauss_newton, label: gauss_newton}                       # Fisher scoring, Armijo
-    - {name: gauss_newton, line_search: wolfe, label: gauss_newton_wolfe}
+    - {name: gauss_newton, label: gauss_newton}                       # Fisher scoring, trust region
     - {name: gauss_newton, derivatives: numeric, label: gauss_newton_numeric}  # finite differences
     - {name: nlopt, algorithm: LD_LBFGS}       # NLopt algorithms by NLopt's names
     - {name: nlopt, algorithm: LD_SLSQP}

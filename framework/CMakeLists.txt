@@ -5,6 +5,7 @@ add_library(pemcal_framework
   sequence.cc
   stationary.cc
   identifiability.cc
+  sandwich.cc
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)

@@ -5,24 +5,29 @@
 //   template <typename T, class Sink> bool Evaluate(const T* theta, T* V, Sink&) const;
 //   int NumParameters() const;
 // (PredictionErrorCost<Definition> is one). One Jet pass gives V, its
-// gradient and, through FisherSink, the Fisher information.
+// gradient and, through FisherSink, the Fisher information; another with
+// ScoreSink gives the outer product of the per-sample scores.
 //
 // Jet width: compile time, chosen per call as the smallest of
-// kJetWidths that holds the free parameters; unused lanes stay zero. One
-// filter pass carries all derivatives, which is cheaper than re-running the
-// filter per stride of a dynamic-width Jet.
+// kJetWidths = {6, 12, 16, 24, 32, 48} that holds the free parameters; unused
+// lanes stay zero. One filter pass carries all derivatives, which is cheaper
+// than re-running the filter per stride of a dynamic-width Jet.
 #ifndef PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 
 #include <memory>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include <ceres/jet.h>
 
+#include "framework/error.h"
 #include "framework/fisher_sink.h"
 #include "framework/objective.h"
 #include "framework/parameter_layout.h"
 #include "framework/prediction_error_cost.h"
+#include "framework/score_sink.h"
 
 namespace pemcal {
 
@@ -32,8 +37,17 @@ inline constexpr int kMaxAutoDiffParameters = 48;
 template <class Cost>
 class AutoDiffObjective : public Objective {
  public:
+  /// Throws Error when more than kMaxAutoDiffParameters parameters are free:
+  /// a configuration this objective cannot serve is refused when it is
+  /// built, rather than answered "outside the domain" at every point.
   AutoDiffObjective(std::shared_ptr<const Cost> cost, ParameterLayout layout)
-      : cost_(std::move(cost)), layout_(std::move(layout)), free_(layout_.FreeIndices()) {}
+      : cost_(std::move(cost)), layout_(std::move(layout)), free_(layout_.FreeIndices()) {
+    if (NumParameters() > kMaxAutoDiffParameters) {
+      throw Error(std::to_string(NumParameters()) + " free parameters; the automatic "
+                  "differentiation supports at most " + std::to_string(kMaxAutoDiffParameters) +
+                  "; free fewer blocks (model.free)");
+    }
+  }
 
   int NumParameters() const override { return static_cast<int>(free_.size()); }
   const ParameterLayout& layout() const { return layout_; }
@@ -56,23 +70,11 @@ class AutoDiffObjective : public Objective {
       NullSink sink;
       return cost_->Evaluate(theta.data(), cost, sink);
     }
-    const int n = NumParameters();
     Eigen::VectorXd g;
     Eigen::MatrixXd F;
-    bool ok = false;
-    if (n <= 6) {
-      ok = EvaluateJet<6>(theta, cost, &g, fisher ? &F : nullptr);
-    } else if (n <= 12) {
-      ok = EvaluateJet<12>(theta, cost, &g, fisher ? &F : nullptr);
-    } else if (n <= 16) {
-      ok = EvaluateJet<16>(theta, cost, &g, fisher ? &F : nullptr);
-    } else if (n <= 24) {
-      ok = EvaluateJet<24>(theta, cost, &g, fisher ? &F : nullptr);
-    } else if (n <= 32) {
-      ok = EvaluateJet<32>(theta, cost, &g, fisher ? &F : nullptr);
-    } else if (n <= kMaxAutoDiffParameters) {
-      ok = EvaluateJet<kMaxAutoDiffParameters>(theta, cost, &g, fisher ? &F : nullptr);
-    }  // else: callers check NumParameters() against kMaxAutoDiffParameters
+    const bool ok = WithJetWidth([&](auto width) {
+      return EvaluateJet<decltype(width)::value>(theta, cost, &g, fisher ? &F : nullptr);
+    });
     if (!ok) return false;
     if (gradient) *gradient = g;
     if (fisher) {
@@ -86,17 +88,59 @@ class AutoDiffObjective : public Objective {
     return true;
   }
 
+  /// One Jet pass with ScoreSink (framework/score_sink.h); the memory of
+  /// Evaluate is neither used nor changed.
+  bool ScoreOuterProduct(const Eigen::VectorXd& x, Eigen::MatrixXd* J) const override {
+    const Eigen::VectorXd theta = layout_.Expand(x);
+    const int n = NumParameters();
+    return WithJetWidth([&](auto width) {
+      constexpr int N = decltype(width)::value;
+      std::vector<ceres::Jet<double, N>> th = SeedJets<N>(theta);
+      ceres::Jet<double, N> V;
+      ScoreSink<N> sink;
+      if (!cost_->Evaluate(th.data(), &V, sink)) return false;
+      *J = sink.outer_product().topLeftCorner(n, n);
+      return true;
+    });
+  }
+
   void ForgetCache() const override { memo_valid_ = false; }
 
  private:
+  // Calls f(std::integral_constant<int, N>()) with the smallest Jet width N of
+  // kJetWidths that holds the free parameters and returns its result (false
+  // beyond kMaxAutoDiffParameters, which the constructor already refuses).
+  // The one place that lists the widths: f is instantiated once per width.
+  template <class F>
+  bool WithJetWidth(F&& f) const {
+    const int n = NumParameters();
+    if (n <= 6) return f(std::integral_constant<int, 6>());
+    if (n <= 12) return f(std::integral_constant<int, 12>());
+    if (n <= 16) return f(std::integral_constant<int, 16>());
+    if (n <= 24) return f(std::integral_constant<int, 24>());
+    if (n <= 32) return f(std::integral_constant<int, 32>());
+    if (n <= kMaxAutoDiffParameters) {
+      return f(std::integral_constant<int, kMaxAutoDiffParameters>());
+    }
+    return false;
+  }
+
+  // theta as Jets with lane j seeded on the j-th free parameter.
+  template <int N>
+  std::vector<ceres::Jet<double, N>> SeedJets(const Eigen::VectorXd& theta) const {
+    using J = ceres::Jet<double, N>;
+    std::vector<J> th(theta.size());
+    for (int i = 0; i < theta.size(); ++i) th[i] = J(theta[i]);
+    for (int j = 0; j < NumParameters(); ++j) th[free_[j]].v[j] = 1.0;
+    return th;
+  }
+
   template <int N>
   bool EvaluateJet(const Eigen::VectorXd& theta, double* cost, Eigen::VectorXd* gradient,
                    Eigen::MatrixXd* fisher) const {
     using J = ceres::Jet<double, N>;
     const int n = NumParameters();
-    std::vector<J> th(theta.size());
-    for (int i = 0; i < theta.size(); ++i) th[i] = J(theta[i]);
-    for (int j = 0; j < n; ++j) th[free_[j]].v[j] = 1.0;
+    std::vector<J> th = SeedJets<N>(theta);
     J V;
     bool ok;
     if (fisher) {

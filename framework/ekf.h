@@ -28,7 +28,7 @@
 //   static constexpr int kJacobianColumns = c;
 //
 // After Update the error state is reset to zero with a reset Jacobian of I
-// (THEORY.md section 2): the gradient differentiates exactly this filter.
+// (docs/theory.md section 2): the gradient differentiates exactly this filter.
 // Innovations are formed from the *predicted* state, before the update.
 //
 // Speed: with T = ceres::Jet every scalar operation is a small vector loop;
@@ -113,8 +113,12 @@ class ErrorStateEkf {
   static constexpr int kN = ProcessModel::kTangentDim;
   using Cov = Mat<T, kN, kN>;
 
+  /// The filter refers to `process` (it is large for Jet scalars and
+  /// outlives the filter in every use): it must stay alive as long as the
+  /// filter. A temporary would dangle, so that overload is deleted.
   ErrorStateEkf(const ProcessModel& process, const EkfOptions& options)
       : process_(process), options_(options) {}
+  ErrorStateEkf(ProcessModel&& process, const EkfOptions& options) = delete;
 
   void Reset(const State& x0, const Cov& P0) {
     x_ = x0;

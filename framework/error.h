@@ -14,7 +14,15 @@ namespace pemcal {
 
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  /// exit_status: what the command line returns for it (README, "Exit
+  /// status"): 2 for bad input, the default; a calibration that produced no
+  /// usable estimate uses its own status.
+  explicit Error(const std::string& message, int exit_status = 2)
+      : std::runtime_error(message), exit_status_(exit_status) {}
+  int exit_status() const { return exit_status_; }
+
+ private:
+  int exit_status_;
 };
 
 }  // namespace pemcal

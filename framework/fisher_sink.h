@@ -5,7 +5,7 @@
 //   de~ = L^-1 de,  dS~ = L^-1 dS L^-T,
 // and stacked into G_t = [de~ ; sqrt(1/2) diag(dS~) ; strict lower(dS~)], so
 // that G_t^T G_t = de^T S^-1 de + 1/2 tr(S^-1 dS_i S^-1 dS_j). The sum over t
-// is the Fisher information (THEORY.md section 5.1). O(1) memory.
+// is the Fisher information (docs/theory.md section 5.1). O(1) memory.
 //
 // Speed: L^-1 is formed once per sample, and the whitening works on whole
 // rows of N lanes (one row per entry of e or S) instead of one lane at a

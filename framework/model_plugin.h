@@ -35,7 +35,7 @@ struct NamedValue {
   Eigen::VectorXd values;
 };
 
-/// Filter-consistency figures of a fit (THEORY.md section 6.6).
+/// Filter-consistency figures of a fit (docs/theory.md section 6.6).
 struct Diagnostics {
   int measurement_dim = 0;
   long samples = 0;
@@ -90,8 +90,9 @@ class CalibrationProblem {
   /// Puts every weight back to its start value (before any Refreeze).
   virtual void ResetFrozenWeights() {}
   /// Recomputes the weights at theta (full parameter vector); returns the
-  /// largest change of any weight. Objectives made earlier see the new
-  /// weights.
+  /// largest change of any weight, or +infinity when they cannot be
+  /// recomputed there (the old weights are kept). Objectives made earlier see
+  /// the new weights.
   virtual double Refreeze(const Eigen::VectorXd& /*theta*/) { return 0.0; }
 };
 

@@ -13,6 +13,8 @@
 #include <memory>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "framework/ekf.h"
 #include "framework/objective.h"
 #include "framework/parameter_layout.h"
@@ -20,9 +22,12 @@
 
 namespace pemcal {
 
-/// Records e_t and S_t (double) of one pass, flattened per sample.
+/// Records e_t and S_t (double) of one pass, flattened per innovation: each
+/// innovation adds its size M to `sizes` and M + M*M numbers to `values`.
+/// Innovations of several sizes may follow each other (a 3-D filter update,
+/// a 1-D or 6-D auxiliary term).
 struct RecordingSink {
-  int stride = 0;
+  std::vector<int> sizes;
   std::vector<double> values;
   template <int M>
   void Auxiliary(int k, const Innovation<double, M>& inn) {
@@ -30,7 +35,7 @@ struct RecordingSink {
   }
   template <int M>
   void operator()(int /*k*/, const Innovation<double, M>& inn) {
-    stride = M + M * M;
+    sizes.push_back(M);
     for (int a = 0; a < M; ++a) values.push_back(inn.e[a]);
     for (int a = 0; a < M; ++a) {
       for (int b = 0; b < M; ++b) values.push_back(inn.S(a, b));
@@ -97,25 +102,28 @@ class NumericDiffObjective : public Objective {
       xp[i] += steps[i];
       if (!Record(xp, &perturbed[i])) return false;
     }
-    const int stride = base.stride;
-    const int M = static_cast<int>(std::lround((-1.0 + std::sqrt(1.0 + 4.0 * stride)) / 2.0));
-    const int K = M + M * (M + 1) / 2;
-    const int samples = stride ? static_cast<int>(base.values.size()) / stride : 0;
+    // The perturbed passes must see the same innovations, size by size.
+    for (const RecordingSink& p : perturbed) {
+      if (p.sizes != base.sizes) return false;
+    }
     fisher->setZero(n, n);
-    Eigen::MatrixXd G(K, n), L(M, M), dS(M, M);
-    Eigen::VectorXd de(M);
-    for (int s = 0; s < samples; ++s) {
-      const double* b = &base.values[s * stride];
-      Eigen::Map<const Eigen::MatrixXd> S(b + M, M, M);
-      Eigen::LLT<Eigen::MatrixXd> llt(S);
-      L = llt.matrixL();
+    std::size_t offset = 0;
+    for (const int M : base.sizes) {
+      const int K = M + M * (M + 1) / 2;
+      Eigen::MatrixXd G(K, n), dS(M, M);
+      Eigen::VectorXd de(M);
+      const double* b = &base.values[offset];
+      const Eigen::Map<const Eigen::MatrixXd> S(b + M, M, M);
+      const Eigen::LLT<Eigen::MatrixXd> llt(S);
+      if (llt.info() != Eigen::Success) return false;  // S not positive definite
+      const Eigen::MatrixXd L = llt.matrixL();
       for (int i = 0; i < n; ++i) {
-        const double* p = &perturbed[i].values[s * stride];
+        const double* p = &perturbed[i].values[offset];
         for (int a = 0; a < M; ++a) de[a] = (p[a] - b[a]) / steps[i];
         for (int a = 0; a < M * M; ++a) dS.data()[a] = (p[M + a] - b[M + a]) / steps[i];
         G.col(i).head(M) = L.triangularView<Eigen::Lower>().solve(de);
-        Eigen::MatrixXd X = L.triangularView<Eigen::Lower>().solve(dS);
-        Eigen::MatrixXd A = L.triangularView<Eigen::Lower>().solve(X.transpose());
+        const Eigen::MatrixXd X = L.triangularView<Eigen::Lower>().solve(dS);
+        const Eigen::MatrixXd A = L.triangularView<Eigen::Lower>().solve(X.transpose());
         int row = M;
         for (int a = 0; a < M; ++a) G(row++, i) = std::sqrt(0.5) * A(a, a);
         for (int a = 0; a < M; ++a) {
@@ -123,8 +131,9 @@ class NumericDiffObjective : public Objective {
         }
       }
       fisher->noalias() += G.transpose() * G;
+      offset += static_cast<std::size_t>(M + M * M);
     }
-    return true;
+    return fisher->allFinite();
   }
 
   std::shared_ptr<const Cost> cost_;

@@ -6,6 +6,8 @@
 // The curvature is the Fisher information (expected Hessian of the negative
 // log-likelihood), PSD by construction:
 //   I_ij = sum_t [ de_i^T S^-1 de_j + 1/2 tr(S^-1 dS_i S^-1 dS_j) ].
+// ScoreOuterProduct() gives the other half of robust (sandwich) standard
+// errors, which stay valid when the noise model is wrong.
 #ifndef PEMCAL_FRAMEWORK_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_OBJECTIVE_H_
 
@@ -30,6 +32,16 @@ class Objective {
                         Eigen::MatrixXd* fisher) const = 0;
   /// Whether Evaluate can fill `fisher`.
   virtual bool HasCurvature() const { return true; }
+  /// The outer product of the per-sample scores at x (n x n, the units of
+  /// the Fisher information): J = sum_t s_t s_t^T with s_t = d l_t / dx the
+  /// derivative of one sample's term of the cost (filter innovation or
+  /// auxiliary term), the "meat" of the sandwich covariance
+  /// (framework/sandwich.h). Returns false when the objective does not
+  /// support it (the default) or cannot be evaluated at x. Not an Evaluate:
+  /// it is not counted and does not touch any remembered evaluation.
+  virtual bool ScoreOuterProduct(const Eigen::VectorXd& /*x*/, Eigen::MatrixXd* /*J*/) const {
+    return false;
+  }
   /// An objective may remember its last evaluation (the Fisher at an
   /// optimizer's final x is asked for again by the uncertainty step). Called
   /// when the data behind it change (refrozen weights), so that the memory

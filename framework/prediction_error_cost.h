@@ -5,7 +5,7 @@
 //
 // with e_t the innovation from the predicted state and S_t its covariance
 // (Ljung; Astrom 1980). Note the 1/2 on log det S: only this form is the
-// negative log-likelihood (THEORY.md section 2). The constant
+// negative log-likelihood (docs/theory.md section 2). The constant
 // (m N / 2) log(2 pi) is left out.
 //
 // Templated on the scalar T so that ceres::Jet differentiates the whole

@@ -1,6 +1,6 @@
 // Unit-quaternion and SO(3) helpers, templated on the scalar T.
 //
-// Conventions (THEORY.md section 1):
+// Conventions (docs/theory.md section 1):
 //  * Hamilton product, scalar first: q = (w, x, y, z). Eigen::Quaternion is
 //    Hamilton; its constructor takes (w, x, y, z) while coeffs() stores
 //    (x, y, z, w). q * p is the Hamilton product q (.) p.
@@ -120,7 +120,7 @@ Mat3<T> LeftJacobian(const Vec3<T>& phi) {
 /// The quaternion q_nb with yaw = 0 (ZYX Euler: R = R_y(pitch) R_x(roll))
 /// whose body-frame "up" direction R(q)^T e_z is the unit vector along
 /// up_b. This is the yaw gauge of an accelerometer-only model
-/// (THEORY.md section 3.3). up_b need not be normalised.
+/// (docs/theory.md section 3.3). up_b need not be normalised.
 /// Singular only at pitch = +-90 deg, where roll is undefined.
 template <typename T>
 Quat<T> TiltFromUp(const Vec3<T>& up_b) {

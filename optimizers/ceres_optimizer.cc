@@ -161,11 +161,14 @@ bool ToCeres(const CeresOptions& o, ceres::GradientProblemSolver::Options* c, st
   return true;
 }
 
+// Ceres's CONVERGENCE (its own tolerances) only ends the run: kStalled,
+// which CertifyConvergence turns into kConverged when the scaled gradient is
+// small enough.
 TerminationType FromCeres(ceres::TerminationType t) {
   switch (t) {
     case ceres::CONVERGENCE:
     case ceres::USER_SUCCESS:
-      return TerminationType::kConverged;
+      return TerminationType::kStalled;
     case ceres::NO_CONVERGENCE:
       return TerminationType::kMaxIterations;
     case ceres::FAILURE:
@@ -202,6 +205,7 @@ CeresOptions CeresOptions::FromConfig(const ConfigNode& s) {
   o.gradient_tolerance = s.GetDouble("gradient_tolerance", o.gradient_tolerance, 0.0, 1e300);
   o.parameter_tolerance = s.GetDouble("parameter_tolerance", o.parameter_tolerance, 0.0, 1.0);
   o.max_lbfgs_rank = s.GetInt("max_lbfgs_rank", o.max_lbfgs_rank, 1, 1000);
+  o.scaled_gradient_tolerance = ParseScaledGradientTolerance(s);
   // Combinations Ceres rejects (e.g. BFGS with ARMIJO), in Ceres's words.
   ceres::GradientProblemSolver::Options c;
   std::string why;
@@ -222,6 +226,7 @@ Summary CeresOptimizer::Minimize(const Objective& objective, Eigen::VectorXd* x)
   Summary summary;
   summary.optimizer =
       name() + "(" + options_.line_search_direction + "/" + options_.line_search_type + ")";
+  summary.scaled_gradient_tolerance = options_.scaled_gradient_tolerance;
   objective.ResetCounts();
   const auto finish = [&](TerminationType type, const std::string& message) {
     summary.termination = type;
@@ -278,7 +283,10 @@ Summary CeresOptimizer::Minimize(const Objective& objective, Eigen::VectorXd* x)
     type = TerminationType::kNumericalFailure;
     message = "the objective threw an exception during the Ceres solve: " + state.error_text;
   }
-  return finish(type, message);
+  summary.termination = type;
+  summary.message = message;
+  if (!state.error) CertifyConvergence(objective, *x, &summary);
+  return finish(summary.termination, summary.message);
 }
 
 }  // namespace pemcal

@@ -16,8 +16,13 @@
 // regardless of logging_type; the previous level is restored afterwards).
 // The iteration log comes from an IterationCallback and goes to set_log().
 //
-// Termination: CONVERGENCE, USER_SUCCESS -> kConverged; NO_CONVERGENCE ->
-// kMaxIterations; FAILURE, USER_FAILURE -> kNumericalFailure. An exception
+// Termination: CONVERGENCE and USER_SUCCESS end the run; NO_CONVERGENCE ->
+// kMaxIterations; FAILURE, USER_FAILURE -> kNumericalFailure. Then
+// CertifyConvergence (optimizers/optimizer.h) evaluates the gradient and
+// Fisher information at the returned point: kConverged only when the scaled
+// gradient is below scaled_gradient_tolerance, else a Ceres CONVERGENCE is
+// kStalled. (Ceres's own gradient_tolerance is its max-norm test, which
+// only stops the solver.) An exception
 // thrown by the objective is caught in the wrapper (which then refuses every
 // further point), the iteration callback aborts the solve, and Minimize
 // returns kNumericalFailure quoting the exception; nothing is rethrown.
@@ -37,6 +42,7 @@
 //   gradient_tolerance: 1e-10       # max-norm of the gradient
 //   parameter_tolerance: 1e-10      # |step| <= tol (|x| + tol)
 //   max_lbfgs_rank: 20
+//   scaled_gradient_tolerance: 1e-3 # the common convergence test (optimizer.h)
 #ifndef PEMCAL_OPTIMIZERS_CERES_OPTIMIZER_H_
 #define PEMCAL_OPTIMIZERS_CERES_OPTIMIZER_H_
 
@@ -55,6 +61,7 @@ struct CeresOptions {
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-10;
   int max_lbfgs_rank = 20;
+  double scaled_gradient_tolerance = kDefaultScaledGradientTolerance;
 
   static CeresOptions FromConfig(const ConfigNode& section);
   /// Empty when valid; else the problem (unknown names or Ceres's IsValid message).

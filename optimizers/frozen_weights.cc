@@ -1,6 +1,8 @@
 #include "optimizers/frozen_weights.h"
 
+#include <cmath>
 #include <ostream>
+#include <string>
 
 namespace pemcal {
 
@@ -49,12 +51,28 @@ FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
     objective.ForgetCache();  // the same x now has another cost
     out.records.push_back(record);
     ++out.outer_iterations;
+    if (!std::isfinite(record.max_weight_change)) {
+      // The weights could not be recomputed at x: x minimises the cost of
+      // the previous weights, which are not confirmed.
+      out.weights_converged = false;
+      total.termination = TerminationType::kStalled;
+      total.message = "the robust weights cannot be recomputed at the estimate";
+      break;
+    }
     if (log) {
       *log << "outer iteration " << outer << ": cost " << s.final_cost << " after "
            << s.iterations << " iterations; largest weight change "
            << record.max_weight_change << "\n";
     }
     if (record.max_weight_change <= problem.WeightTolerance()) break;
+  }
+  if (!out.weights_converged && total.termination == TerminationType::kConverged) {
+    // Each inner fit converged, but the weights were still moving: the
+    // fixed point of the robust estimate was not reached.
+    total.termination = TerminationType::kMaxIterations;
+    total.message = "the robust weights still changed after " +
+                    std::to_string(out.outer_iterations) +
+                    " refreezes (model.robust.max_outer_iterations)";
   }
   out.summary = total;
   return out;

@@ -37,7 +37,10 @@ struct FrozenWeightsSummary {
 
 /// Minimises `objective` (made by `problem`) from *x (free parameters) with
 /// refrozen weights; leaves the estimate in *x. Stops early when an inner
-/// minimisation is not usable.
+/// minimisation is not usable. The status is the last inner minimisation's,
+/// except: weights still changing when max_outer_iterations ran out ->
+/// kMaxIterations; weights that cannot be recomputed (Refreeze returns a
+/// non-finite change) -> kStalled.
 FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
                                                const Optimizer& optimizer,
                                                const Objective& objective, Eigen::VectorXd* x,

@@ -5,36 +5,132 @@
 #include <limits>
 #include <ostream>
 
-#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 namespace pemcal {
+
+namespace {
+// Keys of the line-search version of this backend: refused with a note
+// rather than silently ignored, so that an old experiment file says what
+// changed.
+const char* kRemovedKeys[] = {"line_search",         "armijo_c1",           "wolfe_c2",
+                              "max_line_search_evaluations", "decrement_tolerance",
+                              "parameter_tolerance"};
+}  // namespace
 
 GaussNewtonOptions GaussNewtonOptions::FromConfig(const ConfigNode& s) {
   GaussNewtonOptions o;
   s.Accept("name");
+  for (const char* key : kRemovedKeys) {
+    if (s.Has(key)) {
+      s.AddError(key,
+                 "no longer used: gauss_newton is a trust-region method and converges when the "
+                 "scaled gradient is below scaled_gradient_tolerance (README, \"Optimizer "
+                 "backends\"); delete this key");
+    }
+  }
+  // The ranges are Validate()'s rules, so that every value accepted here runs.
   o.max_iterations = s.GetInt("max_iterations", o.max_iterations, 0, 100000);
-  o.decrement_tolerance = s.GetDouble("decrement_tolerance", o.decrement_tolerance, 0.0, 1e6);
+  o.scaled_gradient_tolerance = ParseScaledGradientTolerance(s);
+  o.initial_trust_radius = s.GetDouble("initial_trust_radius", o.initial_trust_radius, 0.0, 1e300);
+  o.max_trust_radius = s.GetDouble("max_trust_radius", o.max_trust_radius, 1e-300, 1e300);
+  o.min_trust_radius = s.GetDouble("min_trust_radius", o.min_trust_radius, 0.0, 1e300);
+  o.max_consecutive_rejections =
+      s.GetInt("max_consecutive_rejections", o.max_consecutive_rejections, 1, 100000);
   o.function_tolerance = s.GetDouble("function_tolerance", o.function_tolerance, 0.0, 1.0);
-  o.parameter_tolerance = s.GetDouble("parameter_tolerance", o.parameter_tolerance, 0.0, 1.0);
-  o.wolfe = s.GetChoice("line_search", "armijo", {"armijo", "wolfe"}) == "wolfe";
-  o.armijo_c1 = s.GetDouble("armijo_c1", o.armijo_c1, 1e-12, 0.5);
-  o.wolfe_c2 = s.GetDouble("wolfe_c2", o.wolfe_c2, 1e-6, 1.0);
-  o.max_line_search_evaluations =
-      s.GetInt("max_line_search_evaluations", o.max_line_search_evaluations, 1, 1000);
-  if (o.wolfe && o.wolfe_c2 <= o.armijo_c1) {
-    s.AddError("wolfe_c2", "must be larger than armijo_c1 (0 < c1 < c2 < 1)");
+  o.stall_iterations = s.GetInt("stall_iterations", o.stall_iterations, 1, 100000);
+  if (o.min_trust_radius >= o.max_trust_radius) {
+    s.AddError("min_trust_radius", "must be smaller than max_trust_radius");
+  }
+  if (o.initial_trust_radius > o.max_trust_radius) {
+    s.AddError("initial_trust_radius", "must not exceed max_trust_radius");
   }
   return o;
 }
 
 std::string GaussNewtonOptions::Validate() const {
   if (max_iterations < 0) return "max_iterations must be >= 0";
-  if (!(armijo_c1 > 0.0 && armijo_c1 < 0.5)) return "armijo_c1 must lie in (0, 0.5)";
-  if (wolfe && !(wolfe_c2 > armijo_c1 && wolfe_c2 < 1.0)) {
-    return "wolfe_c2 must lie in (armijo_c1, 1)";
+  if (!(scaled_gradient_tolerance >= 1e-12 && scaled_gradient_tolerance <= 1e3)) {
+    return "scaled_gradient_tolerance must lie in [1e-12, 1e3]";
   }
+  if (!(initial_trust_radius >= 0.0)) return "initial_trust_radius must be >= 0";
+  if (!(max_trust_radius > 0.0)) return "max_trust_radius must be > 0";
+  if (!(min_trust_radius >= 0.0 && min_trust_radius < max_trust_radius)) {
+    return "min_trust_radius must lie in [0, max_trust_radius)";
+  }
+  if (initial_trust_radius > max_trust_radius) {
+    return "initial_trust_radius must not exceed max_trust_radius";
+  }
+  if (max_consecutive_rejections < 1) return "max_consecutive_rejections must be >= 1";
+  if (!(function_tolerance >= 0.0 && function_tolerance <= 1.0)) {
+    return "function_tolerance must lie in [0, 1]";
+  }
+  if (stall_iterations < 1) return "stall_iterations must be >= 1";
   return "";
 }
+
+namespace internal {
+
+TrustRegionModel::TrustRegionModel(const Eigen::MatrixXd& A, const Eigen::VectorXd& c) {
+  if (!A.allFinite() || !c.allFinite() || A.rows() != c.size()) return;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+  if (eig.info() != Eigen::Success) return;
+  vectors_ = eig.eigenvectors();
+  values_ = eig.eigenvalues();
+  along_ = vectors_.transpose() * c;
+  // Directions the data do not determine are not stepped along (a
+  // truncated Gauss-Newton step): there the model's minimiser is arbitrarily
+  // far, and the cost's true shape there is nothing a quadratic predicts.
+  for (int i = 0; i < values_.size(); ++i) {
+    if (values_[i] < kIdentifiabilityThreshold) {
+      values_[i] = 1.0;
+      along_[i] = 0.0;
+    }
+  }
+  gn_length_ = LengthAt(0.0);
+  ok_ = std::isfinite(gn_length_);
+}
+
+double TrustRegionModel::LengthAt(double lambda) const {
+  return along_.cwiseQuotient((values_.array() + lambda).matrix()).norm();
+}
+
+Eigen::VectorXd TrustRegionModel::Step(double radius, double* predicted, bool* on_boundary) const {
+  double lambda = 0.0;
+  *on_boundary = gn_length_ > radius;
+  if (*on_boundary) {
+    // |p(lambda)| = radius: Newton's method on 1/|p| - 1/radius, which is
+    // concave and increasing in lambda, so that the iterates from the left
+    // rise monotonically to the root; bisection guards it. lambda = |c| /
+    // radius is an upper bound (there |p| <= |c| / lambda = radius).
+    double lo = 0.0, hi = along_.norm() / radius;
+    for (int it = 0; it < 100; ++it) {
+      const double length = LengthAt(lambda);
+      if (std::abs(length - radius) <= 1e-12 * radius) break;
+      if (length > radius) {
+        lo = lambda;
+      } else {
+        hi = lambda;
+      }
+      const Eigen::ArrayXd denom = values_.array() + lambda;
+      // d|p|/dlambda = -sum c^2 / (mu + lambda)^3 / |p|; phi' = -(d|p|/dlambda) / |p|^2.
+      const double d_length = -(along_.array().square() / denom.cube()).sum() / length;
+      const double d_phi = -d_length / (length * length);
+      const double newton = lambda - (1.0 / length - 1.0 / radius) / d_phi;
+      lambda = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
+      if (hi - lo <= 1e-15 * hi) break;
+    }
+  }
+  const Eigen::ArrayXd denom = values_.array() + lambda;
+  const Eigen::VectorXd q = -(along_.array() / denom).matrix();
+  // -m(p) = sum c^2 (mu + 2 lambda) / (2 (mu + lambda)^2), in eigen coordinates.
+  *predicted = (along_.array().square() * (values_.array() + 2.0 * lambda) /
+                (2.0 * denom.square()))
+                   .sum();
+  return vectors_ * q;
+}
+
+}  // namespace internal
 
 namespace {
 
@@ -43,18 +139,34 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-// Solves (I + lambda diag(I) + ridge) delta = -g; false if not PD.
-bool DampedStep(const Eigen::MatrixXd& fisher, const Eigen::VectorXd& g, double lambda,
-                Eigen::VectorXd* delta) {
-  Eigen::MatrixXd A = fisher;
-  const double scale = std::max(fisher.diagonal().maxCoeff(), 1e-300);
-  for (int i = 0; i < A.rows(); ++i) {
-    A(i, i) += lambda * std::max(fisher(i, i), 1e-12 * scale) + 1e-14 * scale;
-  }
-  Eigen::LLT<Eigen::MatrixXd> llt(A);
-  if (llt.info() != Eigen::Success) return false;
-  *delta = -llt.solve(g);
-  return delta->allFinite();
+// The point the iteration stands on, with everything evaluated there.
+// A step is taken only when the model predicted at least a tenth of the
+// decrease it gave. The usual 1e-4 would accept any decrease, and with the
+// Fisher information as the model that includes overshoots into regions
+// where Fisher scoring crawls: a noise log-s.d. started far below the
+// residuals, stepped far above its optimum, lowers the cost but then comes
+// back by only 1/2 per iteration (there the Fisher information of a log-s.d.,
+// 2 per sample, is far larger than the cost's curvature).
+constexpr double kAcceptRatio = 0.1;
+
+// A ratio above 1.25 on an interior step means the cost is flatter along the
+// step than the model (see the extension in Minimize); 16 bounds how far one
+// cost-only evaluation may reach.
+constexpr double kExtendRatio = 1.25;
+constexpr double kMaxExtension = 16.0;
+
+struct Point {
+  Eigen::VectorXd x, g;
+  Eigen::MatrixXd fisher;
+  double cost = 0.0;
+  double nu = 0.0;  ///< scaled gradient
+};
+
+bool EvaluateAll(const Objective& objective, Point* p) {
+  if (!objective.Evaluate(p->x, &p->cost, &p->g, &p->fisher)) return false;
+  if (!std::isfinite(p->cost) || !p->g.allFinite() || !p->fisher.allFinite()) return false;
+  p->nu = ScaledGradient(p->g, p->fisher);
+  return std::isfinite(p->nu);
 }
 
 }  // namespace
@@ -63,175 +175,203 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
   const auto start = Clock::now();
   Summary summary;
   summary.optimizer = name();
+  summary.scaled_gradient_tolerance = options_.scaled_gradient_tolerance;
   objective.ResetCounts();
-  const std::string invalid = options_.Validate();
-  if (!invalid.empty()) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = invalid;
-    return summary;
-  }
-  double cost;
-  Eigen::VectorXd g;
-  Eigen::MatrixXd fisher;
-  if (!objective.HasCurvature()) {
-    summary.termination = TerminationType::kInvalidOptions;
-    summary.message = "the objective provides no curvature";
-    return summary;
-  }
-  if (!objective.Evaluate(*x, &cost, &g, &fisher)) {
-    summary.termination = TerminationType::kNumericalFailure;
-    summary.message = "the cost cannot be evaluated at the initial parameters";
+  auto finish = [&](TerminationType type, const std::string& message) {
+    summary.termination = type;
+    summary.message = message;
     summary.evaluations = objective.counts();
+    summary.wall_time_s = Seconds(start, Clock::now());
     return summary;
+  };
+  const std::string invalid = options_.Validate();
+  if (!invalid.empty()) return finish(TerminationType::kInvalidOptions, invalid);
+  if (!objective.HasCurvature()) {
+    return finish(TerminationType::kInvalidOptions, "the objective provides no curvature");
   }
-  summary.initial_cost = summary.final_cost = cost;
+  if (x->size() != objective.NumParameters()) {
+    return finish(TerminationType::kInvalidOptions,
+                  "x has " + std::to_string(x->size()) + " entries; the objective has " +
+                      std::to_string(objective.NumParameters()) + " parameters");
+  }
+  Point here;
+  here.x = *x;
+  if (!EvaluateAll(objective, &here)) {
+    return finish(TerminationType::kNumericalFailure,
+                  "the cost, gradient or Fisher information cannot be evaluated at the initial "
+                  "parameters");
+  }
+  summary.initial_cost = summary.final_cost = here.cost;
+  summary.gradient_max_norm = here.g.lpNorm<Eigen::Infinity>();
+  summary.scaled_gradient = here.nu;
   if (log_) {
     PrintIterationHeader(*log_);
     IterationRecord r0;
-    r0.cost = cost;
-    r0.gradient_norm = g.lpNorm<Eigen::Infinity>();
+    r0.cost = here.cost;
+    r0.gradient_norm = summary.gradient_max_norm;
+    r0.scaled_gradient = here.nu;
+    r0.step_norm = r0.step_size = std::numeric_limits<double>::quiet_NaN();
     r0.total_time_s = Seconds(start, Clock::now());
     PrintIterationRow(*log_, r0);
   }
-  double lambda = 0.0;
-  // Speculation: a Gauss-Newton step near the optimum is accepted at full
-  // length, so its first trial point is evaluated with the gradient and the
-  // Fisher information at once; when it is accepted that evaluation serves
-  // the next iteration and no cost-only pass is spent on it. After a rejected
-  // full step the line search goes back to cost-only trials until a full
-  // step is accepted again.
+  const int n = static_cast<int>(here.x.size());
+  const double tol = options_.scaled_gradient_tolerance;
+  // d_i = sqrt(I_ii) at the current point: the model is then the
+  // unit-diagonal Fisher matrix, the same scaling as the convergence test
+  // (ScaledGradient), so that the directions the step leaves out are exactly
+  // those the test leaves out. A parameter without information keeps its units.
+  auto unit_scale = [&]() {
+    Eigen::VectorXd s = here.fisher.diagonal().cwiseMax(0.0).cwiseSqrt();
+    for (int i = 0; i < n; ++i) s[i] = s[i] > 0.0 ? s[i] : 1.0;
+    return s;
+  };
+  double radius = options_.initial_trust_radius;  // 0: set from the first step
   bool speculate = true;
-  summary.termination = TerminationType::kMaxIterations;
-  summary.message = "reached max_iterations";
-  for (int it = 1; it <= options_.max_iterations; ++it) {
+  int rejections_in_a_row = 0, small_steps_in_a_row = 0;
+  TerminationType status = TerminationType::kMaxIterations;
+  std::string message = "reached max_iterations";
+  if (here.nu <= tol) {
+    status = TerminationType::kConverged;
+    message = "scaled gradient below scaled_gradient_tolerance at the start";
+  }
+  for (int it = 1; status == TerminationType::kMaxIterations && it <= options_.max_iterations;
+       ++it) {
     const auto iter_start = Clock::now();
+    const Eigen::VectorXd s = unit_scale();
+    const Eigen::VectorXd inv_s = s.cwiseInverse();
+    const internal::TrustRegionModel model(inv_s.asDiagonal() * here.fisher * inv_s.asDiagonal(),
+                                           inv_s.cwiseProduct(here.g));
+    if (!model.ok()) {
+      status = TerminationType::kNumericalFailure;
+      message = "the Fisher information is not usable (eigen-decomposition failed)";
+      break;
+    }
+    if (radius <= 0.0) radius = std::min(model.GaussNewtonLength(), options_.max_trust_radius);
+    Point trial;
+    double rho = 0.0, predicted = 0.0, step_length = 0.0;
+    bool accepted = false, have_derivatives = false, on_boundary = false;
+    int evaluations = 0;
+    while (!accepted) {
+      const Eigen::VectorXd p = model.Step(radius, &predicted, &on_boundary);
+      step_length = p.norm();
+      if (!(predicted > 0.0)) {
+        status = TerminationType::kStalled;
+        message = "the model predicts no decrease (scaled gradient " + std::to_string(here.nu) +
+                  ")";
+        break;
+      }
+      trial.x = here.x + inv_s.cwiseProduct(p);
+      ++evaluations;
+      bool ok;
+      if (speculate) {
+        ok = EvaluateAll(objective, &trial);
+      } else {
+        ok = objective.Evaluate(trial.x, &trial.cost, nullptr, nullptr) &&
+             std::isfinite(trial.cost);
+      }
+      rho = ok ? (here.cost - trial.cost) / predicted : -std::numeric_limits<double>::infinity();
+      if (rho < 0.25) {
+        radius = 0.25 * step_length;
+      } else if (rho > 0.75 && on_boundary) {
+        radius = std::min(2.0 * radius, options_.max_trust_radius);
+      }
+      if (rho > kAcceptRatio) {
+        accepted = true;
+        have_derivatives = speculate;
+        break;
+      }
+      speculate = false;  // after a rejection: cost-only trials
+      if (++rejections_in_a_row >= options_.max_consecutive_rejections) {
+        status = TerminationType::kStalled;
+        message = "no decrease found in " + std::to_string(rejections_in_a_row) +
+                  " trial steps in a row";
+        break;
+      }
+      if (radius < options_.min_trust_radius) {
+        status = TerminationType::kStalled;
+        message = "the trust region shrank below min_trust_radius without a decrease";
+        break;
+      }
+    }
+    if (!accepted) break;
+    rejections_in_a_row = 0;
+    // The cost fell much faster than the model predicted although the step
+    // was not held back by the region: along the step the cost's curvature is
+    // well below the Fisher information's (a misspecified model, or noise
+    // parameters above their optimum, where Fisher scoring takes linear steps
+    // of a fixed length). The exact quadratic through V(x), its slope and
+    // V(x + delta) gives the best multiple t of the step; it is taken when one
+    // cost-only evaluation confirms it.
+    double extension = 1.0;
+    const bool extend = rho > kExtendRatio && !on_boundary;
+    if (extend) {
+      const Eigen::VectorXd delta = trial.x - here.x;
+      const double slope = here.g.dot(delta);
+      const double curvature = 2.0 * (trial.cost - here.cost - slope);
+      const double t = curvature > 0.0 ? std::min(-slope / curvature, kMaxExtension) : kMaxExtension;
+      if (t > 1.5) {
+        Point longer;
+        longer.x = here.x + t * delta;
+        ++evaluations;
+        if (objective.Evaluate(longer.x, &longer.cost, nullptr, nullptr) &&
+            std::isfinite(longer.cost) && longer.cost < trial.cost) {
+          trial = std::move(longer);
+          have_derivatives = false;
+          extension = t;
+          radius = std::min(std::max(radius, t * step_length), options_.max_trust_radius);
+        }
+      }
+    }
+    if (!have_derivatives && !EvaluateAll(objective, &trial)) {
+      status = TerminationType::kNumericalFailure;
+      message = "the gradient or Fisher information cannot be evaluated at an accepted step";
+      break;
+    }
+    // Evaluate the next trial point with its derivatives at once when it will
+    // most likely be the next point: after a step the model predicted well,
+    // unless an extension is likely to follow it.
+    speculate = rho > 0.5 && !extend;
+    const double change = here.cost - trial.cost;
+    const double step_norm = (trial.x - here.x).norm();
+    here = std::move(trial);
     IterationRecord rec;
     rec.iteration = it;
-    Eigen::VectorXd delta, x_new;
-    double cost_new = cost, alpha = 0.0;
-    bool accepted = false, converged = false;
-    int ls_evals = 0;
-    Eigen::VectorXd g_new;
-    Eigen::MatrixXd fisher_new;
-    bool have_derivatives_at_new = false;
-    while (!accepted) {
-      if (!DampedStep(fisher, g, lambda, &delta)) {
-        lambda = std::max(1e-6, 10.0 * lambda);
-        if (lambda > 1e12) break;
-        continue;
-      }
-      const double slope = g.dot(delta);
-      if (-slope < options_.decrement_tolerance) {
-        converged = true;
-        summary.message = "Newton decrement below decrement_tolerance";
-        break;
-      }
-      // Backtracking line search on the exact cost.
-      double lo = 0.0, hi = std::numeric_limits<double>::infinity();
-      alpha = 1.0;
-      for (int e = 0; e < options_.max_line_search_evaluations; ++e) {
-        x_new = *x + alpha * delta;
-        ++ls_evals;
-        double c;
-        const bool want_grad = options_.wolfe;
-        Eigen::VectorXd gt;
-        const bool speculative = speculate && e == 0;
-        const bool ok = speculative
-                            ? objective.Evaluate(x_new, &c, &gt, &fisher_new)
-                            : objective.Evaluate(x_new, &c, want_grad ? &gt : nullptr, nullptr);
-        speculate = false;  // one speculative trial per iteration at most
-        if (!ok || c > cost + options_.armijo_c1 * alpha * slope) {
-          hi = alpha;
-        } else if (want_grad && gt.dot(delta) < options_.wolfe_c2 * slope) {
-          lo = alpha;  // decreased, but the slope is still steep: go further
-          cost_new = c;
-          if (!std::isfinite(hi)) {
-            alpha *= 2.0;
-            continue;
-          }
-        } else {
-          cost_new = c;
-          accepted = true;
-          if (speculative) {
-            g_new = gt;
-            have_derivatives_at_new = true;
-          }
-          break;
-        }
-        alpha = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * alpha;
-        if (hi - lo < 1e-12) break;
-      }
-      if (!accepted && lo > 0.0) {  // Wolfe bracketing ended on an Armijo point
-        alpha = lo;
-        x_new = *x + alpha * delta;
-        accepted = true;
-      }
-      if (accepted) break;
-      // The line search failed. If the predicted decrease is at the level of
-      // rounding in the cost, nothing more can be resolved.
-      if (-slope < 1e-13 * std::max(1.0, std::abs(cost)) * 1e3) {
-        summary.termination = TerminationType::kRoundoffLimited;
-        summary.message = "no decrease resolvable in floating point";
-        break;
-      }
-      lambda = std::max(1e-6, 10.0 * lambda);
-      if (lambda > 1e12) break;
-    }
-    if (converged) {
-      summary.termination = TerminationType::kConverged;
-      break;
-    }
-    if (!accepted) {
-      if (summary.termination != TerminationType::kRoundoffLimited) {
-        summary.termination = TerminationType::kRoundoffLimited;
-        summary.message = "line search failed even with strong damping";
-      }
-      break;
-    }
-    speculate = have_derivatives_at_new;  // the full step was accepted at once
-    if (!have_derivatives_at_new &&
-        !objective.Evaluate(x_new, &cost_new, &g_new, &fisher_new)) {
-      summary.termination = TerminationType::kNumericalFailure;
-      summary.message = "the cost cannot be evaluated at an accepted step";
-      break;
-    }
-    const double step_norm = (alpha * delta).norm();
-    const double change = cost - cost_new;
-    const double x_norm = x->norm();
-    *x = x_new;
-    const double old_cost = cost;
-    cost = cost_new;
-    g = g_new;
-    fisher = fisher_new;
-    rec.cost = cost;
+    rec.cost = here.cost;
     rec.cost_change = change;
-    rec.gradient_norm = g.lpNorm<Eigen::Infinity>();
+    rec.gradient_norm = here.g.lpNorm<Eigen::Infinity>();
+    rec.scaled_gradient = here.nu;
     rec.step_norm = step_norm;
-    rec.step_size = alpha;
-    rec.damping = lambda;
-    rec.line_search_evaluations = ls_evals;
+    rec.step_size = extension;
+    rec.ratio = rho;
+    rec.trust_radius = radius;
+    rec.line_search_evaluations = evaluations;
     rec.iteration_time_s = Seconds(iter_start, Clock::now());
     rec.total_time_s = Seconds(start, Clock::now());
     summary.records.push_back(rec);
     summary.iterations = it;
     if (log_) PrintIterationRow(*log_, rec);
-    lambda = lambda > 1e-6 ? lambda / 10.0 : 0.0;
-    if (change <= options_.function_tolerance * std::abs(old_cost)) {
-      summary.termination = TerminationType::kConverged;
-      summary.message = "relative cost decrease below function_tolerance";
+    if (here.nu <= tol) {
+      status = TerminationType::kConverged;
+      message = "scaled gradient below scaled_gradient_tolerance";
       break;
     }
-    if (step_norm <= options_.parameter_tolerance * (x_norm + options_.parameter_tolerance)) {
-      summary.termination = TerminationType::kConverged;
-      summary.message = "step below parameter_tolerance";
+    small_steps_in_a_row =
+        change <= options_.function_tolerance * std::abs(here.cost) ? small_steps_in_a_row + 1 : 0;
+    if (small_steps_in_a_row >= options_.stall_iterations) {
+      status = TerminationType::kStalled;
+      message = std::to_string(small_steps_in_a_row) +
+                " steps in a row lowered the cost by less than function_tolerance |cost|";
       break;
     }
   }
-  summary.final_cost = cost;
-  summary.gradient_max_norm = g.lpNorm<Eigen::Infinity>();
-  summary.evaluations = objective.counts();
-  summary.wall_time_s = Seconds(start, Clock::now());
-  return summary;
+  *x = here.x;
+  summary.final_cost = here.cost;
+  summary.gradient_max_norm = here.g.lpNorm<Eigen::Infinity>();
+  summary.scaled_gradient = here.nu;
+  if (status == TerminationType::kStalled || status == TerminationType::kMaxIterations) {
+    message += "; scaled gradient " + std::to_string(here.nu) + " above scaled_gradient_tolerance";
+  }
+  return finish(status, message);
 }
 
 }  // namespace pemcal

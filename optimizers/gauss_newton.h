@@ -1,25 +1,70 @@
-// Our own Gauss-Newton (Fisher scoring) backend.
+// Our own Gauss-Newton (Fisher scoring) backend, as a trust-region method.
 //
-// Step: Delta = -(I + lambda diag(I))^-1 g, with I the Fisher information
-// from the objective (PSD), g the exact gradient. Line search on the exact
-// cost: backtracking with the Armijo condition (default) or, with
-// `line_search: wolfe`, additionally the weak Wolfe curvature condition
-// (bracketing with bisection; needs gradients at trial points). When the
-// line search fails, the Levenberg damping lambda grows tenfold and the step
-// is recomputed; after an accepted step it shrinks tenfold.
+// Model of the cost around x: m(delta) = V + g^T delta + 1/2 delta^T I delta
+// with g the exact gradient and I the Fisher information (the expected
+// Hessian; PSD, so m is convex). The step minimises m inside a ball in the
+// Fisher-diagonal-scaled norm,
+//   || d .* delta || <= Delta,   d_i = sqrt(I_ii) at the current point,
+// i.e. Delta is measured in (conditional) standard errors: the region is
+// unit-free, and a parameter's step is bounded by how well the data pin it.
+// The subproblem is solved exactly (eigen-decomposition of the unit-diagonal
+// Fisher matrix, at most 48 x 48, then a 1-D search for the Levenberg
+// multiplier that puts the step on the boundary), within the directions
+// that the data determine (scaled eigenvalue >= kIdentifiabilityThreshold;
+// the others, gauges and what the recording leaves open, are left where
+// they are and reported by the identifiability verdict); this is the
+// Levenberg-Marquardt step with the multiplier chosen by the radius, not a
+// fixed damping schedule.
 //
-// Convergence (any one):
-//   Newton decrement  -g^T Delta < decrement_tolerance
-//                     (the step's squared length in standard-error units);
-//   relative decrease (V_old - V_new) <= function_tolerance * |V_old|;
-//   step              |Delta| <= parameter_tolerance * (|x| + parameter_tolerance).
-// A failure to decrease a cost that is already flat to rounding is
-// "roundoff_limited", a usable outcome.
+// Why a trust region, not a line search along the Gauss-Newton direction:
+// far from the optimum the Fisher information can be a poor model of the
+// cost in some blocks (a noise log-s.d. started far below the residuals
+// gives a Gauss-Newton step of hundreds in log units); a line search then
+// still walks along that direction, while the trust region turns the step
+// towards the gradient and bounds it in every block at once. Why not
+// dogleg: with n <= 48 the exact subproblem costs microseconds against a
+// whole filter pass per trial point, and it handles a singular I (a gauge)
+// without special cases.
+//
+// Acceptance: rho = (actual decrease) / (decrease predicted by m). A trial
+// point where the objective cannot be evaluated, or whose cost is not
+// finite, is rejected like rho = -inf. rho > 1e-4: accept. rho < 1/4: Delta =
+// |step| / 4; rho > 3/4 with the step on the boundary: Delta doubles (at most
+// max_trust_radius). The first radius is the first Gauss-Newton step's scaled
+// length (initial_trust_radius: 0), or the configured value.
+//
+// Extension: when an interior step lowered the cost by more than 1.25 times
+// the prediction, the cost is flatter along it than the Fisher model (real,
+// misspecified logs; noise parameters above their optimum): the step is
+// stretched to the minimum of the exact quadratic through V(x), its slope
+// and V(x + delta) (at most 16 times), taken when one cost-only evaluation
+// confirms the lower cost. Without it such fits converge linearly, by a
+// factor of about 0.9 per iteration (Xsens log with the noise free: 50
+// iterations and still not converged).
+//
+// Evaluations: after a step with rho > 1/2 the next trial point is evaluated
+// with the gradient and the Fisher information at once (it will most likely
+// be accepted, and then no second pass over the data is spent on it); after
+// a rejection, trial points are evaluated for the cost alone until one is
+// accepted.
+//
+// Termination (optimizers/optimizer.h): converged when the scaled gradient
+// nu = sqrt(g^T I^-1 g) <= scaled_gradient_tolerance, checked at the start
+// and after every accepted step. Otherwise stalled when
+//   * max_consecutive_rejections trial points in a row are rejected, or the
+//     radius falls below min_trust_radius (no decrease can be found), or
+//   * `stall_iterations` accepted steps in a row each lower the cost by at
+//     most function_tolerance |V| (progress too small to matter);
+// max_iterations when the budget runs out; numerical_failure when the start
+// cannot be evaluated, or the gradient and Fisher information cannot be at an
+// accepted point.
 //
 // YAML (section `optimizer`, name: gauss_newton):
-//   max_iterations: 50, decrement_tolerance: 1e-10, function_tolerance: 1e-12,
-//   parameter_tolerance: 1e-10, line_search: armijo | wolfe,
-//   armijo_c1: 1e-4, wolfe_c2: 0.9, max_line_search_evaluations: 30
+//   max_iterations: 100, scaled_gradient_tolerance: 1e-3,
+//   initial_trust_radius: 0 (0: the first Gauss-Newton step), max_trust_radius: 1e12,
+//   min_trust_radius: 1e-10, max_consecutive_rejections: 30,
+//   function_tolerance: 1e-15, stall_iterations: 3
+// (the line-search keys of earlier versions are refused with a note).
 #ifndef PEMCAL_OPTIMIZERS_GAUSS_NEWTON_H_
 #define PEMCAL_OPTIMIZERS_GAUSS_NEWTON_H_
 
@@ -30,15 +75,17 @@
 namespace pemcal {
 
 struct GaussNewtonOptions {
-  int max_iterations = 50;
-  double decrement_tolerance = 1e-10;
-  double function_tolerance = 1e-12;
-  double parameter_tolerance = 1e-10;
-  bool wolfe = false;
-  double armijo_c1 = 1e-4;
-  double wolfe_c2 = 0.9;
-  int max_line_search_evaluations = 30;
+  int max_iterations = 100;
+  double scaled_gradient_tolerance = kDefaultScaledGradientTolerance;
+  double initial_trust_radius = 0.0;  ///< standard-error units; 0: the first GN step
+  double max_trust_radius = 1e12;
+  double min_trust_radius = 1e-10;
+  int max_consecutive_rejections = 30;
+  double function_tolerance = 1e-15;  ///< relative cost decrease counted as no progress
+  int stall_iterations = 3;
 
+  /// Reads the section; every rule of Validate() is checked here against
+  /// its key, so a bad value is reported before any work.
   static GaussNewtonOptions FromConfig(const ConfigNode& section);
   /// Empty when valid; else a message naming the field, value and rule.
   std::string Validate() const;
@@ -54,6 +101,32 @@ class GaussNewtonOptimizer : public Optimizer {
   GaussNewtonOptions options_;
 };
 
+namespace internal {
+
+/// The trust-region subproblem in scaled coordinates: minimise
+/// m(p) = c^T p + 1/2 p^T A p over |p| <= radius, A symmetric PSD, within
+/// the span of A's eigenvectors whose eigenvalue is at least
+/// kIdentifiabilityThreshold (the directions the data determine; A has a
+/// unit diagonal). Decomposed once, solved for any radius.
+/// Exposed for tests.
+class TrustRegionModel {
+ public:
+  TrustRegionModel(const Eigen::MatrixXd& A, const Eigen::VectorXd& c);
+  bool ok() const { return ok_; }
+  /// |p| of the unconstrained (Gauss-Newton) minimiser.
+  double GaussNewtonLength() const { return gn_length_; }
+  /// The minimiser inside the ball; *predicted_decrease = -m(p) >= 0.
+  Eigen::VectorXd Step(double radius, double* predicted_decrease, bool* on_boundary) const;
+
+ private:
+  double LengthAt(double lambda) const;
+  Eigen::MatrixXd vectors_;
+  Eigen::VectorXd values_, along_;  // eigenvalues (floored), V^T c
+  double gn_length_ = 0.0;
+  bool ok_ = false;
+};
+
+}  // namespace internal
 }  // namespace pemcal
 
 #endif  // PEMCAL_OPTIMIZERS_GAUSS_NEWTON_H_

@@ -138,18 +138,20 @@ void SetStoppingRules(const NloptOptions& o, nlopt_opt opt) {
   nlopt_set_xtol_rel(opt, o.xtol_rel);
 }
 
+// NLopt's own stopping tests (cost or step change, roundoff) only end the
+// run: they map to kStalled, which CertifyConvergence turns into kConverged
+// when the scaled gradient at the returned point is small enough.
 TerminationType FromNlopt(nlopt_result r) {
   switch (r) {
     case NLOPT_SUCCESS:
     case NLOPT_STOPVAL_REACHED:
     case NLOPT_FTOL_REACHED:
     case NLOPT_XTOL_REACHED:
-      return TerminationType::kConverged;
+    case NLOPT_ROUNDOFF_LIMITED:
+      return TerminationType::kStalled;
     case NLOPT_MAXEVAL_REACHED:
     case NLOPT_MAXTIME_REACHED:
       return TerminationType::kMaxIterations;
-    case NLOPT_ROUNDOFF_LIMITED:
-      return TerminationType::kRoundoffLimited;
     case NLOPT_INVALID_ARGS:
       return TerminationType::kInvalidOptions;
     case NLOPT_FAILURE:
@@ -194,6 +196,7 @@ NloptOptions NloptOptions::FromConfig(const ConfigNode& s) {
   o.ftol_abs = s.GetDouble("ftol_abs", o.ftol_abs, 0.0, 1e300);
   o.xtol_rel = s.GetDouble("xtol_rel", o.xtol_rel, 0.0, 1.0);
   o.initial_step = s.GetDouble("initial_step", o.initial_step, 0.0, 1e9);
+  o.scaled_gradient_tolerance = ParseScaledGradientTolerance(s);
   if (s.Has("bounds")) {
     const ConfigNode b = s.Section("bounds");
     const bool rel = b.Has("relative_box"), abs = b.Has("absolute_box");
@@ -242,6 +245,7 @@ Summary NloptOptimizer::Minimize(const Objective& objective, Eigen::VectorXd* x)
   const auto start = Clock::now();
   Summary summary;
   summary.optimizer = name() + "(" + options_.algorithm + ")";
+  summary.scaled_gradient_tolerance = options_.scaled_gradient_tolerance;
   objective.ResetCounts();
   const auto finish = [&](TerminationType type, const std::string& message) {
     summary.termination = type;
@@ -350,15 +354,13 @@ Summary NloptOptimizer::Minimize(const Objective& objective, Eigen::VectorXd* x)
     message << "the objective threw an exception during NLopt " << options_.algorithm << ": "
             << state.error_text;
   }
-  if (state.best_has_gradient) {
-    summary.gradient_max_norm = state.best_gradient.lpNorm<Eigen::Infinity>();
-  } else if (!state.error) {
-    double c;
-    Eigen::VectorXd g;
-    summary.gradient_max_norm = objective.Evaluate(*x, &c, &g, nullptr)
-                                    ? g.lpNorm<Eigen::Infinity>()
-                                    : std::numeric_limits<double>::quiet_NaN();
-  }
+  summary.gradient_max_norm = state.best_has_gradient
+                                  ? state.best_gradient.lpNorm<Eigen::Infinity>()
+                                  : std::numeric_limits<double>::quiet_NaN();
+  summary.termination = type;
+  summary.message = message.str();
+  if (!state.error) CertifyConvergence(objective, *x, &summary);
+  return finish(summary.termination, summary.message);
   return finish(type, message.str());
 }
 

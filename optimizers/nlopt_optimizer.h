@@ -30,10 +30,13 @@
 // evaluation that lowered the best cost so far (iteration = evaluation
 // number), and these rows are the iteration log.
 //
-// Result codes: SUCCESS, STOPVAL, FTOL and XTOL -> kConverged;
-// ROUNDOFF_LIMITED -> kRoundoffLimited; MAXEVAL, MAXTIME -> kMaxIterations;
-// INVALID_ARGS -> kInvalidOptions; FAILURE, OUT_OF_MEMORY and a forced stop
-// (an exception in the objective) -> kNumericalFailure.
+// Result codes: SUCCESS, STOPVAL, FTOL, XTOL and ROUNDOFF_LIMITED end the
+// run; MAXEVAL, MAXTIME -> kMaxIterations; INVALID_ARGS -> kInvalidOptions;
+// FAILURE, OUT_OF_MEMORY and a forced stop (an exception in the objective)
+// -> kNumericalFailure. Then CertifyConvergence (optimizers/optimizer.h)
+// evaluates the gradient and Fisher information at the returned point: the
+// status is kConverged only when the scaled gradient is below
+// scaled_gradient_tolerance, and an NLopt stop with a larger one is kStalled.
 //
 // YAML (section `optimizer`, name: nlopt):
 //   algorithm: LD_LBFGS          # any NLopt name (LD_SLSQP, LD_MMA, LD_TNEWTON,
@@ -44,6 +47,7 @@
 //   ftol_rel: 1e-12              # stop when |delta f| < ftol_rel |f| (0: off)
 //   ftol_abs: 0                  # stop when |delta f| < ftol_abs (0: off)
 //   xtol_rel: 1e-10              # stop when |delta x_i| < xtol_rel |x_i| (0: off)
+//   scaled_gradient_tolerance: 1e-3  # the common convergence test (optimizer.h)
 //   initial_step: 0              # first step of derivative-free algorithms,
 //                                # same for every parameter (0: NLopt's choice)
 //   bounds:                      # optional box around the start x_0, one of:
@@ -69,6 +73,7 @@ struct NloptOptions {
   double ftol_abs = 0.0;               ///< absolute cost change (0: off)
   double xtol_rel = 1e-10;             ///< relative parameter change (0: off)
   double initial_step = 0.0;           ///< derivative-free first step (0: NLopt's)
+  double scaled_gradient_tolerance = kDefaultScaledGradientTolerance;
   enum class Box { kNone, kRelative, kAbsolute } box = Box::kNone;
   double box_size = 0.0;  ///< r of relative_box or a of absolute_box
 

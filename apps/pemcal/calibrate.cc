@@ -139,7 +139,7 @@ void WarmStart(const ModelChoice& model, const OptimizerChoice& opt, const Seque
     opt.optimizer->set_log(nullptr);
     const FrozenWeightsSummary s =
         MinimizeWithFrozenWeights(*problem, *opt.optimizer, *objective, &xh, nullptr);
-    if (!s.summary.IsUsable()) return;
+    if (!s.summary.IsConverged()) return;  // a stalled head would be a poor start
     *x = xh;
     if (out) {
       *out << "warm start: the first " << n << " samples, " << s.summary.iterations
@@ -208,9 +208,12 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   out.summary = refit.summary;
   if (log) *log << out.summary.BriefReport() << "\n";
   if (!out.summary.IsUsable()) {
+    const bool options = out.summary.termination == TerminationType::kInvalidOptions;
     throw Error(data_path + ": no usable estimate: " + ToString(out.summary.termination) + " (" +
-                out.summary.message + "); no result file was written");
+                    out.summary.message + "); no result file was written",
+                options ? 2 : kExitNumericalFailure);
   }
+  const bool converged = out.summary.IsConverged();
   out.theta = layout.Expand(x);
 
   // Uncertainty from the Fisher information at the estimate (autodiff; the
@@ -223,11 +226,15 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   double cost;
   Eigen::VectorXd g;
   if (!exact.Evaluate(x, &cost, &g, &out.fisher)) {
-    throw Error(data_path + ": the Fisher information cannot be evaluated at the estimate");
+    throw Error(data_path + ": the Fisher information cannot be evaluated at the estimate",
+                kExitNumericalFailure);
   }
   const std::vector<std::string> entries = layout.FreeEntryNames();
   out.identifiability = AnalyzeIdentifiability(out.fisher, entries);
-  out.fisher_invertible = out.identifiability.identifiable;
+  // The verdict and the standard errors are statements about the optimum:
+  // a fit that stopped elsewhere gets neither (docs/theory.md section 5.4).
+  if (!converged) out.identifiability.identifiable = false;
+  out.fisher_invertible = converged && out.identifiability.identifiable;
   out.covariance = out.identifiability.covariance;
   out.diagnostics = out.problem->Diagnose(out.theta);
 
@@ -239,6 +246,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("message", out.summary.message);
   result.Set("iterations", static_cast<double>(out.summary.iterations));
   result.Set("cost", out.summary.final_cost);
+  result.Set("scaled_gradient", out.summary.scaled_gradient);
+  result.Set("scaled_gradient_tolerance", out.summary.scaled_gradient_tolerance);
   result.Set("samples", static_cast<double>(out.log->size()));
   const double period = out.log->MedianPeriod();
   result.Set("sample_rate_hz", period > 0 ? 1.0 / period : 0.0);
@@ -255,6 +264,12 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   // Identifiability verdict (framework/identifiability.h).
   const IdentifiabilityReport& id = out.identifiability;
   result.SetBool("identifiability.identifiable", id.identifiable);
+  result.SetBool("identifiability.assessed", converged);
+  if (!converged) {
+    result.Set("identifiability.reason",
+               "not assessed: the optimizer stopped (" + ToString(out.summary.termination) +
+                   ") before the scaled gradient reached its tolerance");
+  }
   result.Set("identifiability.threshold", id.threshold);
   const int shown = std::min<int>(5, id.eigenvalues.size());
   result.Set("identifiability.smallest_scaled_eigenvalues",
@@ -284,7 +299,16 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("diagnostics.autocorrelation_bound", out.diagnostics.autocorrelation_bound);
   result.Set("diagnostics.gradient_max_norm", out.summary.gradient_max_norm);
   result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
-  if (log && !id.identifiable) {
+  if (log && !converged) {
+    *log << "warning: the fit did not converge (" << ToString(out.summary.termination)
+         << "): " << out.summary.message << ".\n  The result holds the point where the "
+         << "optimizer stopped, without standard errors or an identifiability verdict. To try: "
+         << (out.summary.termination == TerminationType::kMaxIterations
+                 ? "raise optimizer.max_iterations, or "
+                 : "")
+         << "free fewer blocks (model.free), or start closer (model.initial).\n";
+  }
+  if (log && converged && !id.identifiable) {
     *log << "warning: the estimate is not identifiable from this recording:\n";
     std::string previous_advice;
     for (std::size_t w = 0; w < id.weak.size(); ++w) {
@@ -303,7 +327,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   out.result_yaml = result.Emit(
       "pemcal calibration result (schema version 1). Calibrated accelerometer: "
-      "D^-1 (y_a - b_a); gyroscope: y_g - b_g.");
+      "D^-1 (y_a - b_a); gyroscope: G^-1 (y_g - b_g) (G = I when not estimated).");
   if (!calibrated_csv.empty()) {
     SaveSequence(plugin->Apply(ConfigNode::LoadString(out.result_yaml, output_path)
                                    .Section("parameters"),
@@ -313,6 +337,21 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   WriteFileAtomically(output_path, out.result_yaml);
   if (log) *log << "result written to " << output_path << "\n";
   return out;
+}
+
+int CalibrationExitStatus(const CalibrationOutcome& out) {
+  switch (out.summary.termination) {
+    case TerminationType::kConverged:
+      return out.identifiability.identifiable ? 0 : kExitNotIdentifiable;
+    case TerminationType::kMaxIterations:
+      return kExitMaxIterations;
+    case TerminationType::kStalled:
+      return kExitStalled;
+    case TerminationType::kNumericalFailure:
+    case TerminationType::kInvalidOptions:
+      break;
+  }
+  return kExitNumericalFailure;
 }
 
 }  // namespace pemcal

@@ -52,8 +52,18 @@ struct CalibrationOutcome {
 };
 
 /// Runs a calibration; writes the result YAML (and calibrated CSV if
-/// configured) when the estimate is usable. The iteration log goes to `log`.
+/// configured) when the estimate is usable (converged, or stopped early at a
+/// valid point: the result then says so). The iteration log goes to `log`.
+/// No usable estimate: throws Error with kExitNumericalFailure.
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log);
+
+/// Exit statuses of `pemcal calibrate` (README, "Exit status").
+inline constexpr int kExitNotIdentifiable = 3;   ///< converged; some direction is weak
+inline constexpr int kExitMaxIterations = 4;     ///< result written, not converged
+inline constexpr int kExitStalled = 5;           ///< result written, not converged
+inline constexpr int kExitNumericalFailure = 6;  ///< no result written
+/// 0 for a converged, identifiable estimate; else one of the above.
+int CalibrationExitStatus(const CalibrationOutcome& outcome);
 
 struct SimulateRequest {
   std::string config_path;

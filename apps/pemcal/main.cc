@@ -69,8 +69,7 @@ int main(int argc, char** argv) {
       if (!cal_data.empty()) cal.data_path = cal_data;
       if (!cal_output.empty()) cal.output_path = cal_output;
       const CalibrationOutcome out = Calibrate(cal, &std::cerr);
-      // Documented exit status: 3 = estimated, but not identifiable.
-      if (!out.identifiability.identifiable) return 3;
+      return CalibrationExitStatus(out);  // README, "Exit status"
     } else if (simulate->parsed()) {
       if (!sim_truth.empty()) sim.truth_path = sim_truth;
       if (seed_opt->count() > 0) sim.seed = sim_seed;
@@ -86,7 +85,7 @@ int main(int argc, char** argv) {
     }
   } catch (const Error& e) {
     std::cerr << "pemcal: error: " << e.what() << "\n";
-    return 2;
+    return e.exit_status();
   } catch (const std::exception& e) {
     std::cerr << "pemcal: internal error: " << e.what() << "\n";
     return 70;

@@ -19,7 +19,7 @@
 // accelerometer of the part's first rest, D^-1 (y_mean - b_a), up, with
 // yaw = 0 (the gauge). It is recomputed from theta on every evaluation, so
 // the tilt follows D and b_a and its derivative is part of the gradient
-// (THEORY.md section 3.3, cure (i)). When initial_tilt is estimated, the first
+// (docs/theory.md section 3.3, cure (i)). When initial_tilt is estimated, the first
 // part instead starts at Exp((tilt_x, tilt_y, 0)) (.) q_fixed with q_fixed
 // from the starting D, b_a, and a negligible tilt prior.
 //
@@ -27,7 +27,7 @@
 // gyroscope sample there is y_g = b_g + v, v ~ N(0, Sigma_g). These terms,
 // 1/2 (r^T Sigma_g^-1 r + log det Sigma_g) with r = y_g - b_g, are added to
 // V: they are the information about b_g and Sigma_g that the two-stage
-// procedure takes from the rests, now inside one likelihood (THEORY.md
+// procedure takes from the rests, now inside one likelihood (docs/theory.md
 // section 5.3). They are constant while b_g and Sigma_g are fixed. With
 // these terms the gyroscope samples of a rest are used once: the filter holds
 // the attitude over steps inside a rest (dt = 0, no process noise) instead of
@@ -116,7 +116,7 @@ struct AccGyroFilter {
   Eigen::Quaterniond fixed_initial_attitude = Eigen::Quaterniond::Identity();
   double yaw_variance = 1.0;          ///< P0 yaw variance (rad^2); unobservable
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
-  /// motion-inflated Sigma_a of THEORY.md section 6 item 2. Empty = none.
+  /// motion-inflated Sigma_a of docs/theory.md section 6 item 2. Empty = none.
   std::vector<double> extra_acc_variance;
   /// Per-sample factor 1/w_k on the accelerometer noise (robust weights of
   /// framework/robust.h, frozen during a minimisation). Empty = all 1.

@@ -1,7 +1,7 @@
 // The accelerometer + gyroscope model (Olsson, Kok, Halvorsen, Schoen),
 // templated on the scalar T.
 //
-// Frames and conventions (THEORY.md section 1): b is the body frame, which is
+// Frames and conventions (docs/theory.md section 1): b is the body frame, which is
 // the gyroscope frame by definition; n is the navigation frame with z up.
 // The state is q_nb (Hamilton, scalar first), v_n = R(q_nb) v_b. The error
 // state is a 3-vector eta in the navigation frame: q = Exp(eta) (.) q~

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "framework/autodiff_objective.h"
@@ -544,7 +545,7 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   MeanAndCovariance(seq.acc, setup.rest, &acc_mean, &filter->acc_noise_cov);
   // The gyroscope bias and both noise covariances are pooled over every rest
   // of the first part: the bias error drives the attitude drift that leaks
-  // into the rotation part of D (THEORY.md section 3.3), and more rests
+  // into the rotation part of D (docs/theory.md section 3.3), and more rests
   // shrink it. The initial tilt still comes from the first rest.
   MeanAndCovariance(seq.gyro, setup.rest, &gyro_mean, &filter->gyro_noise_cov);
   if (config.pool_rests) {
@@ -751,7 +752,8 @@ double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta
     // A non-owning view: the cost runs once, here.
     const AccGyroCost cost(std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), filter));
     double v;
-    if (!cost.Evaluate(theta.data(), &v, sink)) return change;  // keep the old weights
+    // Keep the old weights, and say so: a change of 0 would read as converged.
+    if (!cost.Evaluate(theta.data(), &v, sink)) return std::numeric_limits<double>::infinity();
     if (filter->noise_scale.empty()) filter->noise_scale.assign(n, 1.0);
     for (int k = 0; k < n; ++k) {
       change = std::max(change, std::abs(1.0 / scale[k] - 1.0 / filter->noise_scale[k]));

@@ -88,7 +88,8 @@ std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& f
 /// Recomputes the frozen weights of `filter` at theta: the motion mask
 /// (calibrated detector only) and the robust weights of the accelerometer
 /// innovations. Returns the largest change of a weight w = 1 / noise_scale,
-/// or 1 when a sample's motion flag changed.
+/// or 1 when a sample's motion flag changed; +infinity when the filter cannot
+/// be run at theta (the robust weights are then left as they were).
 double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
                        AccGyroFilter* filter);
 

@@ -10,7 +10,7 @@
 //
 // Default profile: the poster's protocol — rest, then one constant-rate
 // 360 deg turn about body x, y and z, with rests between, starting level.
-// (A turn about z from level is uninformative: THEORY.md section 3.4.)
+// (A turn about z from level is uninformative: docs/theory.md section 3.4.)
 //
 // YAML (section `simulation`):
 //   sample_rate_hz: 100

@@ -77,7 +77,7 @@ TEST_F(CliTest, HelpAndList) {
   EXPECT_EQ(list.status, 0);
   EXPECT_NE(list.out.find("accgyro"), std::string::npos);
   EXPECT_NE(list.out.find("gauss_newton"), std::string::npos);
-  EXPECT_NE(Pemcal("").status, 0);  // a command is required
+  EXPECT_EQ(Pemcal("").status, 2);  // a command is required
 }
 
 TEST_F(CliTest, SimulateCalibrateApplyEndToEnd) {
@@ -138,7 +138,7 @@ TEST_F(CliTest, TypoInConfigIsNamedAndNoResultIsWritten) {
   Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv");
   const std::string config = Write("typo.yaml", SimConfig("  gravty: 9.81\n"));
   const CommandRun r = Pemcal("calibrate " + config);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("typo.yaml:6:3: unknown key 'model.gravty'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("expected one of:"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/result.yaml"));
@@ -148,7 +148,7 @@ TEST_F(CliTest, WrongTypeAndRangeAreReportedTogether) {
   const std::string config =
       Write("bad.yaml", SimConfig("  motion_accel_sigma: fast\n  stationary: {window_s: -1}\n"));
   const CommandRun r = Pemcal("calibrate " + config);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("2 problems"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("key 'model.motion_accel_sigma': expected a number"), std::string::npos);
   EXPECT_NE(r.err.find("key 'model.stationary.window_s': value -1 is out of range"),
@@ -160,7 +160,7 @@ TEST_F(CliTest, MissingColumnIsNamedAndAnExistingResultIsLeftIntact) {
   const std::string log = Write("broken.csv", "t,ax,ay,az,gx,gy\n0,0,0,9.8,0,0\n");
   const std::string result = Write("result.yaml", "old result\n");
   const CommandRun r = Pemcal("calibrate " + Write("exp.yaml", SimConfig()) + " --data " + log);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("broken.csv:1: missing column(s) gz"), std::string::npos) << r.err;
   EXPECT_EQ(Read(result), "old result\n");
   // No temporary file is left behind either.
@@ -179,7 +179,7 @@ TEST_F(CliTest, LogInGWhileConfigSaysSiIsExplained) {
   }
   const std::string log = Write("in_g.csv", text);
   const CommandRun r = Pemcal("calibrate " + Write("exp.yaml", SimConfig()) + " --data " + log);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("set data.units.accelerometer: g"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/result.yaml"));
 }
@@ -192,7 +192,7 @@ TEST_F(CliTest, UnwritableOutputFailsBeforeWork) {
   const bool root = ::geteuid() == 0;  // root may write anywhere; use /proc then
   const std::string target = root ? "/proc/pemcal_result.yaml" : dir_ + "/ro/result.yaml";
   const CommandRun r = Pemcal("calibrate " + dir_ + "/exp.yaml --output " + target);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(target), std::string::npos) << r.err;
 }
 
@@ -201,10 +201,61 @@ TEST_F(CliTest, UnknownModelAndOptimizerListTheAcceptedNames) {
       "names.yaml", "data: {path: x.csv}\nmodel: {name: accgyr}\noptimizer: {name: newton}\n"
                     "output: {path: r.yaml}\n");
   const CommandRun r = Pemcal("calibrate " + config);
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("unknown model 'accgyr'; expected one of: accgyro"), std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("unknown optimizer 'newton'; expected one of:"), std::string::npos) << r.err;
+}
+
+// A fit that stops before it converges: the result is written with its
+// status and scaled gradient, without standard errors or a verdict, the
+// reason is on stderr, and the exit status is the documented one.
+TEST_F(CliTest, UnconvergedFitsHaveTheirOwnStatusAndNoVerdict) {
+  Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv");
+  struct Case {
+    const char* optimizer;
+    int exit_status;
+    const char* status;
+  };
+  const Case cases[] = {
+      {"optimizer:\n  name: gauss_newton\n  max_iterations: 1\n", 4, "max_iterations"},
+      // Any step lowering the cost by less than |cost| counts as no progress.
+      {"optimizer:\n  name: gauss_newton\n  function_tolerance: 1\n  stall_iterations: 1\n",
+       5, "stalled"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.status);
+    std::string config = SimConfig();
+    config.replace(config.find("optimizer:\n  name: gauss_newton\n"),
+                   std::string("optimizer:\n  name: gauss_newton\n").size(), c.optimizer);
+    const CommandRun r = Pemcal("calibrate " + Write("unconverged.yaml", config));
+    EXPECT_EQ(r.status, c.exit_status) << r.err;
+    EXPECT_NE(r.err.find("warning: the fit did not converge (" + std::string(c.status) + ")"),
+              std::string::npos)
+        << r.err;
+    const YAML::Node result = YAML::LoadFile(dir_ + "/result.yaml");
+    EXPECT_EQ(result["status"].as<std::string>(), c.status);
+    EXPECT_GT(result["scaled_gradient"].as<double>(),
+              result["scaled_gradient_tolerance"].as<double>());
+    EXPECT_FALSE(result["identifiability"]["identifiable"].as<bool>());
+    EXPECT_FALSE(result["identifiability"]["assessed"].as<bool>());
+    EXPECT_EQ(result["standard_errors"].size(), 0u);
+    std::filesystem::remove(dir_ + "/result.yaml");
+  }
+}
+
+// No usable estimate (the cost cannot be evaluated at the start): status 6,
+// and an existing result stays as it was.
+TEST_F(CliTest, NumericalFailureWritesNothing) {
+  Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv");
+  const std::string result = Write("result.yaml", "old result\n");
+  const std::string config = Write(
+      "huge.yaml", SimConfig("  initial:\n    accelerometer:\n      gain_misalignment: "
+                             "[[1e200, 0, 0], [0, 1e200, 0], [0, 0, 1e200]]\n"));
+  const CommandRun r = Pemcal("calibrate " + config);
+  EXPECT_EQ(r.status, 6) << r.err;
+  EXPECT_NE(r.err.find("no usable estimate: numerical_failure"), std::string::npos) << r.err;
+  EXPECT_EQ(Read(result), "old result\n");
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // its failure contract.
 #include <gtest/gtest.h>
 
+#include <type_traits>
+
 #include "framework/ekf.h"
 
 namespace pemcal {
@@ -22,6 +24,15 @@ struct LinearProcess {
   }
   State Retract(const State& x, const Eigen::Vector2d& dx) const { return x + dx; }
 };
+
+// The filter keeps a reference to its process model; building it from a
+// temporary would leave that reference dangling after the statement, so it
+// must not compile (checked here at compile time).
+static_assert(std::is_constructible_v<ErrorStateEkf<LinearProcess>, const LinearProcess&,
+                                      const EkfOptions&>);
+static_assert(!std::is_constructible_v<ErrorStateEkf<LinearProcess>, LinearProcess&&,
+                                       const EkfOptions&>,
+              "an ErrorStateEkf built from a temporary process model would dangle");
 
 struct PositionMeasurement {
   static constexpr int kMeasDim = 1;

@@ -1,4 +1,4 @@
-// Conventions (THEORY.md T1): Hamilton quaternions, q_nb, half-angle Exp,
+// Conventions (docs/theory.md T1): Hamilton quaternions, q_nb, half-angle Exp,
 // Eigen's (w, x, y, z) constructor vs its (x, y, z, w) storage, and body-rate
 // integration on the right. Each convention has a test that its mirror
 // image would fail.

@@ -1,4 +1,4 @@
-// Joint maximum likelihood of every block (THEORY.md sections 3.3, 5.3):
+// Joint maximum likelihood of every block (docs/theory.md sections 3.3, 5.3):
 // gradients of the new blocks, the gyroscope gain with its frame gauge,
 // Monte Carlo against the joint Fisher bound, filter consistency at the
 // truth, and determinism.
@@ -50,7 +50,7 @@ TEST(AccGyroJointMl, GyroscopeGainIsRecoveredWithTheAccelerometerFrameGauge) {
   const auto p = testing::MakeSimulatedProblem(sim, 1, true, config);
   Eigen::VectorXd x = p.setup.layout.FreeValues();
   const Summary s = GaussNewtonOptimizer().Minimize(*testing::AutoDiff(p), &x);
-  ASSERT_TRUE(s.IsUsable()) << s.BriefReport();
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
   Eigen::VectorXd truth = p.theta_true;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) truth[accgyro::kGyroGainOffset + 3 * r + c] = sim.gyro_gain(r, c);
@@ -124,7 +124,9 @@ TEST(AccGyroJointMl, SameSeedGivesBitIdenticalEstimates) {
 // Joint ML of D, b_a, b_g and both noise covariances against the poster's
 // two-stage procedure on the same logs. M = 200: the sampling s.d. of an
 // RMSE ratio is about 1/sqrt(2 M k) for k pooled entries, 1.7 % for the 9 of
-// D and 2.9 % for a 3-vector, so 1.15 is more than 5 s.d. above 1.
+// D and 2.9 % for a 3-vector, so 1.15 is more than 5 s.d. above 1 and 0.85
+// more than 5 s.d. below (two-sided: an RMSE far under the bound would mean
+// a wrong bound or a wrong test).
 TEST(AccGyroJointMl, MonteCarloReachesTheJointFisherBound) {
   const int runs = 200;
   const accgyro::SimulationOptions sim = testing::PosterSimulation();
@@ -141,7 +143,7 @@ TEST(AccGyroJointMl, MonteCarloReachesTheJointFisherBound) {
     ASSERT_EQ(objective->NumParameters(), n);
     Eigen::VectorXd x = p.setup.layout.FreeValues();
     const Summary s = GaussNewtonOptimizer().Minimize(*objective, &x);
-    EXPECT_TRUE(s.IsUsable()) << s.BriefReport();
+    EXPECT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
     const Eigen::VectorXd truth = p.setup.layout.FreeValues(p.theta_true);
     errors.row(m) = (x - truth).transpose();
     double V;
@@ -169,6 +171,7 @@ TEST(AccGyroJointMl, MonteCarloReachesTheJointFisherBound) {
     const double bound = std::sqrt(crlb.diagonal().segment(b.begin, b.size).mean());
     std::printf("joint ML, %d runs: %-16s RMSE %.6f  bound %.6f  ratio %.3f\n", runs, b.name, rmse,
                 bound, rmse / bound);
+    EXPECT_GT(rmse / bound, 0.85) << b.name;
     EXPECT_LT(rmse / bound, 1.15) << b.name;
   }
   for (int i = 12; i < 15; ++i) {

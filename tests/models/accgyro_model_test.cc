@@ -1,6 +1,6 @@
 // The accgyro model and its likelihood: Jacobians, noise-free consistency,
 // the exact gradient, the Fisher information, the yaw gauge and the form of
-// the likelihood (THEORY.md section 9, T2-T6 and T11).
+// the likelihood (docs/theory.md section 9, T2-T6 and T11).
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -123,7 +123,7 @@ TEST(AccGyroModel, FisherIsSymmetricPsdAndMatchesFiniteDifferenceSensitivities) 
 }
 
 // Relative eigenvalue spread of the Fisher information at the truth (noise-
-// free data linearise at the truth, THEORY.md section 5.1).
+// free data linearise at the truth, docs/theory.md section 5.1).
 Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> FisherEigen(
     const std::vector<accgyro::ProfileSegment>& profile, const Eigen::Vector3d& rpy_deg) {
   accgyro::SimulationOptions sim = testing::PosterSimulation();

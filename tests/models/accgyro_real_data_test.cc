@@ -19,7 +19,7 @@ TEST(AccGyroRealData, BundledLogCalibratesAndImprovesTheNormAtRest) {
   request.config_path = "configs/accgyro.yaml";
   request.output_path = dir + "/result.yaml";
   const CalibrationOutcome out = Calibrate(request, nullptr);
-  ASSERT_TRUE(out.summary.IsUsable());
+  ASSERT_EQ(out.summary.termination, TerminationType::kConverged) << out.summary.BriefReport();
   EXPECT_EQ(out.summary.termination, TerminationType::kConverged);
   EXPECT_TRUE(std::filesystem::exists(*request.output_path));
 

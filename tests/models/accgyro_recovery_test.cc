@@ -23,11 +23,11 @@ TEST(AccGyroRecovery, NoiseFreeLogIsRecoveredExactlyFromIdentity) {
   Eigen::VectorXd x = p.setup.layout.FreeValues();  // D = I, b_a = 0
   const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
   ASSERT_EQ(x.head(9), Eigen::Map<const Eigen::VectorXd>(identity.data(), 9));
-  GaussNewtonOptions options;
-  options.max_iterations = 15;
-  const Summary s = GaussNewtonOptimizer(options).Minimize(*objective, &x);
-  ASSERT_TRUE(s.IsUsable()) << s.BriefReport();
-  EXPECT_LE(s.iterations, 15);
+  // The README's claim: converged from the identity in fewer than 15
+  // iterations (the default budget is larger, so the bound can fail).
+  const Summary s = GaussNewtonOptimizer().Minimize(*objective, &x);
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_LT(s.iterations, 15) << s.BriefReport();
   const Eigen::VectorXd truth = p.setup.layout.FreeValues(p.theta_true);
   EXPECT_LT((x - truth).cwiseAbs().maxCoeff(), 1e-8) << (x - truth).transpose();
   double previous = s.initial_cost;
@@ -109,7 +109,7 @@ TEST(AccGyroMonteCarlo, SpreadMatchesTheFisherBoundWithKnownNuisance) {
 }
 
 // The poster's two-stage procedure (b_g, Sigma_a, Sigma_g and the tilt from
-// rest periods) costs accuracy; THEORY.md sections 3.3 and 5.3 put it at up
+// rest periods) costs accuracy; docs/theory.md sections 3.3 and 5.3 put it at up
 // to about 1.5x the bound with the nuisance parameters known. Pooling the
 // nuisance estimates over every rest keeps it there; the first rest alone
 // (the poster's literal procedure) is worse, and is reported for reference.
@@ -122,7 +122,12 @@ TEST(AccGyroMonteCarlo, TwoStageProcedureStaysWithinOneAndAHalfTimesTheBound) {
   const Eigen::MatrixXd crlb = pooled.mean_fisher.inverse();
   const double bound_gain = std::sqrt(crlb.diagonal().head(9).mean());
   const double bound_bias = std::sqrt(crlb.diagonal().tail(3).mean());
+  // Two-sided: no estimator beats the bound beyond sampling error. With M =
+  // 60 an s.d. ratio has a sampling s.d. of 1/sqrt(2 (M-1)) = 9 % for one
+  // parameter, less pooled; 0.68 is 3.5 of those below 1.
+  EXPECT_GT(pooled.rmse_gain / bound_gain, 0.68);
   EXPECT_LT(pooled.rmse_gain / bound_gain, 1.5);
+  EXPECT_GT(pooled.rmse_bias / bound_bias, 0.68);
   EXPECT_LT(pooled.rmse_bias / bound_bias, 1.5);
   EXPECT_LT(pooled.rmse_gain, first.rmse_gain);
   for (const auto* r : {&pooled, &first}) {

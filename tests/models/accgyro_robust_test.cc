@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -179,7 +180,7 @@ Fit Calibrate(const SimulationOptions& sim, std::uint64_t seed, const AccGyroCon
   Fit fit;
   fit.summary =
       MinimizeWithFrozenWeights(*problem, GaussNewtonOptimizer(), *objective, &x, nullptr);
-  EXPECT_TRUE(fit.summary.summary.IsUsable()) << fit.summary.summary.BriefReport();
+  EXPECT_EQ(fit.summary.summary.termination, TerminationType::kConverged) << fit.summary.summary.BriefReport();
   fit.theta = problem->layout().Expand(x);
   fit.D = accgyro::GainOf(fit.theta);
   fit.b_a = fit.theta.segment<3>(accgyro::kAccBiasOffset);
@@ -229,6 +230,27 @@ TEST(RobustWeights, StudentTSetsTheSpikesAside) {
   ASSERT_GT(spikes, 50);
   EXPECT_GT(found, 0.95 * spikes) << found << " of " << spikes;
   EXPECT_LT(false_alarms, 0.04 * clean_samples) << false_alarms << " of " << clean_samples;
+}
+
+// Where the filter cannot run (here a non-finite gain), the weights cannot be
+// recomputed: the refreeze must say so (an infinite change, which stops the
+// outer loop as not converged) and keep the old weights. It used to return a
+// change of 0, which the outer loop read as "the weights converged".
+TEST(RobustWeights, FailedRefreezeIsReportedAndKeepsTheWeights) {
+  const SimulationOptions dirty = HandHeld(0.0, 0.03);
+  accgyro::SimulatedTruth truth;
+  auto log = std::make_shared<const Sequence>(accgyro::Simulate(dirty, 3, &truth));
+  AccGyroConfig c = Robust(RobustLoss::kStudentT);
+  c.motion_accel_sigma = 0.0;
+  c.gravity = dirty.gravity;
+  accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(c, log);
+  Eigen::VectorXd theta = TruthTheta(setup, truth);
+  ASSERT_TRUE(std::isfinite(accgyro::RefreezeAccGyro(c, theta, setup.filter.get())));
+  const std::vector<double> before = setup.filter->noise_scale;
+  theta[accgyro::kGainOffset] = std::nan("");
+  EXPECT_EQ(accgyro::RefreezeAccGyro(c, theta, setup.filter.get()),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(setup.filter->noise_scale, before);
 }
 
 // The calibrated motion detector flags the turns and leaves the middle of the
@@ -290,7 +312,7 @@ Eigen::VectorXd FitNoiseFree(const Sequence& seq, const accgyro::SimulatedTruth&
   GaussNewtonOptions options;
   options.max_iterations = 30;
   const Summary summary = GaussNewtonOptimizer(options).Minimize(objective, &x);
-  EXPECT_TRUE(summary.IsUsable()) << summary.BriefReport();
+  EXPECT_EQ(summary.termination, TerminationType::kConverged) << summary.BriefReport();
   EXPECT_EQ(static_cast<int>(setup.filter->parts.size()), static_cast<int>(seq.parts.size()));
   return x - setup.layout.FreeValues(known);
 }

@@ -100,9 +100,8 @@ TEST_P(BackendParityTest, ReachesTheGaussNewtonOptimum) {
   RecordProperty("summary", s.BriefReport());
   std::cout << "[ info     ] " << s.BriefReport() << "\n";
   // Every case is tuned to converge; a usable stop short of that fails here.
-  ASSERT_TRUE(s.termination == TerminationType::kConverged ||
-              s.termination == TerminationType::kRoundoffLimited)
-      << s.BriefReport();
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_LE(s.scaled_gradient, s.scaled_gradient_tolerance) << s.BriefReport();
   EXPECT_NEAR(s.final_cost, cost_gn_, 1e-8 * std::abs(cost_gn_)) << s.BriefReport();
   const Eigen::VectorXd z = (x - *x_gn_).cwiseQuotient(*se_);
   EXPECT_LT(z.lpNorm<Eigen::Infinity>(), 1e-3)
@@ -165,9 +164,11 @@ TEST(NloptDerivativeFreeTest, SolvesRosenbrock) {
     ASSERT_TRUE(s.IsUsable()) << s.BriefReport();
     EXPECT_NEAR(x[0], 1.0, 1e-4) << s.BriefReport();
     EXPECT_NEAR(x[1], 1.0, 1e-4) << s.BriefReport();
-    // Gradients only at the start and for the final gradient_max_norm.
-    EXPECT_EQ(s.evaluations.gradient, 2);
-    EXPECT_EQ(s.evaluations.curvature, 0);
+    // The gradient only at the start; gradient and Fisher once at the end,
+    // for the common convergence test.
+    EXPECT_EQ(s.evaluations.gradient, 1);
+    EXPECT_EQ(s.evaluations.curvature, 1);
+    EXPECT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
   }
 }
 

@@ -1,9 +1,11 @@
-// The Gauss-Newton backend on objectives with known minima, and its option
-// handling.
+// The Gauss-Newton (trust-region) backend on objectives with known minima:
+// its statuses, its steps, its evaluations and its option handling.
 #include "optimizers/gauss_newton.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
 #include <sstream>
 
 #include "framework/error.h"
@@ -22,29 +24,35 @@ TEST(GaussNewtonTest, QuadraticConvergesInOneStep) {
   ASSERT_EQ(s.termination, TerminationType::kConverged) << s.message;
   EXPECT_EQ(s.iterations, 1) << s.BriefReport();
   ASSERT_EQ(s.records.size(), 1u);
-  EXPECT_DOUBLE_EQ(s.records[0].step_size, 1.0);  // the full step, no backtracking
+  EXPECT_NEAR(s.records[0].ratio, 1.0, 1e-9);  // the model is the cost
   EXPECT_LT((x - objective.minimum()).lpNorm<Eigen::Infinity>(), 1e-10);
   EXPECT_NEAR(s.final_cost, 7.0, 1e-12);
+  EXPECT_LT(s.scaled_gradient, 1e-9);
   EXPECT_LT(s.gradient_max_norm, 1e-9);
 }
 
 TEST(GaussNewtonTest, RosenbrockConverges) {
-  for (const bool wolfe : {false, true}) {
-    SCOPED_TRACE(wolfe ? "wolfe" : "armijo");
-    RosenbrockObjective objective;
-    GaussNewtonOptions options;
-    options.wolfe = wolfe;
-    Eigen::VectorXd x = Eigen::Vector2d(-1.2, 1.0);
-    const Summary s = GaussNewtonOptimizer(options).Minimize(objective, &x);
-    ASSERT_TRUE(s.IsUsable()) << s.BriefReport();
-    EXPECT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
-    EXPECT_NEAR(x[0], 1.0, 1e-6);
-    EXPECT_NEAR(x[1], 1.0, 1e-6);
-    EXPECT_LT(s.final_cost, 1e-12);
-    EXPECT_LT(s.final_cost, s.initial_cost);
-    EXPECT_EQ(static_cast<int>(s.records.size()), s.iterations);
-    EXPECT_GT(s.evaluations.curvature, 0);
+  RosenbrockObjective objective;
+  Eigen::VectorXd x = Eigen::Vector2d(-1.2, 1.0);
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_LE(s.scaled_gradient, s.scaled_gradient_tolerance);
+  EXPECT_NEAR(x[0], 1.0, 1e-4);
+  EXPECT_NEAR(x[1], 1.0, 1e-4);
+  EXPECT_LT(s.final_cost, 1e-8);
+  EXPECT_EQ(static_cast<int>(s.records.size()), s.iterations);
+  for (std::size_t i = 1; i < s.records.size(); ++i) {
+    EXPECT_LT(s.records[i].cost, s.records[i - 1].cost);  // only decreasing steps are taken
   }
+}
+
+TEST(GaussNewtonTest, ConvergedStartTakesNoStep) {
+  const auto objective = MakeQuadratic();
+  Eigen::VectorXd x = objective.minimum();
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  EXPECT_EQ(s.termination, TerminationType::kConverged);
+  EXPECT_EQ(s.iterations, 0);
+  EXPECT_EQ(x, objective.minimum());
 }
 
 TEST(GaussNewtonTest, ZeroIterationsGiveMaxIterations) {
@@ -56,26 +64,136 @@ TEST(GaussNewtonTest, ZeroIterationsGiveMaxIterations) {
   const Summary s = GaussNewtonOptimizer(options).Minimize(objective, &x);
   EXPECT_EQ(s.termination, TerminationType::kMaxIterations);
   EXPECT_TRUE(s.IsUsable());
+  EXPECT_FALSE(s.IsConverged());
+  EXPECT_GT(s.scaled_gradient, s.scaled_gradient_tolerance);
   EXPECT_EQ(s.iterations, 0);
   EXPECT_EQ(x, x0);
   EXPECT_DOUBLE_EQ(s.final_cost, s.initial_cost);
 }
 
+// An objective whose gradient is wrong by a constant: the cost cannot be
+// lowered along what the gradient says, so no step is ever accepted. The old
+// line search ended such runs "roundoff_limited" (reported as usable); the
+// status must say the run stalled with a large scaled gradient.
+class WrongGradientObjective : public testing::QuadraticObjective {
+ public:
+  WrongGradientObjective() : QuadraticObjective(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero()) {}
+
+ protected:
+  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+               Eigen::MatrixXd* fisher) const override {
+    QuadraticObjective::Compute(x, cost, gradient, fisher);
+    if (gradient) *gradient += Eigen::Vector2d(1.0, 0.0);
+  }
+};
+
+TEST(GaussNewtonTest, NoDecreaseIsStalledNotConverged) {
+  WrongGradientObjective objective;
+  Eigen::VectorXd x = Eigen::Vector2d::Zero();  // the true minimum; the gradient says otherwise
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  EXPECT_EQ(s.termination, TerminationType::kStalled) << s.BriefReport();
+  EXPECT_TRUE(s.IsUsable());
+  EXPECT_FALSE(s.IsConverged());
+  EXPECT_NEAR(s.scaled_gradient, 1.0, 1e-12);
+  EXPECT_NE(s.message.find("scaled gradient"), std::string::npos) << s.message;
+  EXPECT_EQ(s.iterations, 0);
+  EXPECT_EQ(x, Eigen::VectorXd(Eigen::Vector2d::Zero()));  // nothing worse was taken
+}
+
+// Fails the evaluations whose call numbers are listed (1 = the first call).
+class FailingCalls : public testing::QuadraticObjective {
+ public:
+  explicit FailingCalls(std::set<long> failing)
+      : QuadraticObjective(MakeQuadratic()), failing_(std::move(failing)) {}
+  bool HasCurvature() const override { return true; }
+
+ protected:
+  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+               Eigen::MatrixXd* fisher) const override {
+    QuadraticObjective::Compute(x, cost, gradient, fisher);
+    if (failing_.count(calls())) *cost = std::nan("");
+  }
+
+ private:
+  std::set<long> failing_;
+};
+
+// After a rejected step, trial points are evaluated for the cost alone; once
+// steps are accepted again with a good ratio, the next trial point is
+// evaluated with its derivatives at once. The line-search version never went
+// back to that after its first rejection: every later iteration cost an
+// extra pass over the data.
+TEST(GaussNewtonTest, SpeculationResumesAfterARejection) {
+  FailingCalls objective({2});  // call 1: the start; call 2: the first trial point
+  Eigen::VectorXd x = Eigen::Vector3d(50.0, 50.0, -50.0);
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_LT((x - objective.minimum()).norm(), 1e-9);
+  ASSERT_GE(s.iterations, 2) << "the rejection must shrink the first step";
+  // The one cost-only evaluation is the trial right after the rejection.
+  EXPECT_EQ(s.evaluations.cost, 1) << s.BriefReport();
+  EXPECT_EQ(s.evaluations.gradient, 0);
+  // The start, the failed speculative trial, the derivatives at the point
+  // accepted after it, then one speculative evaluation per later iteration.
+  EXPECT_EQ(s.evaluations.curvature, 3 + (s.iterations - 1)) << s.BriefReport();
+}
+
+// A noise log-s.d. started far below the residuals: per sample the cost is
+// s + r e^(-2 s) / 2 (r the mean squared residual), its Fisher information 2.
+// The first Gauss-Newton step is (r e^(-2 s0) - 1) / 2, about e^10 / 2 here,
+// and lowers the cost; a line search or a lax acceptance takes it and then
+// crawls back at 1/2 per iteration. The trust region must reach the optimum
+// without ever standing far above it.
+class LogSdObjective : public testing::TestObjective {
+ public:
+  int NumParameters() const override { return 1; }
+  static constexpr double kSamples = 1000.0, kR = 4.0;
+  static double Optimum() { return 0.5 * std::log(kR); }
+
+ protected:
+  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+               Eigen::MatrixXd* fisher) const override {
+    const double s = x[0], e = kR * std::exp(-2.0 * s);
+    *cost = kSamples * (s + 0.5 * e);
+    if (gradient) *gradient = Eigen::VectorXd::Constant(1, kSamples * (1.0 - e));
+    if (fisher) *fisher = Eigen::MatrixXd::Constant(1, 1, 2.0 * kSamples);
+  }
+};
+
+TEST(GaussNewtonTest, NoiseLogSdFromFarBelowReachesTheOptimumWithoutOvershooting) {
+  LogSdObjective objective;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(1, LogSdObjective::Optimum() - 5.0);
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_NEAR(x[0], LogSdObjective::Optimum(), 1e-6);
+  EXPECT_LE(s.iterations, 25) << s.BriefReport();
+  // Every point the run stood on (the run stopped after k iterations) lies
+  // below the optimum + 1.5, a noise s.d. 4.5 times too large at most.
+  for (int k = 1; k <= s.iterations; ++k) {
+    GaussNewtonOptions options;
+    options.max_iterations = k;
+    Eigen::VectorXd xk = Eigen::VectorXd::Constant(1, LogSdObjective::Optimum() - 5.0);
+    GaussNewtonOptimizer(options).Minimize(objective, &xk);
+    EXPECT_LT(xk[0], LogSdObjective::Optimum() + 1.5) << "after " << k << " iterations";
+  }
+}
+
 TEST(GaussNewtonTest, InvalidOptionsAreReportedWithoutEvaluating) {
   const auto objective = MakeQuadratic();
   GaussNewtonOptions options;
-  options.armijo_c1 = 0.7;
+  options.min_trust_radius = 2.0 * options.max_trust_radius;
   Eigen::VectorXd x = Eigen::Vector3d::Zero();
   const Summary s = GaussNewtonOptimizer(options).Minimize(objective, &x);
   EXPECT_EQ(s.termination, TerminationType::kInvalidOptions);
   EXPECT_FALSE(s.IsUsable());
-  EXPECT_NE(s.message.find("armijo_c1"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("min_trust_radius"), std::string::npos) << s.message;
   EXPECT_EQ(objective.calls(), 0);
 }
 
 TEST(GaussNewtonTest, ConfigErrorsNameEveryBadKey) {
   const ConfigNode cfg = ConfigNode::LoadString(
-      "optimizer: {name: gauss_newton, max_iterations: -1, line_search: cubic}\n", "test.yaml");
+      "optimizer: {name: gauss_newton, max_iterations: -1, scaled_gradient_tolerance: 0}\n",
+      "test.yaml");
   GaussNewtonOptions::FromConfig(cfg.Section("optimizer"));
   try {
     cfg.Finish();
@@ -83,8 +201,49 @@ TEST(GaussNewtonTest, ConfigErrorsNameEveryBadKey) {
   } catch (const Error& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("optimizer.max_iterations"), std::string::npos) << what;
-    EXPECT_NE(what.find("optimizer.line_search"), std::string::npos) << what;
-    EXPECT_NE(what.find("armijo, wolfe"), std::string::npos) << what;
+    EXPECT_NE(what.find("optimizer.scaled_gradient_tolerance"), std::string::npos) << what;
+  }
+}
+
+// The keys of the line-search version are refused at parse time, before any
+// log is read, each named (armijo_c1: 0.5 used to pass the parser and fail
+// only when the optimizer started).
+TEST(GaussNewtonTest, RemovedLineSearchKeysAreRefusedWhenRead) {
+  for (const char* key : {"line_search: wolfe", "armijo_c1: 0.5", "wolfe_c2: 1.0",
+                          "max_line_search_evaluations: 3", "decrement_tolerance: 1e-10",
+                          "parameter_tolerance: 1e-10"}) {
+    SCOPED_TRACE(key);
+    const ConfigNode cfg = ConfigNode::LoadString(
+        std::string("optimizer: {name: gauss_newton, ") + key + "}\n", "test.yaml");
+    GaussNewtonOptions::FromConfig(cfg.Section("optimizer"));
+    try {
+      cfg.Finish();
+      FAIL() << "expected an Error";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      const std::string name = std::string(key).substr(0, std::string(key).find(':'));
+      EXPECT_NE(what.find("optimizer." + name), std::string::npos) << what;
+      EXPECT_NE(what.find("no longer used"), std::string::npos) << what;
+    }
+  }
+}
+
+// Whatever FromConfig accepts, Validate accepts: the boundary values of
+// every key, and a mix of them.
+TEST(GaussNewtonTest, EveryAcceptedConfigurationIsValid) {
+  const char* cases[] = {
+      "{max_iterations: 0, scaled_gradient_tolerance: 1e-12, stall_iterations: 1}",
+      "{max_iterations: 100000, scaled_gradient_tolerance: 1000, function_tolerance: 1}",
+      "{initial_trust_radius: 0, min_trust_radius: 0, max_trust_radius: 1e-300}",
+      "{initial_trust_radius: 5, max_trust_radius: 5, min_trust_radius: 4.999}",
+      "{max_consecutive_rejections: 1, function_tolerance: 0}",
+  };
+  for (const char* c : cases) {
+    SCOPED_TRACE(c);
+    const ConfigNode cfg = ConfigNode::LoadString(std::string("optimizer: ") + c + "\n", "t.yaml");
+    const GaussNewtonOptions o = GaussNewtonOptions::FromConfig(cfg.Section("optimizer"));
+    EXPECT_NO_THROW(cfg.Finish());
+    EXPECT_EQ(o.Validate(), "");
   }
 }
 
@@ -98,6 +257,35 @@ TEST(GaussNewtonTest, IterationLogHasOneRowPerIteration) {
   int lines = 0;
   for (char c : log.str()) lines += c == '\n';
   EXPECT_EQ(lines, s.iterations + 2);  // header, the start, one row per iteration
+}
+
+// The subproblem: inside the region the Gauss-Newton step; on the boundary
+// the step has the radius' length and beats every other point of the ball
+// sampled along the boundary; a singular matrix (a gauge) is no problem.
+TEST(TrustRegionModelTest, SolvesTheSubproblem) {
+  Eigen::MatrixXd A(3, 3);
+  A << 4.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 1e-14;  // a gauge: (0, 0, 1), no gradient along it
+  const Eigen::Vector3d c(1.0, -2.0, 0.0);
+  const internal::TrustRegionModel model(A, c);
+  ASSERT_TRUE(model.ok());
+  auto m = [&](const Eigen::VectorXd& p) { return c.dot(p) + 0.5 * p.dot(A * p); };
+  double predicted;
+  bool boundary;
+  const Eigen::VectorXd inside = model.Step(1e6, &predicted, &boundary);
+  EXPECT_FALSE(boundary);
+  EXPECT_LT((A * inside + c).norm(), 1e-9);  // the unconstrained minimiser
+  EXPECT_NEAR(predicted, -m(inside), 1e-9);
+  for (const double radius : {0.01, 0.1, 0.5}) {
+    SCOPED_TRACE(radius);
+    const Eigen::VectorXd p = model.Step(radius, &predicted, &boundary);
+    EXPECT_TRUE(boundary);
+    EXPECT_NEAR(p.norm(), radius, 1e-9 * radius);
+    EXPECT_NEAR(predicted, -m(p), 1e-12);
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d q = Eigen::Vector3d::Random().normalized() * radius;
+      EXPECT_LE(m(p), m(q) + 1e-12);
+    }
+  }
 }
 
 }  // namespace

@@ -230,5 +230,56 @@ TEST(CeresOptimizerTest, UnevaluableStartFails) {
   EXPECT_TRUE(Contains(s.message, "initial parameters")) << s.message;
 }
 
+// A backend's own loose stopping test ends the run but is not convergence:
+// with the scaled gradient still far above its tolerance the status is
+// stalled (NLopt and Ceres used to report such stops as converged).
+TEST(BackendStatusTest, LooseOwnToleranceIsStalledNotConverged) {
+  NloptOptions nlopt;
+  nlopt.ftol_rel = 0.5;
+  CeresOptions ceres;
+  ceres.function_tolerance = 0.5;
+  const Optimizer* optimizers[] = {new NloptOptimizer(nlopt), new CeresOptimizer(ceres)};
+  for (const Optimizer* optimizer : optimizers) {
+    SCOPED_TRACE(optimizer->name());
+    RosenbrockObjective objective;
+    Eigen::VectorXd x = Eigen::Vector2d(-1.2, 1.0);
+    const Summary s = optimizer->Minimize(objective, &x);
+    EXPECT_EQ(s.termination, TerminationType::kStalled) << s.BriefReport();
+    EXPECT_TRUE(s.IsUsable());
+    EXPECT_GT(s.scaled_gradient, s.scaled_gradient_tolerance);
+    EXPECT_TRUE(Contains(s.message, "above scaled_gradient_tolerance")) << s.message;
+    delete optimizer;
+  }
+}
+
+// The same run with the tolerance met at the end is converged, whatever the
+// backend's own reason for stopping was (here its budget).
+TEST(BackendStatusTest, BudgetStopAtTheOptimumIsConverged) {
+  CeresOptions options;
+  options.max_num_iterations = 200;
+  options.function_tolerance = 0.0;
+  options.gradient_tolerance = 0.0;
+  options.parameter_tolerance = 0.0;
+  const auto objective = MakeQuadratic();
+  Eigen::VectorXd x = Eigen::Vector3d(5.0, 5.0, -5.0);
+  const Summary s = CeresOptimizer(options).Minimize(objective, &x);
+  EXPECT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_LE(s.scaled_gradient, s.scaled_gradient_tolerance);
+}
+
+TEST(ScaledGradientTest, IsTheNewtonDecrementAndIgnoresAGauge) {
+  Eigen::MatrixXd I(3, 3);
+  I << 4.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 0.0;  // the third parameter: no information
+  const Eigen::Vector3d g(1.0, -1.0, 0.0);
+  const double expected = std::sqrt(g.head<2>().dot(I.topLeftCorner(2, 2).inverse() * g.head<2>()));
+  EXPECT_NEAR(ScaledGradient(g, I), expected, 1e-12);
+  EXPECT_TRUE(std::isnan(ScaledGradient(Eigen::Vector3d(1.0, std::nan(""), 0.0), I)));
+  // Units do not matter: rescaling a parameter leaves nu unchanged.
+  const Eigen::Vector3d scale(1e3, 1e-4, 1.0);
+  EXPECT_NEAR(ScaledGradient(scale.cwiseInverse().cwiseProduct(g),
+                             scale.cwiseInverse().asDiagonal() * I * scale.cwiseInverse().asDiagonal()),
+              expected, 1e-9);
+}
+
 }  // namespace
 }  // namespace pemcal

@@ -18,7 +18,7 @@
 namespace pemcal {
 namespace testing {
 
-/// The simulation options of THEORY.md section 5.2: the poster profile,
+/// The simulation options of docs/theory.md section 5.2: the poster profile,
 /// sigma_a = 0.3 m/s^2, sigma_g = 0.1 rad/s, D = I + small off-diagonals
 /// and a +-5 % diagonal, b_a = (0.1, -0.2, 0.15), b_g = (0.01, -0.02, 0.015).
 accgyro::SimulationOptions PosterSimulation();
@@ -49,7 +49,7 @@ Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd
 
 /// Checks the objective's gradient at x against central differences
 /// (h = 1e-5): |autodiff - central| <= 1e-6 max(1, |autodiff|) per entry
-/// (THEORY.md T4), naming each failing entry.
+/// (docs/theory.md T4), naming each failing entry.
 void ExpectGradientMatchesCentralDifferences(const Objective& objective, const Eigen::VectorXd& x,
                                              const std::vector<std::string>& names);
 

@@ -10,5 +10,5 @@ model:
   initial: {accelerometer: {gain_misalignment: [[1, 0], [0, 1]], bias: [1, 2, .nan]}}
   stationary: {window_s: 1e9, threshold_factor: [], min_duration_s: {}}
   pool_rests: maybe
-optimizer: {name: gauss_newton, max_iterations: 1.5, line_search: wolfe, armijo_c1: 0.4, wolfe_c2: 0.1}
+optimizer: {name: gauss_newton, max_iterations: 1.5, line_search: wolfe, scaled_gradient_tolerance: -1, min_trust_radius: 1e300}
 output: 3

@@ -1,0 +1,305 @@
+// Coverage of the Fisher and the sandwich standard errors on hand-held logs
+// with 5 % accelerometer outliers (framework/sandwich.h): how often the 95 %
+// interval theta_hat +- 1.96 SE holds the simulated truth, for the entries of
+// D and b_a (b_g free as well, see ModelConfigFromYaml), for the plain
+// Gaussian fit and for the Student-t fit with frozen weights.
+//
+// Findings this test pins down (each measured at the default run count; see
+// the comments at the assertions):
+//   - Gaussian fit: the Fisher SEs are far too small (the model's Sigma_a,
+//     from the quiet rests, knows nothing of the spikes); the sandwich SEs
+//     cover.
+//   - Student-t fit: the sandwich with the Fisher information of the frozen
+//     weights as bread is too narrow, by about the factor that the weights'
+//     own derivative explains. A bread that includes it (the derivative of
+//     the estimating equation with the weights refrozen, by differences)
+//     covers.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+#include "apps/pemcal/commands.h"
+#include "framework/error.h"
+#include "framework/sandwich.h"
+#include "models/accgyro/accgyro_filter.h"
+#include "models/accgyro/accgyro_simulator.h"
+#include "optimizers/frozen_weights.h"
+
+namespace pemcal {
+namespace {
+
+using accgyro::SimulationOptions;
+
+// The hand-held protocol of accgyro_robust_test.cc without a lever arm:
+// rests of 2 s between smooth 90 deg turns that put gravity along +-x, +-y
+// and +-z, MEMS-like noise, and a share of accelerometer samples hit by a
+// spike of 2 m/s^2 per axis (100 sigma).
+SimulationOptions HandHeld(double outlier_fraction) {
+  SimulationOptions o;
+  o.acc_sigma = 0.02;
+  o.gyro_sigma = 0.002;
+  o.smooth_turns = true;
+  const double q = M_PI / 2.0;
+  o.profile.push_back({3.0, -1, 0.0});
+  auto turn = [&](int axis, int times) {
+    for (int i = 0; i < times; ++i) {
+      o.profile.push_back({1.5, axis, q});
+      o.profile.push_back({2.0, -1, 0.0});
+    }
+  };
+  turn(0, 4);
+  turn(1, 4);
+  turn(0, 1);
+  turn(2, 4);
+  o.gain << 1.02, 0.01, -0.005, 0.0, 0.98, 0.008, 0.0, 0.0, 1.01;
+  o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
+  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
+  o.outlier_fraction = outlier_fraction;
+  o.outlier_sigma = 2.0;
+  return o;
+}
+
+std::unique_ptr<Optimizer> GaussNewton() {
+  const ConfigNode cfg = ConfigNode::LoadString("optimizer: {name: gauss_newton}\n", "test.yaml");
+  auto optimizer = Optimizers().Create("gauss_newton", cfg.Section("optimizer"));
+  cfg.Finish();
+  return optimizer;
+}
+
+// The gyroscope bias is free as well. Fixed at its rest estimate it would
+// carry an error that no standard error of D and b_a includes: the spikes
+// hide most of each rest from the detector (a 0.5 s window is spike-free
+// with probability 0.95^50 = 8 %), so b_g comes from a few hundred samples,
+// and its error turns the attitude, which leaks into the rotation part of D
+// (measured: the errors of D's off-diagonal entries then exceed even the
+// corrected sandwich SEs by 1.3-1.6x). Free, its uncertainty is part of the
+// joint covariance whose D and b_a entries are checked.
+std::unique_ptr<ModelConfig> ModelConfigFromYaml(const std::string& robust_loss) {
+  const ConfigNode cfg = ConfigNode::LoadString(
+      "model: {name: accgyro, free: [accelerometer.gain_misalignment, accelerometer.bias, "
+      "gyroscope.bias], robust: {loss: " +
+          robust_loss + "}}\n",
+      "test.yaml");
+  const ConfigNode model = cfg.Section("model");
+  model.GetString("name", "");
+  auto config = Models().Create("accgyro")->ParseCalibration(model);
+  cfg.Finish();
+  return config;
+}
+
+// Refreezes at theta until no weight moves by more than 1e-10 (at most 100
+// times): the weights w*(theta) that the outer iteration would settle to.
+void RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& theta) {
+  for (int i = 0; i < 100; ++i) {
+    if (problem.Refreeze(theta) <= 1e-10) return;
+  }
+  ADD_FAILURE() << "the weights did not settle";
+}
+
+// The bread of the frozen-weights M-estimator. Its estimate solves
+//   g(x) = grad V(x | w*(x)) = 0,
+// so its covariance is A^-1 Var(g) A^-T with A = dg/dx, which includes the
+// derivative of the weights, dV/dw dw*/dx; the Fisher information of the
+// frozen weights is only the first part. A by central differences of g with
+// the weights refrozen at each point: 2n refreezes to a fixed point and
+// gradients. h = 1e-5 relative: O(h^2) truncation, and a weight error of
+// 1e-10 moves a column by about 1e-10 / h = 1e-5 of itself.
+Eigen::MatrixXd FrozenWeightsBread(CalibrationProblem& problem, const Objective& objective,
+                                   const Eigen::VectorXd& x) {
+  const ParameterLayout& layout = problem.layout();
+  const int n = static_cast<int>(x.size());
+  Eigen::MatrixXd A(n, n);
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::abs(x[j]));
+    Eigen::VectorXd g[2];
+    for (int side = 0; side < 2; ++side) {
+      Eigen::VectorXd xs = x;
+      xs[j] += side == 0 ? h : -h;
+      RefreezeToFixedPoint(problem, layout.Expand(xs));
+      objective.ForgetCache();
+      double V;
+      EXPECT_TRUE(objective.Evaluate(xs, &V, &g[side], nullptr));
+    }
+    A.col(j) = (g[0] - g[1]) / (2.0 * h);
+  }
+  return A;
+}
+
+// Standard errors of one fit, D and b_a entries only (the first 12 free
+// entries, row-major D then b_a), and their errors against the truth.
+struct Fit {
+  Eigen::VectorXd error;
+  Eigen::VectorXd se_fisher, se_sandwich;
+  Eigen::VectorXd se_weights_bread;  ///< sandwich with FrozenWeightsBread (robust fits)
+};
+constexpr int kChecked = 12;
+
+Fit Calibrate(const std::shared_ptr<const Sequence>& log, const accgyro::SimulatedTruth& truth,
+              const ModelConfig& config, const Optimizer& optimizer, bool robust) {
+  std::unique_ptr<CalibrationProblem> problem =
+      Models().Create("accgyro")->CreateProblem(config, log);
+  const ParameterLayout& layout = problem->layout();
+  const std::unique_ptr<Objective> objective = problem->MakeObjective(DerivativeMethod::kAutoDiff);
+  Eigen::VectorXd x = layout.FreeValues();
+  const FrozenWeightsSummary s =
+      MinimizeWithFrozenWeights(*problem, optimizer, *objective, &x, nullptr);
+  EXPECT_TRUE(s.summary.IsUsable()) << s.summary.BriefReport();
+  EXPECT_EQ(problem->MaxOuterIterations() > 0, robust);
+
+  Eigen::VectorXd theta_true = layout.values();
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> D = truth.gain;
+  theta_true.segment<9>(accgyro::kGainOffset) =
+      Eigen::Map<const Eigen::Matrix<double, 9, 1>>(D.data());
+  theta_true.segment<3>(accgyro::kAccBiasOffset) = truth.acc_bias;
+  theta_true.segment<3>(accgyro::kGyroBiasOffset) = truth.gyro_bias;
+  Fit fit;
+  fit.error = (x - layout.FreeValues(theta_true)).head(kChecked);
+
+  double V;
+  Eigen::VectorXd g;
+  Eigen::MatrixXd I, J;
+  EXPECT_TRUE(objective->Evaluate(x, &V, &g, &I));
+  EXPECT_TRUE(objective->ScoreOuterProduct(x, &J));
+  const Eigen::MatrixXd fisher_cov = SandwichCovariance(I, I);  // = I^-1
+  fit.se_fisher = fisher_cov.diagonal().head(kChecked).cwiseSqrt();
+  fit.se_sandwich = SandwichCovariance(I, J).diagonal().head(kChecked).cwiseSqrt();
+  if (robust) {
+    const Eigen::MatrixXd A = FrozenWeightsBread(*problem, *objective, x);
+    const Eigen::MatrixXd Ai = A.partialPivLu().inverse();
+    fit.se_weights_bread = (Ai * J * Ai.transpose()).diagonal().head(kChecked).cwiseSqrt();
+  }
+  return fit;
+}
+
+// Coverage of the interval +- 1.96 se, and the mean of (error / se)^2, over
+// every run and checked entry.
+struct Coverage {
+  int covered = 0, entries = 0;
+  double sum_z2 = 0.0;
+  void Add(const Eigen::VectorXd& error, const Eigen::VectorXd& se) {
+    for (int i = 0; i < error.size(); ++i) {
+      covered += std::abs(error[i]) <= 1.96 * se[i];
+      sum_z2 += (error[i] / se[i]) * (error[i] / se[i]);
+      ++entries;
+    }
+  }
+  double rate() const { return static_cast<double>(covered) / entries; }
+  double mean_z2() const { return sum_z2 / entries; }
+};
+
+// Runs: one costs about 0.95 s of CPU in a Release build, most of it the
+// Student-t fit's bread (30 refreezes to a fixed point and gradients); 50
+// runs took 45-47 s.
+constexpr int kRuns = 50;
+
+TEST(SandwichMonteCarlo, SandwichCoversOnOutlierLogsWhereFisherDoesNot) {
+  const std::clock_t start = std::clock();
+  const auto optimizer = GaussNewton();
+  const auto gaussian = ModelConfigFromYaml("gaussian");
+  const auto student_t = ModelConfigFromYaml("student_t");
+  Coverage g_fisher, g_sandwich, t_fisher, t_sandwich, t_weights;
+  // Student-t: frozen-bread over weights-bread sandwich SE, mean over the
+  // entries of a run; its mean and range over the runs.
+  double se_ratio_sum = 0.0, se_ratio_min = 1e9, se_ratio_max = 0.0;
+  int runs = 0, skipped = 0;
+  for (std::uint64_t seed = 5000; runs < kRuns && seed < 5000 + 2 * kRuns; ++seed) {
+    accgyro::SimulatedTruth truth;
+    auto log = std::make_shared<const Sequence>(accgyro::Simulate(HandHeld(0.05), seed, &truth));
+    Fit g, t;
+    try {
+      g = Calibrate(log, truth, *gaussian, *optimizer, false);
+    } catch (const Error& e) {
+      // The spikes can leave no window quiet enough for the rest detector
+      // (about one log in 40): such a log cannot be calibrated at all.
+      std::printf("seed %d skipped: %s\n", static_cast<int>(seed), e.what());
+      ++skipped;
+      continue;
+    }
+    t = Calibrate(log, truth, *student_t, *optimizer, true);
+    g_fisher.Add(g.error, g.se_fisher);
+    g_sandwich.Add(g.error, g.se_sandwich);
+    t_fisher.Add(t.error, t.se_fisher);
+    t_sandwich.Add(t.error, t.se_sandwich);
+    t_weights.Add(t.error, t.se_weights_bread);
+    const double ratio = (t.se_sandwich.array() / t.se_weights_bread.array()).mean();
+    se_ratio_sum += ratio;
+    se_ratio_min = std::min(se_ratio_min, ratio);
+    se_ratio_max = std::max(se_ratio_max, ratio);
+    ++runs;
+  }
+  ASSERT_EQ(runs, kRuns) << skipped << " logs skipped";
+  const double cpu = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+  const double se_ratio = se_ratio_sum / runs;
+  std::printf("%d runs (%d logs skipped), 5 %% outliers, D and b_a entries, %.1f s CPU\n", runs,
+              skipped, cpu);
+  std::printf("coverage of +-1.96 SE (mean (error/SE)^2):\n");
+  std::printf("  gaussian   fisher %.3f (%.2f)  sandwich %.3f (%.2f)\n", g_fisher.rate(),
+              g_fisher.mean_z2(), g_sandwich.rate(), g_sandwich.mean_z2());
+  std::printf("  student_t  fisher %.3f (%.2f)  sandwich %.3f (%.2f)  sandwich with the "
+              "weights' derivative %.3f (%.2f)\n",
+              t_fisher.rate(), t_fisher.mean_z2(), t_sandwich.rate(), t_sandwich.mean_z2(),
+              t_weights.rate(), t_weights.mean_z2());
+  std::printf("  student_t  frozen-bread / weights-bread sandwich SE: %.3f (runs: %.3f-%.3f)\n",
+              se_ratio, se_ratio_min, se_ratio_max);
+
+  // The tolerance on a coverage: the 12 entries of one run share the log and
+  // are correlated, so the count is treated as if each run gave one
+  // Bernoulli(0.95) outcome: s.d. sqrt(0.95 0.05 / runs) = 0.031 at 50 runs
+  // (runs x 12 independent entries would give 0.009). Three of these s.d.:
+  // the lower limit is 0.858; the upper one is above 1, so the coverage
+  // cannot show a too-wide SE. The mean of z^2 = (error / SE)^2, 1 for a
+  // right SE, guards that side: z^2 has variance 2, so with the same
+  // conservative count its mean has s.d. sqrt(2 / runs) = 0.2, and three of
+  // them allow [0.4, 1.6]: an SE too wide by 1.6x or too narrow by 1.27x
+  // fails.
+  const double p = 0.95;
+  const double sd = std::sqrt(p * (1.0 - p) / runs), z2_sd = std::sqrt(2.0 / runs);
+  auto expect_covers = [&](const Coverage& c, const char* what) {
+    EXPECT_GT(c.rate(), p - 3.0 * sd) << what;
+    EXPECT_LT(c.rate(), p + 3.0 * sd) << what;
+    EXPECT_GT(c.mean_z2(), 1.0 - 3.0 * z2_sd) << what;
+    EXPECT_LT(c.mean_z2(), 1.0 + 3.0 * z2_sd) << what;
+  };
+  // Gaussian fit: the sandwich covers. (Measured: 0.975, mean z^2 0.70. It
+  // leans wide because the spikes also pull the filter's state, and the
+  // innovations after a spike partly undo it: the scores of this misstated
+  // filter are negatively correlated over a few dozen samples, which
+  // sum_t s_t s_t^T does not see. A lag-window (Newey-West) meat with 100
+  // lags brought it to 0.94 in an experiment; the white-score meat is kept,
+  // as it is exact for a correctly specified filter.)
+  expect_covers(g_sandwich, "gaussian, sandwich");
+  // Gaussian fit, Fisher: the likelihood believes Sigma_a from the quiet
+  // rests, so SEs are an order of magnitude too small (measured: 0.108, mean
+  // z^2 350).
+  EXPECT_LT(g_fisher.rate(), p - 3.0 * sd);
+  EXPECT_GT(g_fisher.mean_z2(), 1.0 + 3.0 * z2_sd);
+  // Student-t fit: the sandwich with the weights' derivative in the bread
+  // covers (measured: 0.940, mean z^2 1.04; the Fisher SEs gave 0.935, 1.09).
+  expect_covers(t_weights, "student_t, sandwich with the weights' derivative");
+  // The frozen-weights Fisher information as bread leaves out dw/dx and is
+  // too large: the weights fall as an innovation grows, so the estimating
+  // equation changes more slowly with x than at frozen weights. (The Fisher
+  // information itself is right for what it is: central differences of the
+  // gradient at frozen weights matched it to 0.1 % in an experiment.) For a
+  // location in clean Gaussian 3-vectors with nu = 4 the ratio of the two
+  // breads is E[w + e_1 dw/de_1] / E[w] = 0.79 (w = 7 / (4 + d2), d2 ~
+  // chi2(3)), and the sandwich SEs shrink by that factor; in the filter,
+  // where the frozen weights scale R but not the state's part of S, the
+  // measured ratio is 0.845 (0.835-0.862 over the runs). The coverage then
+  // falls to 0.89 (measured), still inside the band above at this run
+  // count, which is why it is the SE ratio that is checked: it varies little
+  // from run to run, and 0.9 is far from both 0.845 and 1.
+  EXPECT_LT(se_ratio, 0.9);
+  EXPECT_GT(se_ratio, 0.7);
+}
+
+}  // namespace
+}  // namespace pemcal
