@@ -45,8 +45,6 @@ using pemcal::RunBackend;
 
 BENCHMARK_CAPTURE(RunBackend, gauss_newton, "{name: gauss_newton}")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(RunBackend, gauss_newton_wolfe, "{name: gauss_newton, line_search: wolfe}")
-    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(RunBackend, nlopt_LD_LBFGS, "{name: nlopt, algorithm: LD_LBFGS}")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(RunBackend, nlopt_LD_SLSQP, "{name: nlopt, algorithm: LD_SLSQP}")

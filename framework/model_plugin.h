@@ -94,6 +94,11 @@ class CalibrationProblem {
   /// recomputed there (the old weights are kept). Objectives made earlier see
   /// the new weights.
   virtual double Refreeze(const Eigen::VectorXd& /*theta*/) { return 0.0; }
+  /// As Refreeze, but only the weights that vary smoothly with theta (robust
+  /// weights); discrete ones (a motion mask) are held. Derivatives of the
+  /// refrozen estimate (the sandwich's bread) use it, since a flag that flips
+  /// between two nearby points would dominate a difference quotient.
+  virtual double RefreezeSmooth(const Eigen::VectorXd& theta) { return Refreeze(theta); }
 };
 
 class Simulator {

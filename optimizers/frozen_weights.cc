@@ -1,8 +1,11 @@
 #include "optimizers/frozen_weights.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <string>
+
+#include <Eigen/LU>
 
 namespace pemcal {
 
@@ -76,6 +79,54 @@ FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
   }
   out.summary = total;
   return out;
+}
+
+bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& theta,
+                          double tolerance, int max_refreezes) {
+  for (int i = 0; i < max_refreezes; ++i) {
+    const double change = problem.RefreezeSmooth(theta);
+    if (!std::isfinite(change)) return false;
+    if (change <= tolerance) return true;
+  }
+  return false;
+}
+
+bool RefrozenGradientJacobian(CalibrationProblem& problem, const Objective& objective,
+                              const Eigen::VectorXd& x, Eigen::MatrixXd* A) {
+  const ParameterLayout& layout = problem.layout();
+  const int n = static_cast<int>(x.size());
+  A->resize(n, n);
+  bool ok = true;
+  for (int j = 0; j < n && ok; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::abs(x[j]));
+    Eigen::VectorXd g[2];
+    for (int side = 0; side < 2 && ok; ++side) {
+      Eigen::VectorXd xs = x;
+      xs[j] += side == 0 ? h : -h;
+      ok = RefreezeToFixedPoint(problem, layout.Expand(xs));
+      objective.ForgetCache();
+      double V;
+      ok = ok && objective.Evaluate(xs, &V, &g[side], nullptr) && g[side].allFinite();
+    }
+    if (ok) A->col(j) = (g[0] - g[1]) / (2.0 * h);
+  }
+  // Back to the weights of the estimate, whatever happened above.
+  const bool back = RefreezeToFixedPoint(problem, layout.Expand(x));
+  objective.ForgetCache();
+  return ok && back;
+}
+
+Eigen::MatrixXd GeneralSandwich(const Eigen::MatrixXd& A, const Eigen::MatrixXd& J) {
+  const int n = static_cast<int>(A.rows());
+  const Eigen::MatrixXd nan = Eigen::MatrixXd::Constant(n, n, std::nan(""));
+  if (A.cols() != n || J.rows() != n || J.cols() != n || !A.allFinite() || !J.allFinite()) {
+    return nan;
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+  if (!lu.isInvertible()) return nan;
+  const Eigen::MatrixXd Ai = lu.inverse();
+  const Eigen::MatrixXd C = Ai * J * Ai.transpose();
+  return 0.5 * (C + C.transpose());
 }
 
 }  // namespace pemcal

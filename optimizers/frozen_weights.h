@@ -46,6 +46,32 @@ FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
                                                const Objective& objective, Eigen::VectorXd* x,
                                                std::ostream* log);
 
+/// Refreezes the smooth weights (CalibrationProblem::RefreezeSmooth) at theta
+/// until none moves by more than `tolerance`, at most `max_refreezes` times:
+/// the weights w*(theta) the outer iteration would settle to. False when
+/// they do not settle or cannot be recomputed.
+bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& theta,
+                          double tolerance = 1e-10, int max_refreezes = 100);
+
+/// The bread of a frozen-weights estimate for its sandwich covariance
+/// (docs/theory.md section 5.6). The estimate solves
+///   g(x) = grad V(x | w*(x)) = 0,
+/// so its covariance is A^-1 J A^-T with A = dg/dx, which includes the
+/// derivative of the weights, dV/dw dw*/dx; the Fisher information at frozen
+/// weights is only the first part, and is too large for Student-t and Huber
+/// weights (they fall as an innovation grows). A by central differences of g
+/// with the smooth weights refrozen to their fixed point at each point: 2n
+/// gradients and refreezes. h = 1e-5 max(1, |x_j|): O(h^2) truncation, and a
+/// weight error of 1e-10 moves a column by about 1e-10 / h = 1e-5 of itself.
+/// The weights are refrozen at x again afterwards. A is not symmetric (about
+/// 6 % on robust fits); solve with LU. False when a gradient cannot be
+/// evaluated or the weights do not settle.
+bool RefrozenGradientJacobian(CalibrationProblem& problem, const Objective& objective,
+                              const Eigen::VectorXd& x, Eigen::MatrixXd* A);
+
+/// A^-1 J A^-T by LU (A need not be symmetric); NaN when A is singular.
+Eigen::MatrixXd GeneralSandwich(const Eigen::MatrixXd& A, const Eigen::MatrixXd& J);
+
 }  // namespace pemcal
 
 #endif  // PEMCAL_OPTIMIZERS_FROZEN_WEIGHTS_H_

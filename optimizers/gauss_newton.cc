@@ -228,6 +228,7 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
   double radius = options_.initial_trust_radius;  // 0: set from the first step
   bool speculate = true;
   int rejections_in_a_row = 0, small_steps_in_a_row = 0;
+  Eigen::VectorXd previous_step;  // the last accepted step (for the extension)
   TerminationType status = TerminationType::kMaxIterations;
   std::string message = "reached max_iterations";
   if (here.nu <= tol) {
@@ -298,28 +299,55 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
     // The cost fell much faster than the model predicted although the step
     // was not held back by the region: along the step the cost's curvature is
     // well below the Fisher information's (a misspecified model, or noise
-    // parameters above their optimum, where Fisher scoring takes linear steps
-    // of a fixed length). The exact quadratic through V(x), its slope and
-    // V(x + delta) gives the best multiple t of the step; it is taken when one
-    // cost-only evaluation confirms it.
+    // parameters above their optimum, where Fisher scoring takes steps of a
+    // fixed length and converges linearly). Then the exact quadratic of the
+    // cost on the plane of this step u1 and the previous one u2 is fitted
+    // from V and its gradient at x and the cost at x + u1, x + u2 and
+    // x + u1 + u2 (two cost-only passes, far cheaper than one with
+    // derivatives), and its minimiser is tried with one more. This is the
+    // Fisher-preconditioned analogue of a conjugate-gradient step; without a
+    // previous step only u1 is stretched.
     double extension = 1.0;
     const bool extend = rho > kExtendRatio && !on_boundary;
     if (extend) {
-      const Eigen::VectorXd delta = trial.x - here.x;
-      const double slope = here.g.dot(delta);
-      const double curvature = 2.0 * (trial.cost - here.cost - slope);
-      const double t = curvature > 0.0 ? std::min(-slope / curvature, kMaxExtension) : kMaxExtension;
-      if (t > 1.5) {
-        Point longer;
-        longer.x = here.x + t * delta;
+      const Eigen::VectorXd u1 = trial.x - here.x;
+      const bool plane = previous_step.size() == n;
+      const Eigen::VectorXd u2 = plane ? previous_step : Eigen::VectorXd::Zero(n);
+      auto cost_at = [&](const Eigen::VectorXd& xt, double* c) {
         ++evaluations;
-        if (objective.Evaluate(longer.x, &longer.cost, nullptr, nullptr) &&
-            std::isfinite(longer.cost) && longer.cost < trial.cost) {
-          trial = std::move(longer);
-          have_derivatives = false;
-          extension = t;
-          radius = std::min(std::max(radius, t * step_length), options_.max_trust_radius);
+        return objective.Evaluate(xt, c, nullptr, nullptr) && std::isfinite(*c);
+      };
+      const double s1 = here.g.dot(u1), s2 = here.g.dot(u2);
+      const double h11 = 2.0 * (trial.cost - here.cost - s1);
+      Eigen::Vector2d ab(h11 > 0.0 ? -s1 / h11 : kMaxExtension, 0.0);
+      Point best = trial;
+      double c2, c12;
+      if (plane && cost_at(here.x + u2, &c2) && cost_at(here.x + u1 + u2, &c12)) {
+        if (c12 < best.cost) {
+          best.x = here.x + u1 + u2;
+          best.cost = c12;
+          extension = 0.0;  // set below
         }
+        const double h22 = 2.0 * (c2 - here.cost - s2);
+        const double h12 = c12 - here.cost - s1 - s2 - 0.5 * (h11 + h22);
+        Eigen::Matrix2d H;
+        H << h11, h12, h12, h22;
+        if (h11 > 0.0 && H.determinant() > 0.0) ab = -H.inverse() * Eigen::Vector2d(s1, s2);
+      }
+      if (ab.cwiseAbs().maxCoeff() > kMaxExtension) ab *= kMaxExtension / ab.cwiseAbs().maxCoeff();
+      if ((ab - Eigen::Vector2d(1.0, 0.0)).norm() > 0.25) {
+        Point longer;
+        longer.x = here.x + ab[0] * u1 + ab[1] * u2;
+        if (cost_at(longer.x, &longer.cost) && longer.cost < best.cost) best = std::move(longer);
+      }
+      if (best.cost < trial.cost) {
+        const double length = (best.x - here.x).norm() / u1.norm();
+        trial = std::move(best);
+        have_derivatives = false;
+        extension = length;
+        radius = std::min(std::max(radius, length * step_length), options_.max_trust_radius);
+      } else {
+        extension = 1.0;
       }
     }
     if (!have_derivatives && !EvaluateAll(objective, &trial)) {
@@ -333,6 +361,7 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
     speculate = rho > 0.5 && !extend;
     const double change = here.cost - trial.cost;
     const double step_norm = (trial.x - here.x).norm();
+    previous_step = trial.x - here.x;
     here = std::move(trial);
     IterationRecord rec;
     rec.iteration = it;

@@ -13,6 +13,7 @@
 #include "framework/autodiff_objective.h"
 #include "framework/error.h"
 #include "framework/identifiability.h"
+#include "framework/sandwich.h"
 #include "optimizers/frozen_weights.h"
 
 namespace pemcal {
@@ -172,6 +173,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     }
     output_path = ResolveConfigPath(request.config_path, output.GetString("path", ""));
   }
+  const bool want_sandwich = output.GetBool("sandwich_standard_errors", false);
   std::string calibrated_csv;
   if (output.Has("calibrated_csv")) {
     calibrated_csv = ResolveConfigPath(request.config_path, output.GetString("calibrated_csv", ""));
@@ -238,6 +240,30 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   out.covariance = out.identifiability.covariance;
   out.diagnostics = out.problem->Diagnose(out.theta);
 
+  // Sandwich standard errors (docs/theory.md section 5.6): for fits with
+  // theta-dependent frozen weights by default, where the Fisher standard
+  // errors assume the Gaussian model the weights stand in for, and on
+  // request for any other. Bread: the derivative of the refrozen gradient
+  // when the weights depend on theta, else the Fisher information.
+  Eigen::MatrixXd sandwich;
+  std::string sandwich_bread;
+  const bool refrozen = out.problem->MaxOuterIterations() > 0;
+  if (out.fisher_invertible && (refrozen || want_sandwich)) {
+    Eigen::MatrixXd J, bread;
+    if (exact.ScoreOuterProduct(x, &J)) {
+      if (refrozen && RefrozenGradientJacobian(*out.problem, exact, x, &bread)) {
+        sandwich = GeneralSandwich(bread, J);
+        sandwich_bread = "refrozen_gradient";
+      } else if (!refrozen) {
+        sandwich = SandwichCovariance(out.fisher, J);
+        sandwich_bread = "fisher";
+      }
+    }
+    if (sandwich_bread.empty() && log) {
+      *log << "warning: the sandwich standard errors cannot be evaluated at the estimate\n";
+    }
+  }
+
   YamlTree result;
   result.Set("pemcal_result", 1.0);
   result.Set("model", model_name);
@@ -260,6 +286,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.SetAll("parameters", out.problem->Report(out.theta));
   result.SetMap("standard_errors");
   if (out.fisher_invertible) result.SetAll("standard_errors", StandardErrors(layout, out.covariance));
+  if (!sandwich_bread.empty() && sandwich.allFinite()) {
+    result.SetAll("standard_errors_sandwich", StandardErrors(layout, sandwich));
+  }
 
   // Identifiability verdict (framework/identifiability.h).
   const IdentifiabilityReport& id = out.identifiability;
@@ -291,6 +320,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   };
   result.Set("uncertainty.correlation", NamedValue{"", n, n, flat(id.correlation)});
   result.Set("uncertainty.fisher_information", NamedValue{"", n, n, flat(out.fisher)});
+  if (!sandwich_bread.empty()) result.Set("uncertainty.sandwich_bread", sandwich_bread);
 
   result.Set("diagnostics.mean_nis", out.diagnostics.mean_nis);
   result.Set("diagnostics.expected_mean_nis", static_cast<double>(out.diagnostics.measurement_dim));

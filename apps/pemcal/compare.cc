@@ -76,7 +76,8 @@ std::vector<std::vector<std::string>> Table(const CompareOutcome& o, bool with_m
                                      "wall_time_s",
                                      "final_cost",
                                      "cost_minus_best",
-                                     "gradient_max_norm"};
+                                     "gradient_max_norm",
+                                     "scaled_gradient"};
   for (const auto& b : o.truth_blocks) header.push_back("rms_error." + b);
   if (with_message) header.push_back("message");
   rows.push_back(header);
@@ -97,7 +98,8 @@ std::vector<std::vector<std::string>> Table(const CompareOutcome& o, bool with_m
         Fmt("%.3f", r.wall_time_s),
         Fmt("%.12g", s.final_cost),
         Fmt("%.3e", s.final_cost - best),
-        Fmt("%.3e", s.gradient_max_norm)};
+        Fmt("%.3e", s.gradient_max_norm),
+        Fmt("%.3e", s.scaled_gradient)};
     for (double e : r.rms_errors) row.push_back(Fmt("%.4e", e));
     if (with_message) row.push_back(s.message);
     rows.push_back(row);

@@ -150,6 +150,11 @@ class AccGyroProblem : public CalibrationProblem {
   double Refreeze(const Eigen::VectorXd& theta) override {
     return RefreezeAccGyro(config_, theta, setup_.filter.get());
   }
+  double RefreezeSmooth(const Eigen::VectorXd& theta) override {
+    AccGyroConfig robust_only = config_;
+    robust_only.calibrated_motion_detector = false;  // the motion mask stays as it is
+    return RefreezeAccGyro(robust_only, theta, setup_.filter.get());
+  }
 
   const ParameterLayout& layout() const override { return setup_.layout; }
 

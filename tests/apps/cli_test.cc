@@ -244,6 +244,48 @@ TEST_F(CliTest, UnconvergedFitsHaveTheirOwnStatusAndNoVerdict) {
   }
 }
 
+// Sandwich standard errors: reported for a robust fit (its bread the
+// derivative of the refrozen gradient) and, on request, for a plain one (its
+// bread the Fisher information); absent otherwise. Same nesting and shapes
+// as standard_errors, positive and finite.
+TEST_F(CliTest, SandwichStandardErrorsForRobustFitsAndOnRequest) {
+  Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv");
+  struct Case {
+    std::string model_keys, output_keys, bread;
+  };
+  const Case cases[] = {
+      {"", "", ""},
+      {"", "  sandwich_standard_errors: true\n", "fisher"},
+      {"  robust: {loss: student_t, dof: 4}\n", "", "refrozen_gradient"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.bread.empty() ? "plain" : c.bread);
+    std::string config = SimConfig(c.model_keys);
+    config.replace(config.find("  path: result.yaml\n"), std::string("  path: result.yaml\n").size(),
+                   "  path: result.yaml\n" + c.output_keys);
+    const CommandRun r = Pemcal("calibrate " + Write("sandwich.yaml", config));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const YAML::Node result = YAML::LoadFile(dir_ + "/result.yaml");
+    if (c.bread.empty()) {
+      EXPECT_FALSE(result["standard_errors_sandwich"]);
+      continue;
+    }
+    EXPECT_EQ(result["uncertainty"]["sandwich_bread"].as<std::string>(), c.bread);
+    const YAML::Node fisher = result["standard_errors"]["accelerometer"]["gain_misalignment"];
+    const YAML::Node sandwich = result["standard_errors_sandwich"]["accelerometer"]["gain_misalignment"];
+    ASSERT_TRUE(sandwich.IsSequence());
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        const double se = sandwich[i][j].as<double>();
+        EXPECT_GT(se, 0.0);
+        // Same order as the Fisher standard errors on a log the model fits.
+        EXPECT_LT(se, 3.0 * fisher[i][j].as<double>());
+        EXPECT_GT(se, fisher[i][j].as<double>() / 3.0);
+      }
+    }
+  }
+}
+
 // No usable estimate (the cost cannot be evaluated at the start): status 6,
 // and an existing result stays as it was.
 TEST_F(CliTest, NumericalFailureWritesNothing) {

@@ -19,6 +19,7 @@
 #include "models/register_models.h"
 #include "optimizers/frozen_weights.h"
 #include "optimizers/gauss_newton.h"
+#include "tests/test_utils/test_utils.h"
 
 namespace pemcal {
 namespace {
@@ -114,34 +115,9 @@ TEST(RobustSimulator, OutliersHitTheirShareOfSamplesAndNothingElse) {
   EXPECT_NEAR(hit, 0.05 * n, 4.0 * sd);
 }
 
-// A hand-held protocol: 2 s rests between smooth 90 deg turns of 1.5 s that
-// put gravity along +-x, +-y and +-z; MEMS-like noise. The information on D
-// and b_a is in the rests at many attitudes, as in a real hand-held log.
+// The hand-held protocol of the test utilities (tests/test_utils/test_utils.h).
 SimulationOptions HandHeld(double lever_arm_m, double outlier_fraction) {
-  SimulationOptions o;
-  o.acc_sigma = 0.02;
-  o.gyro_sigma = 0.002;
-  o.smooth_turns = true;
-  const double q = M_PI / 2.0;
-  o.profile.push_back({3.0, -1, 0.0});
-  auto turn = [&](int axis, int times) {
-    for (int i = 0; i < times; ++i) {
-      o.profile.push_back({1.5, axis, q});
-      o.profile.push_back({2.0, -1, 0.0});
-    }
-  };
-  turn(0, 4);
-  turn(1, 4);
-  turn(0, 1);
-  turn(2, 4);
-  o.gain << 1.02, 0.01, -0.005, 0.0, 0.98, 0.008, 0.0, 0.0, 1.01;
-  o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
-  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
-  // The lever arm's direction is fixed; its length is the experiment's knob.
-  o.lever_arm = lever_arm_m * Eigen::Vector3d(0.6, 0.48, 0.64);
-  o.outlier_fraction = outlier_fraction;
-  o.outlier_sigma = 2.0;  // 100 sigma of the accelerometer noise
-  return o;
+  return testing::HandHeldSimulation(lever_arm_m, outlier_fraction);
 }
 
 AccGyroConfig Gaussian() {

@@ -32,39 +32,17 @@
 #include "models/accgyro/accgyro_filter.h"
 #include "models/accgyro/accgyro_simulator.h"
 #include "optimizers/frozen_weights.h"
+#include "tests/test_utils/test_utils.h"
 
 namespace pemcal {
 namespace {
 
 using accgyro::SimulationOptions;
 
-// The hand-held protocol of accgyro_robust_test.cc without a lever arm:
-// rests of 2 s between smooth 90 deg turns that put gravity along +-x, +-y
-// and +-z, MEMS-like noise, and a share of accelerometer samples hit by a
-// spike of 2 m/s^2 per axis (100 sigma).
+// The hand-held protocol of the test utilities without a lever arm, with a
+// share of the accelerometer samples hit by a spike of 100 sigma.
 SimulationOptions HandHeld(double outlier_fraction) {
-  SimulationOptions o;
-  o.acc_sigma = 0.02;
-  o.gyro_sigma = 0.002;
-  o.smooth_turns = true;
-  const double q = M_PI / 2.0;
-  o.profile.push_back({3.0, -1, 0.0});
-  auto turn = [&](int axis, int times) {
-    for (int i = 0; i < times; ++i) {
-      o.profile.push_back({1.5, axis, q});
-      o.profile.push_back({2.0, -1, 0.0});
-    }
-  };
-  turn(0, 4);
-  turn(1, 4);
-  turn(0, 1);
-  turn(2, 4);
-  o.gain << 1.02, 0.01, -0.005, 0.0, 0.98, 0.008, 0.0, 0.0, 1.01;
-  o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
-  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
-  o.outlier_fraction = outlier_fraction;
-  o.outlier_sigma = 2.0;
-  return o;
+  return testing::HandHeldSimulation(0.0, outlier_fraction);
 }
 
 std::unique_ptr<Optimizer> GaussNewton() {
@@ -95,41 +73,12 @@ std::unique_ptr<ModelConfig> ModelConfigFromYaml(const std::string& robust_loss)
   return config;
 }
 
-// Refreezes at theta until no weight moves by more than 1e-10 (at most 100
-// times): the weights w*(theta) that the outer iteration would settle to.
-void RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& theta) {
-  for (int i = 0; i < 100; ++i) {
-    if (problem.Refreeze(theta) <= 1e-10) return;
-  }
-  ADD_FAILURE() << "the weights did not settle";
-}
-
-// The bread of the frozen-weights M-estimator. Its estimate solves
-//   g(x) = grad V(x | w*(x)) = 0,
-// so its covariance is A^-1 Var(g) A^-T with A = dg/dx, which includes the
-// derivative of the weights, dV/dw dw*/dx; the Fisher information of the
-// frozen weights is only the first part. A by central differences of g with
-// the weights refrozen at each point: 2n refreezes to a fixed point and
-// gradients. h = 1e-5 relative: O(h^2) truncation, and a weight error of
-// 1e-10 moves a column by about 1e-10 / h = 1e-5 of itself.
+// The bread with the weights' derivative is the library's
+// (optimizers/frozen_weights.h, RefrozenGradientJacobian).
 Eigen::MatrixXd FrozenWeightsBread(CalibrationProblem& problem, const Objective& objective,
                                    const Eigen::VectorXd& x) {
-  const ParameterLayout& layout = problem.layout();
-  const int n = static_cast<int>(x.size());
-  Eigen::MatrixXd A(n, n);
-  for (int j = 0; j < n; ++j) {
-    const double h = 1e-5 * std::max(1.0, std::abs(x[j]));
-    Eigen::VectorXd g[2];
-    for (int side = 0; side < 2; ++side) {
-      Eigen::VectorXd xs = x;
-      xs[j] += side == 0 ? h : -h;
-      RefreezeToFixedPoint(problem, layout.Expand(xs));
-      objective.ForgetCache();
-      double V;
-      EXPECT_TRUE(objective.Evaluate(xs, &V, &g[side], nullptr));
-    }
-    A.col(j) = (g[0] - g[1]) / (2.0 * h);
-  }
+  Eigen::MatrixXd A;
+  EXPECT_TRUE(RefrozenGradientJacobian(problem, objective, x, &A));
   return A;
 }
 
@@ -173,8 +122,7 @@ Fit Calibrate(const std::shared_ptr<const Sequence>& log, const accgyro::Simulat
   fit.se_sandwich = SandwichCovariance(I, J).diagonal().head(kChecked).cwiseSqrt();
   if (robust) {
     const Eigen::MatrixXd A = FrozenWeightsBread(*problem, *objective, x);
-    const Eigen::MatrixXd Ai = A.partialPivLu().inverse();
-    fit.se_weights_bread = (Ai * J * Ai.transpose()).diagonal().head(kChecked).cwiseSqrt();
+    fit.se_weights_bread = GeneralSandwich(A, J).diagonal().head(kChecked).cwiseSqrt();
   }
   return fit;
 }

@@ -4,7 +4,8 @@
 // every real log with its own config in configs/real/, and one simulated log
 // of the poster's protocol with configs/accgyro_sim.yaml), D and b_a are
 // freed with each of the 8 subsets of {gyroscope bias}, {gyroscope gain}
-// and {both noise covariances}. Each run must either
+// and {both noise covariances}. About 4 minutes of CPU in all (the Xsens log
+// with the noise free is 1.5 of them); under 2 minutes with ctest -j 2. Each run must either
 //   * report `converged`, and then the scaled gradient recomputed here from
 //     the objective at the returned estimate is below the tolerance, and the
 //     exit status is 0 or 3; or
@@ -21,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "apps/pemcal/commands.h"
@@ -49,10 +51,14 @@ const SweepLog kLogs[] = {
 
 std::ostream& operator<<(std::ostream& out, const SweepLog& l) { return out << l.label; }
 
-class FreeBlockSweep : public ::testing::TestWithParam<SweepLog> {};
+// One test per log and noise choice, so that ctest spreads them over the
+// cores: the 4 subsets of {b_g} x {G}, with the noise covariances fixed (from
+// the rests) or free.
+class FreeBlockSweep : public ::testing::TestWithParam<std::tuple<SweepLog, bool>> {};
 
 TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
-  const SweepLog& log = GetParam();
+  const SweepLog& log = std::get<0>(GetParam());
+  const bool noise_free = std::get<1>(GetParam());
   const std::string dir = testing::MakeTempDir("sweep");
   const std::filesystem::path config_dir = std::filesystem::absolute(log.config).parent_path();
   YAML::Node base = YAML::LoadFile(log.config);
@@ -67,7 +73,7 @@ TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
     data_path = (config_dir / base["data"]["path"].as<std::string>()).string();
   }
   int converged = 0, stopped = 0, refused = 0;
-  for (int mask = 0; mask < 8; ++mask) {
+  for (int mask = noise_free ? 4 : 0; mask < (noise_free ? 8 : 4); ++mask) {
     std::vector<std::string> free = {"accelerometer.gain_misalignment", "accelerometer.bias"};
     std::string label = "D,b_a";
     if (mask & 1) free.push_back("gyroscope.bias"), label += ",b_g";
@@ -136,14 +142,16 @@ TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
     }
     std::fflush(stdout);
   }
-  std::printf("%s: %d converged, %d stopped early, %d refused\n", log.label, converged, stopped,
-              refused);
+  std::printf("%s (noise %s): %d converged, %d stopped early, %d refused\n", log.label,
+              noise_free ? "free" : "fixed", converged, stopped, refused);
   std::filesystem::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(BundledLogs, FreeBlockSweep, ::testing::ValuesIn(kLogs),
-                         [](const ::testing::TestParamInfo<SweepLog>& info) {
-                           return std::string(info.param.label);
+INSTANTIATE_TEST_SUITE_P(BundledLogs, FreeBlockSweep,
+                         ::testing::Combine(::testing::ValuesIn(kLogs), ::testing::Bool()),
+                         [](const ::testing::TestParamInfo<std::tuple<SweepLog, bool>>& info) {
+                           return std::string(std::get<0>(info.param).label) +
+                                  (std::get<1>(info.param) ? "_noise_free" : "_noise_fixed");
                          });
 
 }  // namespace

@@ -139,6 +139,7 @@ compare:
                            "wall_time_s",
                            "final_cost",
                            "gradient_max_norm",
+                           "scaled_gradient",
                            "rms_error.accelerometer.gain_misalignment",
                            "rms_error.accelerometer.bias"}) {
     EXPECT_GE(Column(header, name), 0) << name;

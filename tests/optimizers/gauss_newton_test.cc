@@ -190,19 +190,23 @@ TEST(GaussNewtonTest, InvalidOptionsAreReportedWithoutEvaluating) {
   EXPECT_EQ(objective.calls(), 0);
 }
 
-TEST(GaussNewtonTest, ConfigErrorsNameEveryBadKey) {
-  const ConfigNode cfg = ConfigNode::LoadString(
-      "optimizer: {name: gauss_newton, max_iterations: -1, scaled_gradient_tolerance: 0}\n",
-      "test.yaml");
+// The configuration errors of an `optimizer` section, as one text ("" if none).
+std::string ConfigErrors(const std::string& section) {
+  const ConfigNode cfg = ConfigNode::LoadString("optimizer: " + section + "\n", "test.yaml");
   GaussNewtonOptions::FromConfig(cfg.Section("optimizer"));
   try {
     cfg.Finish();
-    FAIL() << "expected an Error";
   } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("optimizer.max_iterations"), std::string::npos) << what;
-    EXPECT_NE(what.find("optimizer.scaled_gradient_tolerance"), std::string::npos) << what;
+    return e.what();
   }
+  return "";
+}
+
+TEST(GaussNewtonTest, ConfigErrorsNameEveryBadKey) {
+  const std::string what =
+      ConfigErrors("{name: gauss_newton, max_iterations: -1, scaled_gradient_tolerance: 0}");
+  EXPECT_NE(what.find("optimizer.max_iterations"), std::string::npos) << what;
+  EXPECT_NE(what.find("optimizer.scaled_gradient_tolerance"), std::string::npos) << what;
 }
 
 // The keys of the line-search version are refused at parse time, before any
@@ -213,18 +217,10 @@ TEST(GaussNewtonTest, RemovedLineSearchKeysAreRefusedWhenRead) {
                           "max_line_search_evaluations: 3", "decrement_tolerance: 1e-10",
                           "parameter_tolerance: 1e-10"}) {
     SCOPED_TRACE(key);
-    const ConfigNode cfg = ConfigNode::LoadString(
-        std::string("optimizer: {name: gauss_newton, ") + key + "}\n", "test.yaml");
-    GaussNewtonOptions::FromConfig(cfg.Section("optimizer"));
-    try {
-      cfg.Finish();
-      FAIL() << "expected an Error";
-    } catch (const Error& e) {
-      const std::string what = e.what();
-      const std::string name = std::string(key).substr(0, std::string(key).find(':'));
-      EXPECT_NE(what.find("optimizer." + name), std::string::npos) << what;
-      EXPECT_NE(what.find("no longer used"), std::string::npos) << what;
-    }
+    const std::string what = ConfigErrors(std::string("{name: gauss_newton, ") + key + "}");
+    const std::string name = std::string(key).substr(0, std::string(key).find(':'));
+    EXPECT_NE(what.find("optimizer." + name), std::string::npos) << what;
+    EXPECT_NE(what.find("no longer used"), std::string::npos) << what;
   }
 }
 

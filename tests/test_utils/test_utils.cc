@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -21,6 +22,33 @@ accgyro::SimulationOptions PosterSimulation() {
   o.gain << 1.05, 0.02, -0.03, 0.01, 0.96, 0.04, -0.02, 0.03, 1.02;
   o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
   o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
+  return o;
+}
+
+accgyro::SimulationOptions HandHeldSimulation(double lever_arm_m, double outlier_fraction) {
+  accgyro::SimulationOptions o;
+  o.acc_sigma = 0.02;
+  o.gyro_sigma = 0.002;
+  o.smooth_turns = true;
+  const double q = M_PI / 2.0;
+  o.profile.push_back({3.0, -1, 0.0});
+  auto turn = [&](int axis, int times) {
+    for (int i = 0; i < times; ++i) {
+      o.profile.push_back({1.5, axis, q});
+      o.profile.push_back({2.0, -1, 0.0});
+    }
+  };
+  turn(0, 4);
+  turn(1, 4);
+  turn(0, 1);
+  turn(2, 4);
+  o.gain << 1.02, 0.01, -0.005, 0.0, 0.98, 0.008, 0.0, 0.0, 1.01;
+  o.acc_bias = Eigen::Vector3d(0.1, -0.2, 0.15);
+  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
+  // The lever arm's direction is fixed; its length is the experiment's knob.
+  o.lever_arm = lever_arm_m * Eigen::Vector3d(0.6, 0.48, 0.64);
+  o.outlier_fraction = outlier_fraction;
+  o.outlier_sigma = 2.0;
   return o;
 }
 

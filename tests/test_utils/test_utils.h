@@ -23,6 +23,14 @@ namespace testing {
 /// and a +-5 % diagonal, b_a = (0.1, -0.2, 0.15), b_g = (0.01, -0.02, 0.015).
 accgyro::SimulationOptions PosterSimulation();
 
+/// A hand-held protocol: a 3 s rest, then smooth 90 deg turns of 1.5 s with
+/// 2 s rests between that put gravity along +-x, +-y and +-z (13 turns);
+/// MEMS-like noise (0.02 m/s^2, 0.002 rad/s). The information on D and b_a is
+/// in the rests at many attitudes, as in a real hand-held log. The lever arm
+/// points along (0.6, 0.48, 0.64) with the given length (m); outliers are
+/// spikes of 2 m/s^2 per axis (100 sigma) on that share of the samples.
+accgyro::SimulationOptions HandHeldSimulation(double lever_arm_m, double outlier_fraction);
+
 /// A simulated problem with its truth. With known_nuisance, b_g, Sigma_a
 /// and Sigma_g are set to their true values (the "nuisance parameters
 /// known" case); otherwise they come
