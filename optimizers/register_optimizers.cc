@@ -10,7 +10,7 @@ namespace pemcal {
 
 void RegisterBuiltinOptimizers(OptimizerRegistry* registry) {
   registry->Add("gauss_newton",
-                "Fisher-scoring Gauss-Newton with Armijo/Wolfe line search and Levenberg damping",
+                "Fisher-scoring Gauss-Newton with a trust region in standard-error units",
                 [](const ConfigNode& section) {
                   return std::make_unique<GaussNewtonOptimizer>(
                       GaussNewtonOptions::FromConfig(section));
