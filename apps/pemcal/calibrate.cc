@@ -239,6 +239,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   out.fisher_invertible = converged && out.identifiability.identifiable;
   out.covariance = out.identifiability.covariance;
   out.diagnostics = out.problem->Diagnose(out.theta);
+  // Taken before the sandwich's bread, which refreezes the weights at nearby
+  // points (and at the estimate again, to a tighter tolerance than the fit's).
+  const std::vector<NamedValue> extras = out.problem->Extras();
 
   // Sandwich standard errors (docs/theory.md section 5.6): for fits with
   // theta-dependent frozen weights by default, where the Fisher standard
@@ -278,7 +281,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const double period = out.log->MedianPeriod();
   result.Set("sample_rate_hz", period > 0 ? 1.0 / period : 0.0);
   result.Set("data", data_path);
-  result.SetAll("", out.problem->Extras());
+  result.SetAll("", extras);
   if (out.problem->MaxOuterIterations() > 0) {
     result.Set("robust.outer_iterations", static_cast<double>(refit.outer_iterations));
     result.SetBool("robust.weights_converged", refit.weights_converged);
