@@ -140,8 +140,8 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 }
 
 // The point the iteration stands on, with everything evaluated there.
-// A step is taken only when the model predicted at least a tenth of the
-// decrease it gave. The usual 1e-4 would accept any decrease, and with the
+// A step is taken only when it gave at least a tenth of the decrease the
+// model predicted. The usual 1e-4 would accept any decrease, and with the
 // Fisher information as the model that includes overshoots into regions
 // where Fisher scoring crawls: a noise log-s.d. started far below the
 // residuals, stepped far above its optimum, lowers the cost but then comes
