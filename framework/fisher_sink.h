@@ -10,8 +10,7 @@
 // Speed: L^-1 is formed once per sample, and the whitening works on whole
 // rows of N lanes (one row per entry of e or S) instead of one lane at a
 // time. The rows of several samples are buffered and folded into the sum by
-// one fixed-size product, which is much cheaper than one small product per
-// sample.
+// one fixed-size product (framework/buffered_gram.h).
 #ifndef PEMCAL_FRAMEWORK_FISHER_SINK_H_
 #define PEMCAL_FRAMEWORK_FISHER_SINK_H_
 
@@ -19,6 +18,7 @@
 
 #include <ceres/jet.h>
 
+#include "framework/buffered_gram.h"
 #include "framework/ekf.h"
 
 namespace pemcal {
@@ -70,18 +70,10 @@ Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(
 template <int N>
 class FisherSink {
  public:
-  FisherSink() {
-    fisher_.setZero();
-    used_ = 0;
-  }
-
   template <int M>
   PEMCAL_FLATTEN void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
     constexpr int K = M + M * (M + 1) / 2;
-    static_assert(K <= kBufferRows, "measurement too large for the row buffer");
-    if (used_ + K > kBufferRows) Flush();
-    buffer_.template middleRows<K>(used_) = FisherRows<N, M>(inn);
-    used_ += K;
+    gram_.template NextRows<K>() = FisherRows<N, M>(inn);
   }
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) count the same way.
   template <int M>
@@ -89,29 +81,11 @@ class FisherSink {
     (*this)(k, inn);
   }
 
-  const Eigen::Matrix<double, N, N>& fisher() const {
-    Flush();
-    return fisher_;
-  }
+  const Eigen::Matrix<double, N, N>& fisher() const { return gram_.sum(); }
 
  private:
   // 8 samples of a 3-axis measurement (9 rows each).
-  static constexpr int kBufferRows = 72;
-
-  void Flush() const {
-    if (used_ == 0) return;
-    // A fixed-size coefficient-wise product: at these sizes (N x 72 rows)
-    // Eigen's general matrix kernel spends more on packing than on the
-    // arithmetic. Unused rows of a partial buffer are zeroed first.
-    if (used_ < kBufferRows) buffer_.bottomRows(kBufferRows - used_).setZero();
-    fisher_.noalias() += buffer_.transpose().lazyProduct(buffer_);
-    used_ = 0;
-  }
-
-  // Buffered rows are part of the sum: fisher() folds them in first.
-  mutable Eigen::Matrix<double, N, N> fisher_;
-  mutable Eigen::Matrix<double, kBufferRows, N> buffer_;
-  mutable int used_;
+  BufferedGram<N, 72> gram_;
 };
 
 }  // namespace pemcal

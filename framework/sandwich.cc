@@ -3,6 +3,7 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 namespace pemcal {
 
@@ -23,6 +24,20 @@ Eigen::MatrixXd SandwichCovariance(const Eigen::MatrixXd& fisher, const Eigen::M
   const Eigen::MatrixXd left = llt.solve(J);
   const Eigen::MatrixXd C = llt.solve(left.transpose());
   if (!C.allFinite()) return nan;
+  return 0.5 * (C + C.transpose());
+}
+
+Eigen::MatrixXd GeneralSandwich(const Eigen::MatrixXd& A, const Eigen::MatrixXd& J) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXd nan =
+      Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
+  if (A.cols() != n || J.rows() != n || J.cols() != n || !A.allFinite() || !J.allFinite()) {
+    return nan;
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+  if (!lu.isInvertible()) return nan;
+  const Eigen::MatrixXd Ai = lu.inverse();
+  const Eigen::MatrixXd C = Ai * J * Ai.transpose();
   return 0.5 * (C + C.transpose());
 }
 

@@ -12,10 +12,11 @@
 // scores and C stays a consistent covariance of the estimate where I^-1 does
 // not.
 //
-// What it does not cover: an estimate whose estimating equation depends on
-// theta through data weights that are held fixed while I is formed (the
-// frozen robust weights of framework/robust.h). The derivative of the
-// weights belongs in the bread, and I leaves it out.
+// What I as bread does not cover: an estimate whose estimating equation
+// depends on theta through data weights that are held fixed while I is
+// formed (the frozen robust weights of framework/robust.h). The derivative
+// of the weights belongs in the bread, and I leaves it out; GeneralSandwich
+// takes such a bread.
 #ifndef PEMCAL_FRAMEWORK_SANDWICH_H_
 #define PEMCAL_FRAMEWORK_SANDWICH_H_
 
@@ -28,6 +29,12 @@ namespace pemcal {
 /// finite. A positive definite but nearly singular I is the caller's concern
 /// (framework/identifiability.h).
 Eigen::MatrixXd SandwichCovariance(const Eigen::MatrixXd& fisher, const Eigen::MatrixXd& J);
+
+/// A^-1 J A^-T (symmetrised) by LU, for a bread A that need not be
+/// symmetric (the derivative of a refrozen gradient, optimizers/
+/// frozen_weights.h). A matrix of NaN when A is singular, the shapes differ
+/// or either is not finite.
+Eigen::MatrixXd GeneralSandwich(const Eigen::MatrixXd& A, const Eigen::MatrixXd& J);
 
 }  // namespace pemcal
 

@@ -17,12 +17,13 @@
 // O(1) memory.
 //
 // Speed: as in FisherSink, the score rows of several samples are buffered and
-// folded into J by one fixed-size product.
+// folded into J by one fixed-size product (framework/buffered_gram.h).
 #ifndef PEMCAL_FRAMEWORK_SCORE_SINK_H_
 #define PEMCAL_FRAMEWORK_SCORE_SINK_H_
 
 #include <ceres/jet.h>
 
+#include "framework/buffered_gram.h"
 #include "framework/ekf.h"
 
 namespace pemcal {
@@ -30,17 +31,12 @@ namespace pemcal {
 template <int N>
 class ScoreSink {
  public:
-  ScoreSink() {
-    outer_product_.setZero();
-    score_sum_.setZero();
-    used_ = 0;
-  }
+  ScoreSink() { score_sum_.setZero(); }
 
   template <int M>
   void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
-    if (used_ == kBufferRows) Flush();
     const Eigen::Matrix<double, 1, N> s = 0.5 * (inn.mahalanobis2.v + inn.log_det_S.v).transpose();
-    buffer_.row(used_++) = s;
+    gram_.template NextRows<1>() = s;
     score_sum_ += s;
   }
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) are terms
@@ -51,30 +47,13 @@ class ScoreSink {
   }
 
   /// J = sum_t s_t s_t^T over every innovation seen so far.
-  const Eigen::Matrix<double, N, N>& outer_product() const {
-    Flush();
-    return outer_product_;
-  }
+  const Eigen::Matrix<double, N, N>& outer_product() const { return gram_.sum(); }
   /// sum_t s_t: the gradient of the cost over the same terms.
   const Eigen::Matrix<double, 1, N>& score_sum() const { return score_sum_; }
 
  private:
   // One row per sample; 32 rows keep the buffer small at the widest Jet.
-  static constexpr int kBufferRows = 32;
-
-  void Flush() const {
-    if (used_ == 0) return;
-    // Unused rows of a partial buffer are zeroed so that the fixed-size
-    // product (cheaper than Eigen's general kernel at these sizes) stays valid.
-    if (used_ < kBufferRows) buffer_.bottomRows(kBufferRows - used_).setZero();
-    outer_product_.noalias() += buffer_.transpose().lazyProduct(buffer_);
-    used_ = 0;
-  }
-
-  // Buffered rows are part of the sum: outer_product() folds them in first.
-  mutable Eigen::Matrix<double, N, N> outer_product_;
-  mutable Eigen::Matrix<double, kBufferRows, N> buffer_;
-  mutable int used_;
+  BufferedGram<N, 32> gram_;
   Eigen::Matrix<double, 1, N> score_sum_;
 };
 

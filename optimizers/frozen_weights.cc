@@ -5,8 +5,6 @@
 #include <ostream>
 #include <string>
 
-#include <Eigen/LU>
-
 namespace pemcal {
 
 FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
@@ -114,19 +112,6 @@ bool RefrozenGradientJacobian(CalibrationProblem& problem, const Objective& obje
   const bool back = RefreezeToFixedPoint(problem, layout.Expand(x));
   objective.ForgetCache();
   return ok && back;
-}
-
-Eigen::MatrixXd GeneralSandwich(const Eigen::MatrixXd& A, const Eigen::MatrixXd& J) {
-  const int n = static_cast<int>(A.rows());
-  const Eigen::MatrixXd nan = Eigen::MatrixXd::Constant(n, n, std::nan(""));
-  if (A.cols() != n || J.rows() != n || J.cols() != n || !A.allFinite() || !J.allFinite()) {
-    return nan;
-  }
-  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-  if (!lu.isInvertible()) return nan;
-  const Eigen::MatrixXd Ai = lu.inverse();
-  const Eigen::MatrixXd C = Ai * J * Ai.transpose();
-  return 0.5 * (C + C.transpose());
 }
 
 }  // namespace pemcal

@@ -64,13 +64,10 @@ bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& th
 /// gradients and refreezes. h = 1e-5 max(1, |x_j|): O(h^2) truncation, and a
 /// weight error of 1e-10 moves a column by about 1e-10 / h = 1e-5 of itself.
 /// The weights are refrozen at x again afterwards. A is not symmetric (about
-/// 6 % on robust fits); solve with LU. False when a gradient cannot be
+/// 6 % on robust fits): use GeneralSandwich (framework/sandwich.h). False when a gradient cannot be
 /// evaluated or the weights do not settle.
 bool RefrozenGradientJacobian(CalibrationProblem& problem, const Objective& objective,
                               const Eigen::VectorXd& x, Eigen::MatrixXd* A);
-
-/// A^-1 J A^-T by LU (A need not be symmetric); NaN when A is singular.
-Eigen::MatrixXd GeneralSandwich(const Eigen::MatrixXd& A, const Eigen::MatrixXd& J);
 
 }  // namespace pemcal
 

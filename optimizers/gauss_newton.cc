@@ -326,7 +326,6 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         if (c12 < best.cost) {
           best.x = here.x + u1 + u2;
           best.cost = c12;
-          extension = 0.0;  // set below
         }
         const double h22 = 2.0 * (c2 - here.cost - s2);
         const double h12 = c12 - here.cost - s1 - s2 - 0.5 * (h11 + h22);
@@ -346,8 +345,6 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         have_derivatives = false;
         extension = length;
         radius = std::min(std::max(radius, length * step_length), options_.max_trust_radius);
-      } else {
-        extension = 1.0;
       }
     }
     if (!have_derivatives && !EvaluateAll(objective, &trial)) {
