@@ -56,7 +56,7 @@ compare:
     - {name: nlopt, algorithm: LD_SLSQP}
     - {name: nlopt, algorithm: LD_MMA}
     - {name: nlopt, algorithm: LD_TNEWTON}
-    - {name: nlopt, algorithm: LN_BOBYQA, max_evaluations: 5000}    # derivative-free
+    - {name: nlopt, algorithm: LN_BOBYQA, max_evaluations: 5000, xtol_rel: 1e-13, ftol_rel: 0}    # derivative-free; its default stops sit at the edge of scaled_gradient_tolerance
     - {name: ceres, line_search_direction: LBFGS}                   # Ceres GradientProblemSolver
     - {name: ceres, line_search_direction: BFGS}
-    - {name: ceres, line_search_direction: NONLINEAR_CONJUGATE_GRADIENT, max_num_iterations: 1000}
+    - {name: ceres, line_search_direction: NONLINEAR_CONJUGATE_GRADIENT, max_num_iterations: 1000, function_tolerance: 1e-16}  # stops on small cost changes too early by default

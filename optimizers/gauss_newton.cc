@@ -1,9 +1,12 @@
 #include "optimizers/gauss_newton.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <ostream>
+#include <sstream>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -155,6 +158,17 @@ constexpr double kAcceptRatio = 0.1;
 constexpr double kExtendRatio = 1.25;
 constexpr double kMaxExtension = 16.0;
 
+// The relative rounding error of a cost V summed over N samples grows like
+// sqrt(N) epsilon; 1e-14 (45 epsilon) is that of a few thousand terms. A
+// decrease smaller than this times |V| cannot be told from rounding.
+constexpr double kCostRoundingFloor = 1e-14;
+
+std::string FormatNumber(double v) {
+  std::ostringstream ss;
+  ss << v;
+  return ss.str();
+}
+
 struct Point {
   Eigen::VectorXd x, g;
   Eigen::MatrixXd fisher;
@@ -294,7 +308,20 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         break;
       }
     }
-    if (!accepted) break;
+    if (!accepted) {
+      // No decrease found: converged at the precision of the cost when the
+      // decrease left in the model is below the cost's own rounding error
+      // (see gauss_newton.h); otherwise the stall stands.
+      const double floor = kCostRoundingFloor * std::max(std::abs(here.cost), 1.0);
+      if (status == TerminationType::kStalled && 0.5 * here.nu * here.nu <= floor) {
+        status = TerminationType::kConverged;
+        message = "no decrease found, and the decrease left (scaled gradient^2 / 2 = " +
+                  FormatNumber(0.5 * here.nu * here.nu) +
+                  ") is below the rounding error of the cost (" + FormatNumber(floor) +
+                  "): converged at the precision of the cost";
+      }
+      break;
+    }
     rejections_in_a_row = 0;
     // The cost fell much faster than the model predicted although the step
     // was not held back by the region: along the step the cost's curvature is

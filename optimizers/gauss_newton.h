@@ -52,7 +52,12 @@
 // nu = sqrt(g^T I^-1 g) <= scaled_gradient_tolerance, checked at the start
 // and after every accepted step. Otherwise stalled when
 //   * max_consecutive_rejections trial points in a row are rejected, or the
-//     radius falls below min_trust_radius (no decrease can be found), or
+//     radius falls below min_trust_radius (no decrease can be found) -
+//     unless the decrease still to be had, nu^2 / 2 in the quadratic model,
+//     is below the rounding error of the cost (1e-14 |V|): no
+//     trial point can then show a decrease, the point is the minimum to the
+//     precision V is computed with, and the result is converged (seen on
+//     noise-free and badly misfit logs, where |V| reaches 1e11), or
 //   * `stall_iterations` accepted steps in a row each lower the cost by at
 //     most function_tolerance |V| (progress too small to matter);
 // max_iterations when the budget runs out; numerical_failure when the start

@@ -100,6 +100,61 @@ TEST(GaussNewtonTest, NoDecreaseIsStalledNotConverged) {
   EXPECT_EQ(x, Eigen::VectorXd(Eigen::Vector2d::Zero()));  // nothing worse was taken
 }
 
+// V = c + |x|^2 / 2 with a Fisher matrix four times the curvature, so that
+// the scaled gradient is |x| / 2. Started at |x| = 0.0057 with c = 1e11, the
+// whole decrease left (1.6e-5) is about one ulp of V (1.5e-5): no step can
+// show a decrease, while the scaled gradient, 0.0028, is above 1e-3.
+class CreepingObjective : public testing::QuadraticObjective {
+ public:
+  explicit CreepingObjective(double c)
+      : QuadraticObjective(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(), c) {}
+
+ protected:
+  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+               Eigen::MatrixXd* fisher) const override {
+    QuadraticObjective::Compute(x, cost, gradient, fisher);
+    if (fisher) *fisher *= 4.0;
+  }
+};
+
+TEST(GaussNewtonTest, NoDecreaseBelowTheCostsRoundingIsConverged) {
+  CreepingObjective objective(1e11);
+  Eigen::VectorXd x = Eigen::Vector2d(0.004, -0.004);
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  EXPECT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  // Converged through the rounding floor, not the tolerance: the scaled
+  // gradient is above it, and its model decrease below 1e-14 |V| = 1e-3.
+  EXPECT_GT(s.scaled_gradient, s.scaled_gradient_tolerance) << s.BriefReport();
+  EXPECT_LE(0.5 * s.scaled_gradient * s.scaled_gradient, 1e-3);
+  EXPECT_NE(s.message.find("precision of the cost"), std::string::npos) << s.message;
+  EXPECT_LT(x.norm(), 0.0057);
+}
+
+TEST(GaussNewtonTest, WithoutTheOffsetTheSameCreepConvergesByTolerance) {
+  CreepingObjective objective(0.0);
+  Eigen::VectorXd x = Eigen::Vector2d(0.004, -0.004);
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  EXPECT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_LE(s.scaled_gradient, s.scaled_gradient_tolerance);
+  EXPECT_EQ(s.message.find("precision of the cost"), std::string::npos) << s.message;
+}
+
+// A real stall on a large cost stays a stall: the decrease the wrong gradient
+// promises (1/2) is far above the rounding of V.
+TEST(GaussNewtonTest, AStallOnALargeCostIsNotTakenForRounding) {
+  class Offset : public WrongGradientObjective {
+   protected:
+    void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+                 Eigen::MatrixXd* fisher) const override {
+      WrongGradientObjective::Compute(x, cost, gradient, fisher);
+      *cost += 1e11;
+    }
+  } objective;
+  Eigen::VectorXd x = Eigen::Vector2d::Zero();
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  EXPECT_EQ(s.termination, TerminationType::kStalled) << s.BriefReport();
+}
+
 // Fails the evaluations whose call numbers are listed (1 = the first call).
 class FailingCalls : public testing::QuadraticObjective {
  public:
