@@ -18,6 +18,10 @@
 //   // Optional: true when F is always the identity; the filter then skips
 //   // F P F^T (which would return P bit for bit).
 //   static constexpr bool kIdentityTransition = true;
+//   // Optional: true when a step of dt = 0 leaves the state as it is with
+//   // Q = 0 (F = I); the filter then skips such steps (a model that holds its
+//   // state over rests runs them at dt = 0: most of a calibration log).
+//   static constexpr bool kHoldsAtZeroPeriod = true;
 //
 // MeasurementModel concept (for the same State and T):
 //   static constexpr int kMeasDim;      // m
@@ -87,6 +91,12 @@ template <class Process>
 struct IdentityTransition<Process, std::void_t<decltype(Process::kIdentityTransition)>>
     : std::bool_constant<Process::kIdentityTransition> {};
 
+template <class Process, class = void>
+struct HoldsAtZeroPeriod : std::false_type {};
+template <class Process>
+struct HoldsAtZeroPeriod<Process, std::void_t<decltype(Process::kHoldsAtZeroPeriod)>>
+    : std::bool_constant<Process::kHoldsAtZeroPeriod> {};
+
 template <class Measurement, int N, class = void>
 struct JacobianColumns {
   static constexpr int value = N;
@@ -127,6 +137,9 @@ class ErrorStateEkf {
 
   /// Time update over dt seconds with input u (e.g. the gyroscope sample).
   void Predict(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
+    if constexpr (ekf_internal::HoldsAtZeroPeriod<ProcessModel>::value) {
+      if (dt == 0.0) return;
+    }
     if constexpr (ekf_internal::kFlatten<T>) {
       PredictFlat(u, dt);
     } else {

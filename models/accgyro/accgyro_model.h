@@ -49,6 +49,8 @@ class GyroIntegration {
   static constexpr int kInputDim = 3;
   /// F = I for the left deviation (see the header comment).
   static constexpr bool kIdentityTransition = true;
+  /// dt = 0: Exp(0) is the identity and Q = 0, so the attitude is held.
+  static constexpr bool kHoldsAtZeroPeriod = true;
 
   /// gain_inverse is G^-1 of y_g = G omega + b_g + v (the identity for the
   /// poster's model); gyro_noise_cov is Sigma_g of v.
@@ -74,7 +76,7 @@ class GyroIntegration {
       q_next = Normalized<T>(QuatProduct(q, ExpQuat<double>(phi)));
     } else {
       const Vec3<T> omega = gain_inverse_ * (y_gyro.cast<T>() - gyro_bias_);
-      q_next = Normalized<T>(q * ExpQuat<T>(omega * T(dt)));
+      q_next = Normalized<T>(QuatProduct(q, ExpQuat<T>(omega * dt)));
     }
     const Mat3<T> R = RotationMatrix<T>(q_next);
     F->setIdentity();
@@ -100,7 +102,7 @@ class GyroIntegration {
 
   /// Exp(dx) (.) q: the left (navigation-frame) deviation.
   State Retract(const State& q, const Vec3<T>& dx) const {
-    return Normalized<T>(ExpQuat<T>(dx) * q);
+    return Normalized<T>(QuatProduct(ExpQuat<T>(dx), q));
   }
 
  private:

@@ -57,6 +57,29 @@ struct InnovationLog {
   }
 };
 
+// GyroIntegration declares kHoldsAtZeroPeriod, so the filter skips its steps
+// of dt = 0 (the rests when the attitude is held there): such a step must
+// leave the attitude as it is, with no process noise. A gyroscope sample far
+// from zero shows that dt, not the rate, is what holds it.
+TEST(AccGyroModel, AZeroPeriodStepHoldsTheAttitude) {
+  static_assert(accgyro::GyroIntegration<double>::kHoldsAtZeroPeriod);
+  const Eigen::Vector3d bias(0.01, -0.02, 0.03);
+  const Eigen::Matrix3d gain_inverse = Eigen::Matrix3d::Identity() * 0.98;
+  const accgyro::GyroIntegration<double> process(bias, gain_inverse,
+                                                 Eigen::Matrix3d::Identity() * 1e-4);
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()));
+  Eigen::Matrix3d F, Q;
+  const Eigen::Quaterniond held = process.Propagate(q, Eigen::Vector3d(2.0, -1.0, 3.0), 0.0, &F, &Q);
+  EXPECT_LT((held.coeffs() - q.coeffs()).lpNorm<Eigen::Infinity>(), 1e-15);
+  EXPECT_EQ(Q, Eigen::Matrix3d::Zero());
+  EXPECT_EQ(F, Eigen::Matrix3d::Identity());
+  // The mirror: the same sample over 10 ms turns the attitude.
+  const Eigen::Quaterniond turned =
+      process.Propagate(q, Eigen::Vector3d(2.0, -1.0, 3.0), 0.01, &F, &Q);
+  EXPECT_GT((turned.coeffs() - q.coeffs()).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
 TEST(AccGyroModel, NoiseFreeDataHasZeroInnovationsAtTheTruth) {
   accgyro::SimulationOptions sim = testing::PosterSimulation();
   sim.acc_sigma = 0.0;
