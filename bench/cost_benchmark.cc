@@ -2,8 +2,9 @@
 //
 // Log: the poster profile (testing::PosterSimulation, 100 Hz) repeated as
 // often as needed and cut at exactly N samples, so that every case filters
-// the same kind of motion. Parameters: D and b_a free (12), or D, b_a and
-// b_g free (15); evaluated at the true D, b_a.
+// the same kind of motion. Parameters: D and b_a free (12); + b_g (15);
+// + b_g and G (21, D upper triangular); + b_g, G and the four noise blocks
+// (33). Evaluated at the true D, b_a and the rest estimates of the rest.
 //
 //   BM_Cost             one EKF pass in double, cost only
 //   BM_Gradient         cost + gradient, forward autodiff (ceres::Jet)
@@ -80,7 +81,17 @@ const Problem& GetProblem(int samples, int num_free) {
 
   accgyro::AccGyroConfig config;
   config.gravity = sim.gravity;
-  if (num_free == 15) config.free.push_back("gyroscope.bias");
+  // 12: D, b_a. 15: + b_g. 21: + b_g, G (D upper triangular, the frame
+  // gauge: configs/real/xsens.yaml's scope). 33: + the four noise blocks
+  // (configs/accgyro_joint.yaml's scope).
+  if (num_free >= 15) config.free.push_back("gyroscope.bias");
+  if (num_free >= 21) config.free.push_back("gyroscope.gain_misalignment");
+  if (num_free >= 33) {
+    for (const char* block : {"accelerometer.noise_log_sd", "accelerometer.noise_cholesky_offdiag",
+                              "gyroscope.noise_log_sd", "gyroscope.noise_cholesky_offdiag"}) {
+      config.free.push_back(block);
+    }
+  }
 
   auto p = std::make_unique<Problem>();
   p->log = log;
@@ -158,7 +169,7 @@ void BM_NumericGradient(benchmark::State& state) { RunEvaluation(state, Kind::kN
 void Sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"samples", "params"});
   for (int n : {1000, 10000, 100000, 1000000}) b->Args({n, 12});
-  b->Args({10000, 15});
+  for (int p : {15, 21, 33}) b->Args({10000, p});
   b->Unit(benchmark::kMillisecond);
   // With --benchmark_repetitions, the fastest repetition is the least
   // disturbed by other load on the machine.

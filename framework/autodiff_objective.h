@@ -1,17 +1,20 @@
-// Cost -> Objective by forward-mode automatic differentiation (ceres::Jet).
+// Cost -> Objective by forward-mode automatic differentiation (Dual<N>,
+// framework/dual.h).
 //
 // The only place where the templated model world meets the double-only
 // optimizer world. Cost is any type with
 //   template <typename T, class Sink> bool Evaluate(const T* theta, T* V, Sink&) const;
 //   int NumParameters() const;
-// (PredictionErrorCost<Definition> is one). One Jet pass gives V, its
+// (PredictionErrorCost<Definition> is one). One dual-number pass gives V, its
 // gradient and, through FisherSink, the Fisher information; another with
 // ScoreSink gives the outer product of the per-sample scores.
 //
-// Jet width: compile time, chosen per call as the smallest of
-// kJetWidths = {6, 12, 16, 24, 32, 48} that holds the free parameters; unused
-// lanes stay zero. One filter pass carries all derivatives, which is cheaper
-// than re-running the filter per stride of a dynamic-width Jet.
+// Lane width: compile time, chosen per call as the smallest of
+// {6, 12, 16, 24, 36, 48} that holds the free parameters; unused lanes stay
+// zero. One filter pass carries all derivatives, which is cheaper than
+// re-running the filter per stride of a narrower width. The steps follow the
+// configurations people free: 12 (D, b_a), 15 (+ b_g), 21 (+ b_g, G), 33
+// (+ the noise blocks), so that few lanes are spent on nothing.
 #ifndef PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 
@@ -20,7 +23,7 @@
 #include <type_traits>
 #include <vector>
 
-#include <ceres/jet.h>
+#include "framework/dual.h"
 
 #include "framework/error.h"
 #include "framework/fisher_sink.h"
@@ -72,8 +75,8 @@ class AutoDiffObjective : public Objective {
     }
     Eigen::VectorXd g;
     Eigen::MatrixXd F;
-    const bool ok = WithJetWidth([&](auto width) {
-      return EvaluateJet<decltype(width)::value>(theta, cost, &g, fisher ? &F : nullptr);
+    const bool ok = WithLaneWidth([&](auto width) {
+      return EvaluateLanes<decltype(width)::value>(theta, cost, &g, fisher ? &F : nullptr);
     });
     if (!ok) return false;
     if (gradient) *gradient = g;
@@ -88,15 +91,15 @@ class AutoDiffObjective : public Objective {
     return true;
   }
 
-  /// One Jet pass with ScoreSink (framework/score_sink.h); the memory of
+  /// One dual-number pass with ScoreSink (framework/score_sink.h); the memory of
   /// Evaluate is neither used nor changed.
   bool ScoreOuterProduct(const Eigen::VectorXd& x, Eigen::MatrixXd* J) const override {
     const Eigen::VectorXd theta = layout_.Expand(x);
     const int n = NumParameters();
-    return WithJetWidth([&](auto width) {
+    return WithLaneWidth([&](auto width) {
       constexpr int N = decltype(width)::value;
-      std::vector<ceres::Jet<double, N>> th = SeedJets<N>(theta);
-      ceres::Jet<double, N> V;
+      std::vector<Dual<N>> th = SeedLanes<N>(theta);
+      Dual<N> V;
       ScoreSink<N> sink;
       if (!cost_->Evaluate(th.data(), &V, sink)) return false;
       *J = sink.outer_product().topLeftCorner(n, n);
@@ -107,28 +110,28 @@ class AutoDiffObjective : public Objective {
   void ForgetCache() const override { memo_valid_ = false; }
 
  private:
-  // Calls f(std::integral_constant<int, N>()) with the smallest Jet width N of
-  // kJetWidths that holds the free parameters and returns its result (false
+  // Calls f(std::integral_constant<int, N>()) with the smallest lane width N
+  // (see the file comment) that holds the free parameters and returns its result (false
   // beyond kMaxAutoDiffParameters, which the constructor already refuses).
   // The one place that lists the widths: f is instantiated once per width.
   template <class F>
-  bool WithJetWidth(F&& f) const {
+  bool WithLaneWidth(F&& f) const {
     const int n = NumParameters();
     if (n <= 6) return f(std::integral_constant<int, 6>());
     if (n <= 12) return f(std::integral_constant<int, 12>());
     if (n <= 16) return f(std::integral_constant<int, 16>());
     if (n <= 24) return f(std::integral_constant<int, 24>());
-    if (n <= 32) return f(std::integral_constant<int, 32>());
+    if (n <= 36) return f(std::integral_constant<int, 36>());
     if (n <= kMaxAutoDiffParameters) {
       return f(std::integral_constant<int, kMaxAutoDiffParameters>());
     }
     return false;
   }
 
-  // theta as Jets with lane j seeded on the j-th free parameter.
+  // theta as dual numbers with lane j seeded on the j-th free parameter.
   template <int N>
-  std::vector<ceres::Jet<double, N>> SeedJets(const Eigen::VectorXd& theta) const {
-    using J = ceres::Jet<double, N>;
+  std::vector<Dual<N>> SeedLanes(const Eigen::VectorXd& theta) const {
+    using J = Dual<N>;
     std::vector<J> th(theta.size());
     for (int i = 0; i < theta.size(); ++i) th[i] = J(theta[i]);
     for (int j = 0; j < NumParameters(); ++j) th[free_[j]].v[j] = 1.0;
@@ -136,11 +139,11 @@ class AutoDiffObjective : public Objective {
   }
 
   template <int N>
-  bool EvaluateJet(const Eigen::VectorXd& theta, double* cost, Eigen::VectorXd* gradient,
+  bool EvaluateLanes(const Eigen::VectorXd& theta, double* cost, Eigen::VectorXd* gradient,
                    Eigen::MatrixXd* fisher) const {
-    using J = ceres::Jet<double, N>;
+    using J = Dual<N>;
     const int n = NumParameters();
-    std::vector<J> th = SeedJets<N>(theta);
+    std::vector<J> th = SeedLanes<N>(theta);
     J V;
     bool ok;
     if (fisher) {

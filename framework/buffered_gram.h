@@ -1,10 +1,11 @@
 // The sum of G^T G over a sequence of small row blocks G (K x N each), as the
 // Fisher-information and score sinks accumulate it once per sample.
 //
-// The rows of several blocks are buffered and folded into the N x N sum by
-// one fixed-size coefficient-wise product: at these sizes (N x Rows) Eigen's
-// general matrix kernel spends more on packing than on the arithmetic, and
-// one small product per block costs more still. Unused rows of a partial
+// The rows of several blocks are buffered and folded into the lower triangle
+// of the N x N sum by column dot products (the sum is symmetric, so half the
+// products of a full G^T G): at these sizes (N x Rows) Eigen's general matrix
+// kernel spends more on packing than on the arithmetic, and one small product
+// per block costs more still. Unused rows of a partial
 // buffer are zeroed before it is folded in. O(1) memory.
 #ifndef PEMCAL_FRAMEWORK_BUFFERED_GRAM_H_
 #define PEMCAL_FRAMEWORK_BUFFERED_GRAM_H_
@@ -32,14 +33,18 @@ class BufferedGram {
   /// sum G^T G over every block so far (buffered rows included).
   const Eigen::Matrix<double, N, N>& sum() const {
     Flush();
+    sum_.template triangularView<Eigen::StrictlyUpper>() = sum_.transpose();
     return sum_;
   }
-
  private:
   void Flush() const {
     if (used_ == 0) return;
     if (used_ < Rows) buffer_.bottomRows(Rows - used_).setZero();
-    sum_.noalias() += buffer_.transpose().lazyProduct(buffer_);
+    // The lower triangle only (mirrored in sum()): entry (i, j) is the dot
+    // product of buffer columns i and j, contiguous in memory.
+    for (int j = 0; j < N; ++j) {
+      for (int i = j; i < N; ++i) sum_(i, j) += buffer_.col(i).dot(buffer_.col(j));
+    }
     used_ = 0;
   }
 

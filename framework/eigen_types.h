@@ -1,4 +1,4 @@
-// Fixed-size Eigen aliases templated on the scalar T (double or ceres::Jet).
+// Fixed-size Eigen aliases templated on the scalar T (double, Dual<N> or ceres::Jet).
 #ifndef PEMCAL_FRAMEWORK_EIGEN_TYPES_H_
 #define PEMCAL_FRAMEWORK_EIGEN_TYPES_H_
 

@@ -7,16 +7,16 @@
 // that G_t^T G_t = de^T S^-1 de + 1/2 tr(S^-1 dS_i S^-1 dS_j). The sum over t
 // is the Fisher information (docs/theory.md section 5.1). O(1) memory.
 //
-// Speed: L^-1 is formed once per sample, and the whitening works on whole
-// rows of N lanes (one row per entry of e or S) instead of one lane at a
-// time. The rows of several samples are buffered and folded into the sum by
+// Speed: L^-1 is formed once per sample, and the whitening is a few M x M
+// by M x N products over all lanes at once (one row per entry of e or S)
+// instead of one lane at a time. The rows of several samples are buffered and folded into the sum by
 // one fixed-size product (framework/buffered_gram.h).
 #ifndef PEMCAL_FRAMEWORK_FISHER_SINK_H_
 #define PEMCAL_FRAMEWORK_FISHER_SINK_H_
 
 #include <cmath>
 
-#include <ceres/jet.h>
+#include "framework/dual.h"
 
 #include "framework/buffered_gram.h"
 #include "framework/ekf.h"
@@ -25,10 +25,11 @@ namespace pemcal {
 
 /// Fills the rows of G_t for one innovation; returns the lane matrix.
 template <int N, int M>
-Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(
-    const Innovation<ceres::Jet<double, N>, M>& inn) {
+Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(const Innovation<Dual<N>, M>& inn) {
   constexpr int K = M + M * (M + 1) / 2;
-  using Row = Eigen::Matrix<double, 1, N>;
+  // One row per entry, one column per lane; row-major, so that the products
+  // run along the lanes (vectorised) rather than along the M entries.
+  using Lanes = Eigen::Matrix<double, M, N, Eigen::RowMajor>;
   Mat<double, M, M> L;
   for (int a = 0; a < M; ++a) {
     for (int b = 0; b < M; ++b) L(a, b) = inn.L(a, b).a;
@@ -37,32 +38,30 @@ Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(
   const Mat<double, M, M> Li = SolveLower<double, M, M>(L, Mat<double, M, M>::Identity());
 
   Eigen::Matrix<double, K, N> G;
-  // de~ = L^-1 de.
-  for (int a = 0; a < M; ++a) {
-    Row r = Li(a, 0) * inn.e[0].v.transpose();
-    for (int c = 1; c <= a; ++c) r += Li(a, c) * inn.e[c].v.transpose();
-    G.row(a) = r;
+  // de~ = L^-1 de: one M x M by M x N product over all lanes at once.
+  Lanes E;
+  for (int a = 0; a < M; ++a) E.row(a) = inn.e[a].v.transpose();
+  G.template topRows<M>().noalias() = Li * E;
+  // X_d = L^-1 dS(:, d), the d-th column of L^-1 dS, for every column d.
+  Lanes X[M];
+  for (int d = 0; d < M; ++d) {
+    Lanes Sd;
+    for (int c = 0; c < M; ++c) Sd.row(c) = inn.S(c, d).v.transpose();
+    X[d].noalias() = Li * Sd;
   }
-  // X = L^-1 dS; only X(a, d) with d <= a is needed below.
-  Row X[M][M];
-  for (int a = 0; a < M; ++a) {
-    for (int d = 0; d <= a; ++d) {
-      Row r = Li(a, 0) * inn.S(0, d).v.transpose();
-      for (int c = 1; c <= a; ++c) r += Li(a, c) * inn.S(c, d).v.transpose();
-      X[a][d] = r;
-    }
-  }
-  // A = X L^-T = L^-1 dS L^-T; A(a, b) for b <= a.
+  // Row a of L^-1 dS L^-T = (L^-1 [X_0(a); X_1(a); ...])^T, of which the
+  // entries b <= a are used (the matrix is symmetric).
   const double root_half = std::sqrt(0.5);
-  auto A = [&](int a, int b) {
-    Row r = Li(b, 0) * X[a][0];
-    for (int d = 1; d <= b; ++d) r += Li(b, d) * X[a][d];
-    return r;
-  };
   int row = M;
-  for (int a = 0; a < M; ++a) G.row(row++) = root_half * A(a, a);
+  Lanes A[M];
   for (int a = 0; a < M; ++a) {
-    for (int b = 0; b < a; ++b) G.row(row++) = A(a, b);
+    Lanes Ya;
+    for (int d = 0; d < M; ++d) Ya.row(d) = X[d].row(a);
+    A[a].noalias() = Li * Ya;  // A[a].row(b) = (L^-1 dS L^-T)(a, b)
+  }
+  for (int a = 0; a < M; ++a) G.row(row++) = root_half * A[a].row(a);
+  for (int a = 0; a < M; ++a) {
+    for (int b = 0; b < a; ++b) G.row(row++) = A[a].row(b);
   }
   return G;
 }
@@ -71,13 +70,13 @@ template <int N>
 class FisherSink {
  public:
   template <int M>
-  PEMCAL_FLATTEN void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
+  PEMCAL_FLATTEN void operator()(int /*k*/, const Innovation<Dual<N>, M>& inn) {
     constexpr int K = M + M * (M + 1) / 2;
     gram_.template NextRows<K>() = FisherRows<N, M>(inn);
   }
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) count the same way.
   template <int M>
-  void Auxiliary(int k, const Innovation<ceres::Jet<double, N>, M>& inn) {
+  void Auxiliary(int k, const Innovation<Dual<N>, M>& inn) {
     (*this)(k, inn);
   }
 

@@ -1,4 +1,6 @@
-// Helpers that let the same code run on double and on ceres::Jet<double, N>.
+// Helpers that let the same code run on double, on pemcal::Dual<N>
+// (framework/dual.h, the scalar of the automatic differentiation) and on
+// ceres::Jet<double, N> (kept for tests that check the two agree).
 //
 // Everything on the path from the parameters theta to the likelihood is
 // templated on the scalar T. Comparisons and branches look at the value part
@@ -11,12 +13,18 @@
 
 #include <ceres/jet.h>
 
+#include "framework/dual.h"
+
 namespace pemcal {
 
 /// The value part of a scalar: the number itself for double, .a for a Jet.
 inline double ValueOf(double x) { return x; }
 template <typename T, int N>
 double ValueOf(const ceres::Jet<T, N>& x) {
+  return x.a;
+}
+template <int N>
+double ValueOf(const Dual<N>& x) {
   return x.a;
 }
 
@@ -30,6 +38,10 @@ bool IsFiniteAll(const ceres::Jet<T, N>& x) {
   }
   return true;
 }
+template <int N>
+bool IsFiniteAll(const Dual<N>& x) {
+  return isfinite(x);
+}
 
 /// Number of derivative lanes of a scalar type (0 for double).
 template <typename T>
@@ -38,6 +50,10 @@ struct JetTraits {
 };
 template <typename T, int N>
 struct JetTraits<ceres::Jet<T, N>> {
+  static constexpr int kLanes = N;
+};
+template <int N>
+struct JetTraits<Dual<N>> {
   static constexpr int kLanes = N;
 };
 

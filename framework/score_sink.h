@@ -1,4 +1,4 @@
-// Accumulates the outer product of the per-sample scores from a Jet pass:
+// Accumulates the outer product of the per-sample scores from a dual-number pass:
 // the "meat" J of the sandwich covariance I^-1 J I^-1 (framework/sandwich.h).
 //
 // Each innovation (of the filter or an auxiliary term) adds
@@ -6,7 +6,7 @@
 // to the cost (framework/prediction_error_cost.h). Its derivative lanes, one
 // per free parameter, are the score contribution
 //   s_t = d l_t / d theta = 1/2 (d mahalanobis2 + d log_det_S),
-// read from the Jets' .v, and the sink sums
+// read from the lanes .v, and the sink sums
 //   J = sum_t s_t s_t^T   (N x N; the units of the Fisher information,
 //                          1 / (theta_i theta_j); unused lanes stay zero).
 // The scores of a prediction-error likelihood are martingale differences at
@@ -21,7 +21,7 @@
 #ifndef PEMCAL_FRAMEWORK_SCORE_SINK_H_
 #define PEMCAL_FRAMEWORK_SCORE_SINK_H_
 
-#include <ceres/jet.h>
+#include "framework/dual.h"
 
 #include "framework/buffered_gram.h"
 #include "framework/ekf.h"
@@ -34,7 +34,7 @@ class ScoreSink {
   ScoreSink() { score_sum_.setZero(); }
 
   template <int M>
-  void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
+  void operator()(int /*k*/, const Innovation<Dual<N>, M>& inn) {
     const Eigen::Matrix<double, 1, N> s = 0.5 * (inn.mahalanobis2.v + inn.log_det_S.v).transpose();
     gram_.template NextRows<1>() = s;
     score_sum_ += s;
@@ -42,7 +42,7 @@ class ScoreSink {
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) are terms
   /// of the same sum and count the same way.
   template <int M>
-  void Auxiliary(int k, const Innovation<ceres::Jet<double, N>, M>& inn) {
+  void Auxiliary(int k, const Innovation<Dual<N>, M>& inn) {
     (*this)(k, inn);
   }
 

@@ -1,5 +1,5 @@
 // Small fixed-size linear algebra written out so that it runs unchanged on
-// double and on ceres::Jet (no pivoting branches, no LAPACK).
+// double and on the dual scalars (no pivoting branches, no LAPACK).
 #ifndef PEMCAL_FRAMEWORK_SMALL_LINEAR_ALGEBRA_H_
 #define PEMCAL_FRAMEWORK_SMALL_LINEAR_ALGEBRA_H_
 
@@ -18,6 +18,13 @@ template <typename T, int N>
 bool LanesAllZero(const ceres::Jet<T, N>& x) {
   for (int i = 0; i < N; ++i) {
     if (x.v[i] != T(0)) return false;
+  }
+  return true;
+}
+template <int N>
+bool LanesAllZero(const Dual<N>& x) {
+  for (int i = 0; i < N; ++i) {
+    if (x.v[i] != 0.0) return false;
   }
   return true;
 }

@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include <ceres/jet.h>
+#include "framework/dual.h"
 
 #include "framework/autodiff_objective.h"
 #include "framework/error.h"

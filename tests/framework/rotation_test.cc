@@ -4,7 +4,7 @@
 // image would fail.
 #include <cmath>
 
-#include <ceres/jet.h>
+#include "framework/dual.h"
 #include <gtest/gtest.h>
 
 #include "framework/rotation.h"
@@ -100,7 +100,7 @@ TEST(Rotation, TiltFromUpPointsUpWithZeroYaw) {
 
 TEST(Rotation, ExpDerivativeIsFiniteAndCorrectAtZero) {
   // The Taylor branch must carry the derivative: d Exp(t v)/dt at t = 0 is (0, v/2).
-  using J = ceres::Jet<double, 1>;
+  using J = Dual<1>;
   const Eigen::Vector3d v(0.3, -0.7, 1.1);
   Vec3<J> phi;
   for (int i = 0; i < 3; ++i) phi[i] = J(0.0, 0) * v[i];

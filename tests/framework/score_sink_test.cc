@@ -24,19 +24,19 @@ namespace {
 // A sample's score is 1/2 (d mahalanobis2 + d log_det_S), whatever else the
 // innovation carries; filter and auxiliary terms count alike.
 TEST(ScoreSink, SumsOuterProductsOfHalfTheDerivativeLanes) {
-  using Jet = ceres::Jet<double, 2>;
+  using Dx = Dual<2>;
   ScoreSink<2> sink;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
   // More samples than the row buffer holds, so that it is folded in mid-way.
   for (int k = 0; k < 75; ++k) {
-    Innovation<Jet, 1> inn;
-    inn.e[0] = Jet(0.3, 0);  // not read: the lanes of e and S enter through
-    inn.S(0, 0) = Jet(2.0);  // mahalanobis2 and log_det_S
-    inn.L(0, 0) = Jet(std::sqrt(2.0));
-    inn.mahalanobis2 = Jet(0.045);
+    Innovation<Dx, 1> inn;
+    inn.e[0] = Dx(0.3, 0);  // not read: the lanes of e and S enter through
+    inn.S(0, 0) = Dx(2.0);  // mahalanobis2 and log_det_S
+    inn.L(0, 0) = Dx(std::sqrt(2.0));
+    inn.mahalanobis2 = Dx(0.045);
     inn.mahalanobis2.v << std::sin(k), 0.5 * k;
-    inn.log_det_S = Jet(std::log(2.0));
+    inn.log_det_S = Dx(std::log(2.0));
     inn.log_det_S.v << 1.0, -std::cos(k);
     const Eigen::Vector2d s(0.5 * (std::sin(k) + 1.0), 0.5 * (0.5 * k - std::cos(k)));
     sum += s;
@@ -116,7 +116,7 @@ double ScaledMaxDifference(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return worst;
 }
 
-// J from one Jet pass equals sum_t s_t s_t^T with every s_t from central
+// J from one dual-number pass equals sum_t s_t s_t^T with every s_t from central
 // differences of its own term. Noisy data off the truth, with blocks free
 // whose lanes reach every part of the score: D and b_a (mostly through e_t),
 // the accelerometer noise (through log det S_t) and the gyroscope bias and
@@ -127,7 +127,7 @@ TEST(ScoreOuterProduct, MatchesCentralDifferencesOfEveryPerSampleTerm) {
                  "accelerometer.noise_log_sd", "gyroscope.noise_log_sd"};
   const auto p = testing::MakeSimulatedProblem(testing::PosterSimulation(), 7, false, config);
   const auto objective = testing::AutoDiff(p);
-  ASSERT_EQ(objective->NumParameters(), 21);  // Jet width 24: unused lanes stay out of J
+  ASSERT_EQ(objective->NumParameters(), 21);  // Dual width 24: unused lanes stay out of J
   Eigen::VectorXd x = p.setup.layout.FreeValues(p.theta_true);
   for (int i = 0; i < x.size(); ++i) x[i] += 0.01 * std::sin(1.0 + i);  // off the truth
   Eigen::MatrixXd J;
@@ -173,17 +173,17 @@ TEST(ScoreOuterProduct, MatchesCentralDifferencesOfEveryPerSampleTerm) {
 }
 
 // Records the per-sample Fisher information I_t = G_t^T G_t (FisherRows) of
-// a Jet pass.
+// a dual-number pass.
 template <int N>
 struct PerSampleFisherSink {
   std::vector<Eigen::Matrix<double, N, N>> terms;
   template <int M>
-  void operator()(int /*k*/, const Innovation<ceres::Jet<double, N>, M>& inn) {
+  void operator()(int /*k*/, const Innovation<Dual<N>, M>& inn) {
     const auto G = FisherRows<N, M>(inn);
     terms.push_back(G.transpose() * G);
   }
   template <int M>
-  void Auxiliary(int k, const Innovation<ceres::Jet<double, N>, M>& inn) {
+  void Auxiliary(int k, const Innovation<Dual<N>, M>& inn) {
     (*this)(k, inn);
   }
 };
@@ -221,14 +221,14 @@ TEST(ScoreOuterProduct, ExpectationIsTheFisherInformationAtTheTruth) {
   const double r = llt.solve(J).trace() / kN;
 
   // T_eff from the per-sample Fisher information.
-  using Jet = ceres::Jet<double, kN>;
+  using Dx = Dual<kN>;
   const Eigen::VectorXd theta = p.setup.layout.Expand(x);
-  std::vector<Jet> th(theta.size());
-  for (int i = 0; i < theta.size(); ++i) th[i] = Jet(theta[i]);
+  std::vector<Dx> th(theta.size());
+  for (int i = 0; i < theta.size(); ++i) th[i] = Dx(theta[i]);
   const std::vector<int> free = p.setup.layout.FreeIndices();
   for (int j = 0; j < kN; ++j) th[free[j]].v[j] = 1.0;
   PerSampleFisherSink<kN> sink;
-  Jet VJ;
+  Dx VJ;
   ASSERT_TRUE(p.cost->Evaluate(th.data(), &VJ, sink));
   Eigen::MatrixXd I_sum = Eigen::MatrixXd::Zero(kN, kN);
   double sum_tr_c2 = 0.0;
