@@ -20,6 +20,7 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(NLopt 2.6 REQUIRED)
 find_package(yaml-cpp 0.6 REQUIRED)
 find_package(CLI11 2.0 REQUIRED)
+find_package(Threads REQUIRED)
 
 include(cmake/pemcal_helpers.cmake)
 include(cmake/pemcal_sanitizers.cmake)

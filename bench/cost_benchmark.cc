@@ -9,6 +9,8 @@
 //   BM_Cost             one EKF pass in double, cost only
 //   BM_Gradient         cost + gradient, forward autodiff (ceres::Jet)
 //   BM_GradientFisher   cost + gradient + Fisher information (FisherSink)
+//   BM_GradientFisherTwoThreads  the same with the Fisher sink on a second
+//                       thread (framework/pipelined_sink.h); wall time
 //   BM_NumericGradient  cost + central-difference gradient (1 + 2n passes)
 //
 // Arguments: samples (N) and params (free parameters). Counters:
@@ -104,7 +106,7 @@ const Problem& GetProblem(int samples, int num_free) {
   return *slot;
 }
 
-enum class Kind { kCost, kGradient, kGradientFisher, kNumericGradient };
+enum class Kind { kCost, kGradient, kGradientFisher, kGradientFisherTwoThreads, kNumericGradient };
 
 void RunEvaluation(benchmark::State& state, Kind kind) {
   const int samples = static_cast<int>(state.range(0));
@@ -116,12 +118,13 @@ void RunEvaluation(benchmark::State& state, Kind kind) {
   } else {
     objective = std::make_unique<AutoDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
   }
+  if (kind == Kind::kGradientFisherTwoThreads) objective->SetThreads(2);
   if (objective->NumParameters() != num_free) {
     state.SkipWithError("unexpected number of free parameters");
     return;
   }
   const bool want_gradient = kind != Kind::kCost;
-  const bool want_fisher = kind == Kind::kGradientFisher;
+  const bool want_fisher = kind == Kind::kGradientFisher || kind == Kind::kGradientFisherTwoThreads;
 
   double cost = 0.0;
   Eigen::VectorXd gradient;
@@ -164,6 +167,9 @@ void RunEvaluation(benchmark::State& state, Kind kind) {
 void BM_Cost(benchmark::State& state) { RunEvaluation(state, Kind::kCost); }
 void BM_Gradient(benchmark::State& state) { RunEvaluation(state, Kind::kGradient); }
 void BM_GradientFisher(benchmark::State& state) { RunEvaluation(state, Kind::kGradientFisher); }
+void BM_GradientFisherTwoThreads(benchmark::State& state) {
+  RunEvaluation(state, Kind::kGradientFisherTwoThreads);
+}
 void BM_NumericGradient(benchmark::State& state) { RunEvaluation(state, Kind::kNumericGradient); }
 
 void Sizes(benchmark::internal::Benchmark* b) {
@@ -181,6 +187,7 @@ void Sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Cost)->Apply(Sizes);
 BENCHMARK(BM_Gradient)->Apply(Sizes);
 BENCHMARK(BM_GradientFisher)->Apply(Sizes);
+BENCHMARK(BM_GradientFisherTwoThreads)->Apply(Sizes)->UseRealTime();
 BENCHMARK(BM_NumericGradient)->Apply(Sizes);
 
 }  // namespace

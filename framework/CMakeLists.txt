@@ -9,4 +9,4 @@ add_library(pemcal_framework
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)
-target_link_libraries(pemcal_framework PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp)
+target_link_libraries(pemcal_framework PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp Threads::Threads)

@@ -5,6 +5,7 @@
 // optimizer world. Cost is any type with
 //   template <typename T, class Sink> bool Evaluate(const T* theta, T* V, Sink&) const;
 //   int NumParameters() const;
+//   static constexpr int kMeasurementDim;   // size of the filter's innovations
 // (PredictionErrorCost<Definition> is one). One dual-number pass gives V, its
 // gradient and, through FisherSink, the Fisher information; another with
 // ScoreSink gives the outer product of the per-sample scores.
@@ -29,6 +30,7 @@
 #include "framework/fisher_sink.h"
 #include "framework/objective.h"
 #include "framework/parameter_layout.h"
+#include "framework/pipelined_sink.h"
 #include "framework/prediction_error_cost.h"
 #include "framework/score_sink.h"
 
@@ -101,7 +103,12 @@ class AutoDiffObjective : public Objective {
       std::vector<Dual<N>> th = SeedLanes<N>(theta);
       Dual<N> V;
       ScoreSink<N> sink;
-      if (!cost_->Evaluate(th.data(), &V, sink)) return false;
+      bool ok;
+      {
+        PipelinedSink<ScoreSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
+        ok = cost_->Evaluate(th.data(), &V, pipe);
+      }
+      if (!ok) return false;
       *J = sink.outer_product().topLeftCorner(n, n);
       return true;
     });
@@ -109,7 +116,19 @@ class AutoDiffObjective : public Objective {
 
   void ForgetCache() const override { memo_valid_ = false; }
 
+  /// With 2 or more threads and at least kPipelineMinLanes lanes, the
+  /// Fisher and score sinks run on a second thread beside the filter
+  /// (framework/pipelined_sink.h); the results are the same bits.
+  void SetThreads(int threads) override { threads_ = threads; }
+
+  /// Below 24 lanes the sinks cost less than copying the innovations to the
+  /// second thread (bench/cost_benchmark, BM_GradientFisherTwoThreads: 1.10
+  /// -> 1.26 us per sample at 12 parameters, 5.0 -> 3.2 us at 21).
+  static constexpr int kPipelineMinLanes = 24;
+
  private:
+  bool Pipelined(int lanes) const { return threads_ > 1 && lanes >= kPipelineMinLanes; }
+
   // Calls f(std::integral_constant<int, N>()) with the smallest lane width N
   // (see the file comment) that holds the free parameters and returns its result (false
   // beyond kMaxAutoDiffParameters, which the constructor already refuses).
@@ -148,7 +167,10 @@ class AutoDiffObjective : public Objective {
     bool ok;
     if (fisher) {
       FisherSink<N> sink;
-      ok = cost_->Evaluate(th.data(), &V, sink);
+      {
+        PipelinedSink<FisherSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
+        ok = cost_->Evaluate(th.data(), &V, pipe);
+      }  // the pipeline has passed on every innovation and stopped here
       *fisher = sink.fisher().topLeftCorner(n, n);
     } else {
       NullSink sink;
@@ -163,6 +185,7 @@ class AutoDiffObjective : public Objective {
   std::shared_ptr<const Cost> cost_;
   ParameterLayout layout_;
   std::vector<int> free_;
+  int threads_ = 1;
   // The last evaluation with the Fisher information (see Evaluate).
   mutable bool memo_valid_ = false;
   mutable Eigen::VectorXd memo_x_, memo_gradient_;

@@ -47,6 +47,10 @@ class Objective {
   /// when the data behind it change (refrozen weights), so that the memory
   /// is not reused.
   virtual void ForgetCache() const {}
+  /// Threads one evaluation may use (1: the calling thread only). Results do
+  /// not depend on it, bit for bit; an objective that cannot use more threads
+  /// ignores it.
+  virtual void SetThreads(int /*threads*/) {}
 
   const EvaluationCounts& counts() const { return counts_; }
   void ResetCounts() const { counts_ = EvaluationCounts(); }

@@ -39,6 +39,7 @@
 
 #include <memory>
 #include <type_traits>
+#include <utility>
 
 #include "framework/ekf.h"
 #include "framework/scalar.h"
@@ -57,6 +58,11 @@ struct NullSink {
 template <class Definition>
 class PredictionErrorCost {
  public:
+  /// Size of the filter's innovations (the measurement model's kMeasDim).
+  static constexpr int kMeasurementDim = std::decay_t<decltype(
+      std::declval<const Definition&>().MakeSystem(static_cast<const double*>(nullptr))
+          .measurement)>::kMeasDim;
+
   explicit PredictionErrorCost(std::shared_ptr<const Definition> definition)
       : def_(std::move(definition)) {}
 

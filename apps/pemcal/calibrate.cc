@@ -1,8 +1,10 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <ostream>
 #include <sstream>
+#include <thread>
 
 #include <Eigen/Eigenvalues>
 #include <yaml-cpp/yaml.h>
@@ -64,12 +66,19 @@ OptimizerChoice ParseOptimizerSection(const ConfigNode& section) {
           : DerivativeMethod::kAutoDiff;
   choice.warm_start_samples =
       section.GetInt("warm_start_samples", choice.warm_start_samples, 0, 1 << 30);
+  choice.threads = section.GetInt("threads", choice.threads, 0, 1024);
   if (!Optimizers().Has(choice.name)) {
     section.AddError("name", Optimizers().UnknownMessage(choice.name));
   } else {
     choice.optimizer = Optimizers().Create(choice.name, section);
   }
   return choice;
+}
+
+int EffectiveThreads(std::optional<int> requested, int configured) {
+  const int n = requested.value_or(configured);
+  if (n > 0) return n;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 std::string ParseDataPath(const ConfigNode& data, const std::string& config_path,
@@ -128,13 +137,14 @@ void CheckNotAnInput(const std::string& output, const std::string& what,
 // so the estimate is the full log's. Any failure of the head fit (e.g. the
 // head has no rest) just leaves the usual start.
 void WarmStart(const ModelChoice& model, const OptimizerChoice& opt, const Sequence& log,
-               const ConfigNode& cfg, Eigen::VectorXd* x, std::ostream* out) {
+               const ConfigNode& cfg, int threads, Eigen::VectorXd* x, std::ostream* out) {
   const int n = opt.warm_start_samples;
   if (n <= 0 || log.size() <= 4 * static_cast<long>(n)) return;
   try {
     auto head = std::make_shared<const Sequence>(log.Head(n));
     const std::unique_ptr<CalibrationProblem> problem = CreateCalibrationProblem(model, head, cfg);
     const std::unique_ptr<Objective> objective = problem->MakeObjective(opt.derivatives);
+    objective->SetThreads(threads);
     Eigen::VectorXd xh = problem->layout().FreeValues();
     if (xh.size() != x->size()) return;
     opt.optimizer->set_log(nullptr);
@@ -200,9 +210,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const ModelPlugin* plugin = model.plugin.get();
   if (log) *log << out.problem->Preamble() << "\n";
 
+  const int threads = EffectiveThreads(request.threads, opt.threads);
   const std::unique_ptr<Objective> objective = out.problem->MakeObjective(derivatives);
+  objective->SetThreads(threads);
   Eigen::VectorXd x = layout.FreeValues();
-  WarmStart(model, opt, *out.log, cfg, &x, log);
+  WarmStart(model, opt, *out.log, cfg, threads, &x, log);
   optimizer->set_log(log);
   // One minimisation, or several with refrozen robust weights / motion mask.
   const FrozenWeightsSummary refit =
@@ -223,6 +235,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   std::unique_ptr<Objective> autodiff_for_fisher;
   if (derivatives != DerivativeMethod::kAutoDiff) {
     autodiff_for_fisher = out.problem->MakeObjective(DerivativeMethod::kAutoDiff);
+    autodiff_for_fisher->SetThreads(threads);
   }
   const Objective& exact = autodiff_for_fisher ? *autodiff_for_fisher : *objective;
   double cost;

@@ -36,6 +36,7 @@ struct CalibrateRequest {
   std::string config_path;
   std::optional<std::string> data_path;    ///< overrides data.path
   std::optional<std::string> output_path;  ///< overrides output.path
+  std::optional<int> threads;              ///< overrides optimizer.threads
 };
 
 struct CalibrationOutcome {
@@ -104,7 +105,16 @@ struct OptimizerChoice {
   /// Logs longer than 4x this many samples are first fitted on their first
   /// warm_start_samples samples; that estimate starts the full fit (0: off).
   int warm_start_samples = 100000;
+  /// optimizer.threads: threads an evaluation may use (0: one per core).
+  /// Results are the same bits for any value (framework/pipelined_sink.h).
+  /// Default 1: the second thread pays on the simulated 21-parameter
+  /// benchmark (1.5x) but not measurably on the Xsens log (README, Speed).
+  int threads = 1;
 };
+
+/// The thread count to use: `requested` (--threads) when given, else the
+/// configured one; 0 means one per core.
+int EffectiveThreads(std::optional<int> requested, int configured);
 OptimizerChoice ParseOptimizerSection(const ConfigNode& section);
 
 /// The log to read: `override_path` if given, else data.path (required)
@@ -137,6 +147,7 @@ struct CompareRequest {
   std::string config_path;
   std::optional<std::string> data_path;      ///< overrides data.path (not with simulate: true)
   std::optional<std::string> output_prefix;  ///< overrides compare.output_prefix
+  std::optional<int> threads;                ///< overrides every entry's threads
 };
 
 struct CompareRow {

@@ -243,6 +243,7 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
     row.backend = e.choice.name;
     row.derivatives = e.choice.derivatives;
     const std::unique_ptr<Objective> objective = problem->MakeObjective(e.choice.derivatives);
+    objective->SetThreads(EffectiveThreads(request.threads, e.choice.threads));
     Optimizer& optimizer = *e.choice.optimizer;
     optimizer.set_log(iteration_log ? log : nullptr);
     row.x = x0;

@@ -23,6 +23,11 @@ int main(int argc, char** argv) {
   calibrate->add_option("config", cal.config_path, "experiment YAML")->required();
   calibrate->add_option("--data", cal_data, "log file (overrides data.path)");
   calibrate->add_option("--output", cal_output, "result YAML (overrides output.path)");
+  int cal_threads = 0;
+  CLI::Option* cal_threads_opt = calibrate->add_option(
+      "--threads", cal_threads,
+      "threads per evaluation (overrides optimizer.threads, default 1; 0: one per core); the result is the same for any")
+      ->check(CLI::Range(0, 1024));
 
   SimulateRequest sim;
   std::string sim_truth;
@@ -54,6 +59,11 @@ int main(int argc, char** argv) {
   compare->add_option("--data", cmp_data, "log file (overrides data.path)");
   compare->add_option("--output-prefix", cmp_prefix,
                       "prefix of the tables (overrides compare.output_prefix)");
+  int cmp_threads = 0;
+  CLI::Option* cmp_threads_opt =
+      compare->add_option("--threads", cmp_threads,
+                          "threads per evaluation (overrides each entry's threads; 0: one per core)")
+          ->check(CLI::Range(0, 1024));
 
   CLI::App* list = app.add_subcommand("list", "List the models and optimizer backends");
 
@@ -68,6 +78,7 @@ int main(int argc, char** argv) {
     if (calibrate->parsed()) {
       if (!cal_data.empty()) cal.data_path = cal_data;
       if (!cal_output.empty()) cal.output_path = cal_output;
+      if (cal_threads_opt->count() > 0) cal.threads = cal_threads;
       const CalibrationOutcome out = Calibrate(cal, &std::cerr);
       return CalibrationExitStatus(out);  // README, "Exit status"
     } else if (simulate->parsed()) {
@@ -79,6 +90,7 @@ int main(int argc, char** argv) {
     } else if (compare->parsed()) {
       if (!cmp_data.empty()) cmp.data_path = cmp_data;
       if (!cmp_prefix.empty()) cmp.output_prefix = cmp_prefix;
+      if (cmp_threads_opt->count() > 0) cmp.threads = cmp_threads;
       CompareCommand(cmp, &std::cerr, &std::cout);
     } else if (list->parsed()) {
       std::cout << ListText();

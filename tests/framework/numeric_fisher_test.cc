@@ -37,6 +37,9 @@ bool Fill(const Vec<T, M>& e, const Mat<T, M, M>& S, Innovation<T, M>* inn) {
 // S = diag(1 + b^2, 2, e^c) + 0.1, and a 1-D term e = z_k - a c with S = e^b.
 // sign_of_S flips the 1-D variance to make S negative (refused).
 struct MixedCost {
+  // The size the autodiff objective pipelines; the 1-D terms take the
+  // pipeline's other-size path (framework/pipelined_sink.h).
+  static constexpr int kMeasurementDim = 3;
   double sign_of_S = 1.0;
   int NumParameters() const { return 3; }
   template <typename T, class Sink>
@@ -108,6 +111,7 @@ TEST(NumericFisherTest, CovarianceNotPositiveDefiniteIsRefused) {
 // built, with the count in the message (it used to answer "outside the
 // domain" at every point, which an optimizer reports as a numerical failure).
 struct WideCost {
+  static constexpr int kMeasurementDim = 1;
   int NumParameters() const { return kMaxAutoDiffParameters + 1; }
   template <typename T, class Sink>
   bool Evaluate(const T* th, T* V, Sink&) const {
