@@ -13,6 +13,8 @@
 //                               PEMCAL_BENCH_LONG=1 is set or when
 //                               --benchmark_filter=... mentions "OneHour",
 //                               so a default run stays short and skips nothing.
+//   BM_Calibrate_OneHour_1kHz_FourBlocks  the same hour with D, b_a, b_g and G
+//                               free (21 parameters), also opt-in.
 //
 // Logs and configs are written once into a temporary folder (not timed) and
 // removed at exit. Counters: samples, iterations, Fisher (curvature)
@@ -58,14 +60,16 @@ void WriteText(const std::string& path, const std::string& text) {
 
 // A simulation + calibration config; the log path and result path are
 // relative to the config's folder.
-std::string SimulatedConfig(double rate_hz, int repeat, const std::string& profile) {
+std::string SimulatedConfig(double rate_hz, int repeat, const std::string& profile,
+                            const std::string& free =
+                                "[accelerometer.gain_misalignment, accelerometer.bias]") {
   return "data:\n"
          "  path: sim.csv\n"
          "  units: {accelerometer: m/s^2, gyroscope: rad/s}\n"
          "model:\n"
          "  name: accgyro\n"
          "  gravity: 9.81\n"
-         "  free: [accelerometer.gain_misalignment, accelerometer.bias]\n"
+         "  free: " + free + "\n"
          "simulation:\n"
          "  seed: 1\n"
          "  sample_rate_hz: " + std::to_string(rate_hz) + "\n"
@@ -89,10 +93,11 @@ std::string SimulatedConfig(double rate_hz, int repeat, const std::string& profi
 // Writes the config and its simulated log into a new folder; returns the
 // config path.
 std::string PrepareSimulated(const std::string& tag, double rate_hz, int repeat,
-                             const std::string& profile) {
+                             const std::string& profile, const std::string& free = "") {
   const std::string dir = NewTempDir(tag);
   const std::string config = dir + "/config.yaml";
-  WriteText(config, SimulatedConfig(rate_hz, repeat, profile));
+  WriteText(config, free.empty() ? SimulatedConfig(rate_hz, repeat, profile)
+                                 : SimulatedConfig(rate_hz, repeat, profile, free));
   SimulateRequest sim;
   sim.config_path = config;
   sim.output_path = dir + "/sim.csv";
@@ -195,6 +200,18 @@ void BM_Calibrate_OneHour_1kHz(benchmark::State& state) {
   });
 }
 
+// The same hour with the imu_tk scope free: D, b_a, b_g and G (21 parameters,
+// D upper triangular).
+void BM_Calibrate_OneHour_1kHz_FourBlocks(benchmark::State& state) {
+  RunCalibrate(state, [] {
+    static const std::string config = PrepareSimulated(
+        "bench_1h_g", 1000.0, 225, kPosterProfile,
+        "[accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, "
+        "gyroscope.gain_misalignment]");
+    return config;
+  });
+}
+
 bool LongRunRequested(int argc, char** argv) {
   const char* env = std::getenv("PEMCAL_BENCH_LONG");
   if (env && std::string(env) == "1") return true;
@@ -212,6 +229,10 @@ bool LongRunRequested(int argc, char** argv) {
 int main(int argc, char** argv) {
   if (pemcal::LongRunRequested(argc, argv)) {
     benchmark::RegisterBenchmark("BM_Calibrate_OneHour_1kHz", pemcal::BM_Calibrate_OneHour_1kHz)
+        ->Iterations(1)
+        ->Unit(benchmark::kSecond);
+    benchmark::RegisterBenchmark("BM_Calibrate_OneHour_1kHz_FourBlocks",
+                                 pemcal::BM_Calibrate_OneHour_1kHz_FourBlocks)
         ->Iterations(1)
         ->Unit(benchmark::kSecond);
   }
