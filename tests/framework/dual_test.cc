@@ -40,10 +40,10 @@ struct Case {
 
 #define PEMCAL_CASE(name, expr, x, y)                                          \
   Case {                                                                       \
-    name, [](double a, double b) { using std::sqrt, std::exp, std::log, std::sin, \
+    name, [](double a, [[maybe_unused]] double b) { using std::sqrt, std::exp, std::log, std::sin, \
       std::cos, std::atan2, std::abs; return expr; },                          \
-    [](const D2& a, const D2& b) { return expr; },                             \
-    [](const J2& a, const J2& b) { return expr; }, x, y                        \
+    [](const D2& a, [[maybe_unused]] const D2& b) { return expr; },                             \
+    [](const J2& a, [[maybe_unused]] const J2& b) { return expr; }, x, y                        \
   }
 
 std::vector<Case> Cases() {
@@ -124,17 +124,14 @@ TEST(Dual, SquareRootAtZeroHasAnInfiniteLane) {
 
 // One filter pass on the poster's protocol, free blocks as named.
 double CostOn(const std::vector<std::string>& free, int which, Eigen::VectorXd* gradient) {
-  accgyro::SimulationOptions sim = testing::PosterSimulation();
-  accgyro::SimulatedTruth truth;
-  auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, 3, &truth));
   accgyro::AccGyroConfig config;
-  config.gravity = sim.gravity;
   config.free = free;
-  const accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(config, log);
-  auto cost = std::make_shared<accgyro::AccGyroCost>(setup.filter);
+  const testing::SimulatedProblem p =
+      testing::MakeSimulatedProblem(testing::PosterSimulation(), 3, false, config);
+  const accgyro::AccGyroSetup& setup = p.setup;
+  const auto& cost = p.cost;
   // A point off the truth, so that every gradient entry is nonzero.
-  Eigen::VectorXd x = setup.layout.FreeValues(
-      accgyro::PackTheta(truth.gain, truth.acc_bias, truth.gyro_bias));
+  Eigen::VectorXd x = setup.layout.FreeValues(p.theta_true);
   x.array() += 1e-3;
   const Eigen::VectorXd theta = setup.layout.Expand(x);
   const std::vector<int> free_idx = setup.layout.FreeIndices();

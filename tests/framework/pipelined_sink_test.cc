@@ -38,6 +38,20 @@ struct RecordingSink {
   }
 };
 
+// An innovation with every member set, e[0] = e0 (the sink copies all of it).
+template <int M>
+Innovation<double, M> Make(double e0) {
+  Innovation<double, M> inn;
+  inn.e.setConstant(1.0);
+  inn.e[0] = e0;
+  inn.S.setIdentity();
+  inn.L.setIdentity();
+  inn.whitened = inn.e;
+  inn.mahalanobis2 = inn.e.squaredNorm();
+  inn.log_det_S = 0.0;
+  return inn;
+}
+
 // The order of the calls, with counts around the chunk size (64) and ring
 // (4 chunks), innovations of another size in between, and auxiliary terms.
 std::vector<RecordingSink::Call> Feed(bool threaded, int n) {
@@ -45,19 +59,11 @@ std::vector<RecordingSink::Call> Feed(bool threaded, int n) {
   {
     PipelinedSink<RecordingSink, double, 2> pipe(&inner, threaded);
     for (int k = 0; k < n; ++k) {
-      Innovation<double, 2> inn;
-      inn.e << 0.5 * k, 1.0;
-      pipe(k, inn);
-      if (k % 97 == 5) {  // another size: passed on in order
-        Innovation<double, 1> other;
-        other.e << -k;
-        pipe(k, other);
-      }
+      pipe(k, Make<2>(0.5 * k));
+      if (k % 97 == 5) pipe(k, Make<1>(-k));  // another size: passed on in order
     }
     for (int k = 0; k < 3; ++k) {
-      Innovation<double, 1> aux;
-      aux.e << 100.0 + k;
-      pipe.Auxiliary(n + k, aux);
+      pipe.Auxiliary(n + k, Make<1>(100.0 + k));
     }
   }  // drained and stopped here
   return inner.calls;
@@ -79,9 +85,7 @@ TEST(PipelinedSink, StoppingEarlyDrainsWithoutDeadlock) {
   {
     PipelinedSink<RecordingSink, double, 2> pipe(&inner, true);
     for (int k = 0; k < 300; ++k) {
-      Innovation<double, 2> inn;
-      inn.e << k, 0.0;
-      pipe(k, inn);
+      pipe(k, Make<2>(k));
     }
   }
   ASSERT_EQ(inner.calls.size(), 300u);
@@ -96,14 +100,12 @@ struct Outputs {
   Eigen::MatrixXd fisher, scores;
 };
 Outputs EvaluateWith(const std::vector<std::string>& free, int threads) {
-  accgyro::SimulationOptions sim = testing::PosterSimulation();
-  accgyro::SimulatedTruth truth;
-  auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, 8, &truth));
   accgyro::AccGyroConfig config;
-  config.gravity = sim.gravity;
   config.free = free;
-  const accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(config, log);
-  auto cost = std::make_shared<accgyro::AccGyroCost>(setup.filter);
+  const testing::SimulatedProblem p =
+      testing::MakeSimulatedProblem(testing::PosterSimulation(), 8, false, config);
+  const accgyro::AccGyroSetup& setup = p.setup;
+  const auto& cost = p.cost;
   AutoDiffObjective<accgyro::AccGyroCost> objective(cost, setup.layout);
   objective.SetThreads(threads);
   Eigen::VectorXd x = setup.layout.FreeValues();

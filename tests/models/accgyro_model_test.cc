@@ -281,7 +281,7 @@ TEST(AccGyroIdentifiability, FlagsATurnAboutTheVerticalOnly) {
 }
 
 TEST(AccGyroIdentifiability, PassesOneTurnAboutEachAxisFromARandomStart) {
-  for (const Eigen::Vector3d rpy : {Eigen::Vector3d(37, -21, 80), Eigen::Vector3d(-120, 15, -30),
+  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(37, -21, 80), Eigen::Vector3d(-120, 15, -30),
                                      Eigen::Vector3d(5, 60, 200)}) {
     const IdentifiabilityReport r = VerdictFor(accgyro::SimulationOptions::PosterProfile(), rpy);
     EXPECT_TRUE(r.identifiable) << rpy.transpose() << ": smallest " << r.eigenvalues[0];
