@@ -163,12 +163,6 @@ constexpr double kMaxExtension = 16.0;
 // decrease smaller than this times |V| cannot be told from rounding.
 constexpr double kCostRoundingFloor = 1e-14;
 
-std::string FormatNumber(double v) {
-  std::ostringstream ss;
-  ss << v;
-  return ss.str();
-}
-
 struct Point {
   Eigen::VectorXd x, g;
   Eigen::MatrixXd fisher;
@@ -315,10 +309,11 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       const double floor = kCostRoundingFloor * std::max(std::abs(here.cost), 1.0);
       if (status == TerminationType::kStalled && 0.5 * here.nu * here.nu <= floor) {
         status = TerminationType::kConverged;
-        message = "no decrease found, and the decrease left (scaled gradient^2 / 2 = " +
-                  FormatNumber(0.5 * here.nu * here.nu) +
-                  ") is below the rounding error of the cost (" + FormatNumber(floor) +
-                  "): converged at the precision of the cost";
+        std::ostringstream why;
+        why << "no decrease found, and the decrease left (scaled gradient^2 / 2 = "
+            << 0.5 * here.nu * here.nu << ") is below the rounding error of the cost (" << floor
+            << "): converged at the precision of the cost";
+        message = why.str();
       }
       break;
     }

@@ -124,10 +124,7 @@ TEST(Dual, SquareRootAtZeroHasAnInfiniteLane) {
 
 // One filter pass on the poster's protocol, free blocks as named.
 double CostOn(const std::vector<std::string>& free, int which, Eigen::VectorXd* gradient) {
-  accgyro::AccGyroConfig config;
-  config.free = free;
-  const testing::SimulatedProblem p =
-      testing::MakeSimulatedProblem(testing::PosterSimulation(), 3, false, config);
+  const testing::SimulatedProblem p = testing::PosterProblem(free, 3);
   const accgyro::AccGyroSetup& setup = p.setup;
   const auto& cost = p.cost;
   // A point off the truth, so that every gradient entry is nonzero.

@@ -100,10 +100,7 @@ struct Outputs {
   Eigen::MatrixXd fisher, scores;
 };
 Outputs EvaluateWith(const std::vector<std::string>& free, int threads) {
-  accgyro::AccGyroConfig config;
-  config.free = free;
-  const testing::SimulatedProblem p =
-      testing::MakeSimulatedProblem(testing::PosterSimulation(), 8, false, config);
+  const testing::SimulatedProblem p = testing::PosterProblem(free, 8);
   const accgyro::AccGyroSetup& setup = p.setup;
   const auto& cost = p.cost;
   AutoDiffObjective<accgyro::AccGyroCost> objective(cost, setup.layout);

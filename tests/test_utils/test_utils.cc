@@ -82,6 +82,12 @@ SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std
   return p;
 }
 
+SimulatedProblem PosterProblem(const std::vector<std::string>& free, std::uint64_t seed) {
+  accgyro::AccGyroConfig config;
+  config.free = free;
+  return MakeSimulatedProblem(PosterSimulation(), seed, false, config);
+}
+
 std::unique_ptr<Objective> AutoDiff(const SimulatedProblem& p) {
   return std::make_unique<AutoDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
 }

@@ -47,6 +47,10 @@ SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std
                                       bool known_nuisance,
                                       const accgyro::AccGyroConfig& config = {});
 
+/// The poster's protocol (PosterSimulation) with the named blocks free, the
+/// nuisance blocks from the detected rest.
+SimulatedProblem PosterProblem(const std::vector<std::string>& free, std::uint64_t seed);
+
 /// The autodiff objective over the free blocks of a simulated problem.
 std::unique_ptr<Objective> AutoDiff(const SimulatedProblem& p);
 std::unique_ptr<Objective> NumericDiff(const SimulatedProblem& p);
