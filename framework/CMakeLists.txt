@@ -6,6 +6,9 @@ add_library(pemcal_framework
   stationary.cc
   identifiability.cc
   sandwich.cc
+  local_slope.cc
+  statistics.cc
+  model_fit.cc
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)

@@ -75,6 +75,11 @@ class CalibrationProblem {
   virtual std::string Advice(const std::vector<std::string>& /*entries*/) const {
     return "record a longer log with more varied motion";
   }
+  /// What to try when the fitted model does not describe the log
+  /// (framework/model_fit.h).
+  virtual std::string MisfitAdvice() const {
+    return "free more parameter blocks, or use a robust loss";
+  }
 
   // --- Frozen, theta-dependent data weights (framework/robust.h) ---
   // Robust likelihoods and motion masks depend on theta. They are held fixed
@@ -101,6 +106,20 @@ class CalibrationProblem {
   virtual double RefreezeSmooth(const Eigen::VectorXd& theta) { return Refreeze(theta); }
 };
 
+/// Automatic model selection (optimizers/model_selection.h): the blocks
+/// every candidate model frees, and the candidates tried in order, each a
+/// group of blocks added to the model kept so far.
+struct SelectionCandidate {
+  std::string name;                 ///< as printed and in the result
+  std::vector<std::string> blocks;  ///< parameter blocks it frees
+};
+struct SelectionPlan {
+  bool enabled = false;
+  std::vector<std::string> base;
+  std::vector<SelectionCandidate> candidates;
+  double level = 0.999;  ///< of the likelihood-ratio test
+};
+
 class Simulator {
  public:
   virtual ~Simulator() = default;
@@ -120,6 +139,21 @@ class ModelPlugin {
   virtual Sequence Apply(const ConfigNode& parameters, const Sequence& log) const = 0;
   /// Names and descriptions of the parameter blocks, for `pemcal list`.
   virtual std::vector<std::string> BlockNames() const = 0;
+
+  // --- Automatic model selection (model.free: auto) ---
+  /// The plan of a configuration; disabled unless it asks for selection.
+  virtual SelectionPlan Selection(const ModelConfig& /*config*/) const { return {}; }
+  /// A copy of `config` with exactly `free` free, starting from the full
+  /// parameter vector `theta` of a fit of a related configuration (same log,
+  /// other free blocks) when given, moved into the new configuration's gauge
+  /// when it has one; *start receives that start (full theta of the new
+  /// problem's layout) when theta and start are given.
+  virtual std::unique_ptr<ModelConfig> WithFreeBlocks(const ModelConfig& /*config*/,
+                                                      const std::vector<std::string>& /*free*/,
+                                                      const Eigen::VectorXd* /*theta*/,
+                                                      Eigen::VectorXd* /*start*/) const {
+    return nullptr;
+  }
 };
 
 using ModelRegistry = Registry<ModelPlugin>;

@@ -26,6 +26,11 @@
 //   Vec<double, m> Measurement(int k) const;
 //   Vec<double, u> Input(int k) const;
 //   double Period(int k) const;             // t[k+1] - t[k]
+//   Optional: template <typename T> Model MeasurementAt(const System<T>& s,
+//       int k, Vec<T, m>* storage) const;
+//     // the measurement model of sample k when it varies per sample (a
+//     // term that depends on the sample's inputs); `storage` lives for the
+//     // update. Without it every sample uses s.measurement.
 //   template <typename T, class Sink> bool AuxiliaryCost(const System<T>& s,
 //       T* cost, Sink& sink) const;
 //     // terms of the likelihood outside the filter (e.g. samples known to be
@@ -54,6 +59,16 @@ struct NullSink {
   template <typename T, int M>
   void Auxiliary(int /*k*/, const Innovation<T, M>& /*innovation*/) {}
 };
+
+namespace internal {
+template <class Def, class System, class T, int M, class = void>
+struct HasMeasurementAt : std::false_type {};
+template <class Def, class System, class T, int M>
+struct HasMeasurementAt<Def, System, T, M,
+                        std::void_t<decltype(std::declval<const Def&>().MeasurementAt(
+                            std::declval<const System&>(), 0, std::declval<Vec<T, M>*>()))>>
+    : std::true_type {};
+}  // namespace internal
 
 template <class Definition>
 class PredictionErrorCost {
@@ -88,10 +103,16 @@ class PredictionErrorCost {
       const SampleRange r = def_->Part(p);
       for (int k = r.begin; k < r.end; ++k) {
         Innovation<T, kM> inn;
-        if (!ekf.Update(system.measurement, def_->Measurement(k),
-                        def_->template MeasurementNoise<T>(system, k), &inn)) {
-          return false;
+        bool updated;
+        if constexpr (internal::HasMeasurementAt<Definition, System, T, kM>::value) {
+          Vec<T, kM> storage;
+          updated = ekf.Update(def_->MeasurementAt(system, k, &storage), def_->Measurement(k),
+                               def_->template MeasurementNoise<T>(system, k), &inn);
+        } else {
+          updated = ekf.Update(system.measurement, def_->Measurement(k),
+                               def_->template MeasurementNoise<T>(system, k), &inn);
         }
+        if (!updated) return false;
         *cost += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
         sink(k, inn);
         if (k + 1 < r.end) ekf.Predict(def_->Input(k), def_->Period(k));

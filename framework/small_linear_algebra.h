@@ -56,6 +56,13 @@ auto Dot3(const A& a, const B& b) {
   return a[0] * b[0] + (a[1] * b[1] + a[2] * b[2]);
 }
 
+/// a x b for 3-vectors of any scalar, written out (Eigen's cross() wants
+/// one scalar type on both sides).
+template <typename T>
+Vec3<T> Cross3(const Vec3<T>& a, const Vec3<T>& b) {
+  return Vec3<T>(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
 /// Cholesky factor L (lower triangular, S = L L^T) of a symmetric M x M
 /// matrix. Returns false when S is not numerically positive definite; only
 /// the lower triangle of S is read.

@@ -1,0 +1,37 @@
+// The misfit gate: does the fitted model describe the recording? Read from
+// the filter's innovations at the estimate (Diagnostics, model_plugin.h).
+//
+// A correct model gives a mean NIS near the measurement dimension m and
+// whitened innovations that are white. Real sensors never quite are: their
+// noise is coloured and quantised, and a hand moves the sensor a little
+// while it "rests", so the gate is set well away from the ideal, at values
+// measured on the bundled real logs and simulated misspecified logs
+// (README, "Model fit"):
+//   poor when the mean NIS exceeds kMisfitNisFactor * m, or when any
+//   component of the whitened innovations keeps an autocorrelation above
+//   kMisfitAutocorrelation at some lag 1..10.
+// A poor fit does not change the exit status (the estimate is the maximum
+// likelihood one of the model asked for); it is said on stderr with what to
+// try, and recorded in the result's diagnostics.model_fit.
+#ifndef PEMCAL_FRAMEWORK_MODEL_FIT_H_
+#define PEMCAL_FRAMEWORK_MODEL_FIT_H_
+
+#include <string>
+
+#include "framework/model_plugin.h"
+
+namespace pemcal {
+
+inline constexpr double kMisfitNisFactor = 3.0;
+inline constexpr double kMisfitAutocorrelation = 0.5;
+
+struct ModelFit {
+  bool poor = false;
+  std::string reason;  ///< empty when not poor
+};
+
+ModelFit AssessModelFit(const Diagnostics& d);
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_MODEL_FIT_H_
