@@ -157,6 +157,14 @@ constexpr double kAcceptRatio = 0.1;
 // cost-only evaluation may reach.
 constexpr double kExtendRatio = 1.25;
 constexpr double kMaxExtension = 16.0;
+// The mirror: two accepted interior steps in a row with a ratio below 0.7
+// mean the cost is steeper along the steps than the model, which then
+// overshoots by a fixed fraction and converges linearly (the gradient
+// flips sign and shrinks by |1 - A/a| per step, A/a the curvature ratio;
+// on the MPU-9150 log with the lever arm free, ratio 0.39: A/a = 1.6, 0.6
+// per step, 28 iterations). The same plane quadratic then finds the
+// shorter step.
+constexpr double kShortenRatio = 0.7;
 
 // The relative rounding error of a cost V summed over N samples grows like
 // sqrt(N) epsilon; 1e-14 (45 epsilon) is that of a few thousand terms. A
@@ -237,6 +245,7 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
   bool speculate = true;
   int rejections_in_a_row = 0, small_steps_in_a_row = 0;
   Eigen::VectorXd previous_step;  // the last accepted step (for the extension)
+  double previous_rho = 1.0;      // its ratio
   TerminationType status = TerminationType::kMaxIterations;
   std::string message = "reached max_iterations";
   if (here.nu <= tol) {
@@ -330,7 +339,9 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
     // Fisher-preconditioned analogue of a conjugate-gradient step; without a
     // previous step only u1 is stretched.
     double extension = 1.0;
-    const bool extend = rho > kExtendRatio && !on_boundary;
+    const bool overshoots = rho < kShortenRatio && previous_rho < kShortenRatio;
+    const bool extend = (rho > kExtendRatio || overshoots) && !on_boundary;
+    previous_rho = rho;
     if (extend) {
       const Eigen::VectorXd u1 = trial.x - here.x;
       const bool plane = previous_step.size() == n;

@@ -40,7 +40,10 @@
 // and V(x + delta) (at most 16 times), taken when one cost-only evaluation
 // confirms the lower cost. Without it such fits converge linearly, by a
 // factor of about 0.9 per iteration (Xsens log with the noise free: 50
-// iterations and still not converged).
+// iterations and still not converged). The mirror case, two interior steps
+// in a row that gave less than 0.7 times the predicted decrease (the cost
+// steeper than the model, each step overshooting by the same fraction),
+// fits the same quadratic and takes its shorter minimiser.
 //
 // Evaluations: after a step with rho > 1/2 the next trial point is evaluated
 // with the gradient and the Fisher information at once (it will most likely
