@@ -12,6 +12,12 @@
 //   [33, 36) gyroscope.noise_cholesky_offdiag: L_g(1,0), L_g(2,0), L_g(2,1) (rad/s)
 //   [36, 38) initial_tilt: roll/pitch correction (rad), navigation frame, of the
 //            first part's initial attitude (used only when estimated)
+//   [38, 41) accelerometer.lever_arm r (m, body frame): the accelerometer's
+//            position relative to the centre of rotation (accgyro_model.h)
+//   [41, 42) accelerometer.motion_noise_log_sd: log s_m (log m/s^2) of the
+//            extra accelerometer noise s_m^2 I on the samples outside the
+//            detected rests (what a hand's path adds; the estimated form of
+//            motion_accel_sigma)
 // The Cholesky parameterisation keeps both covariances positive definite for
 // every theta.
 //
@@ -20,8 +26,10 @@
 // yaw = 0 (the gauge). It is recomputed from theta on every evaluation, so
 // the tilt follows D and b_a and its derivative is part of the gradient
 // (docs/theory.md section 3.3, cure (i)). When initial_tilt is estimated, the first
-// part instead starts at Exp((tilt_x, tilt_y, 0)) (.) q_fixed with q_fixed
-// from the starting D, b_a, and a negligible tilt prior.
+// part instead starts at Exp((tilt_x, tilt_y, 0)) (.) q_rest, q_rest that
+// same rest-based tilt at the current D, b_a, with a negligible tilt prior:
+// the tilt block is a correction that means the same at any D, b_a, so an
+// estimate carries over to a fit with other blocks free.
 //
 // Rest likelihood: on samples at rest the body does not turn, so each
 // gyroscope sample there is y_g = b_g + v, v ~ N(0, Sigma_g). These terms,
@@ -57,7 +65,9 @@ inline constexpr int kAccNoiseOffdiagOffset = 27;
 inline constexpr int kGyroNoiseLogSdOffset = 30;
 inline constexpr int kGyroNoiseOffdiagOffset = 33;
 inline constexpr int kTiltOffset = 36;
-inline constexpr int kNumParameters = 38;
+inline constexpr int kLeverArmOffset = 38;
+inline constexpr int kMotionNoiseOffset = 41;
+inline constexpr int kNumParameters = 42;
 
 /// Sigma = L L^T from (log diag L, strict lower L) at theta[log_sd], theta[offdiag].
 template <typename T>
@@ -88,6 +98,15 @@ struct AccGyroSystem {
   Mat3<T> gyro_noise_chol;  ///< lower Cholesky factor of gyro_noise_cov
   Vec3<T> tilt;
   bool invertible;
+  // The lever-arm term (used only when AccGyroFilter::lever_arm_active).
+  Mat3<T> gain;                ///< D
+  Mat3<T> gyro_gain_inverse;   ///< G^-1
+  Vec3<T> lever_arm;           ///< r (m)
+  T motion_variance;           ///< s_m^2 ((m/s^2)^2), when motion_noise_active
+  /// Per-system parts of the lever-arm noise (LeverArmNoise), when it is on:
+  /// D [r]x G^-1 G^-T [r]x^T D^T and G^-1 L_g.
+  Mat3<T> slope_noise_shape;
+  Mat3<T> rate_noise_factor;
 };
 
 /// One filter run: a range of samples and how its initial tilt is set.
@@ -113,11 +132,24 @@ struct AccGyroFilter {
   std::vector<char> rest_step;
   /// Whether the first part starts from the initial_tilt block.
   bool tilt_estimated = false;
-  Eigen::Quaterniond fixed_initial_attitude = Eigen::Quaterniond::Identity();
   double yaw_variance = 1.0;          ///< P0 yaw variance (rad^2); unobservable
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
   /// motion-inflated Sigma_a of docs/theory.md section 6 item 2. Empty = none.
   std::vector<double> extra_acc_variance;
+  /// The lever-arm term: on when accelerometer.lever_arm is free or starts
+  /// away from zero (off, the filter is the gravity-only one, bit for bit).
+  bool lever_arm_active = false;
+  /// The estimated motion noise: on when its block is free or starts away
+  /// from its default.
+  bool motion_noise_active = false;
+  /// Per sample: whether the body turns there (outside the detected rests);
+  /// at rest w = dw/dt = 0 and the lever-arm term vanishes. Set when the
+  /// lever arm or the motion noise is on.
+  std::vector<char> turning;
+  /// Per sample: local slope d y_g / dt of the raw gyroscope (rad/s^2) and
+  /// the variance of each of its components (framework/local_slope.h).
+  std::vector<Eigen::Vector3d> gyro_rate_slope;
+  std::vector<double> gyro_rate_slope_variance;
   /// Per-sample factor 1/w_k on the accelerometer noise (robust weights of
   /// framework/robust.h, frozen during a minimisation). Empty = all 1.
   std::vector<double> noise_scale;
@@ -139,6 +171,7 @@ struct AccGyroFilter {
 
   template <typename T>
   AccGyroSystem<T> MakeSystem(const T* theta) const {
+    using std::exp;
     Mat3<T> D, G;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
@@ -158,6 +191,14 @@ struct AccGyroFilter {
     Mat3<T> D_inv = Mat3<T>::Identity(), G_inv = Mat3<T>::Identity();
     const bool invertible = Inverse3<T>(D, &D_inv) && Inverse3<T>(G, &G_inv);
     const Vec3<T> tilt(theta[kTiltOffset], theta[kTiltOffset + 1], T(0));
+    const Vec3<T> r(theta[kLeverArmOffset], theta[kLeverArmOffset + 1],
+                    theta[kLeverArmOffset + 2]);
+    Mat3<T> slope_noise_shape = Mat3<T>::Zero(), rate_noise_factor = Mat3<T>::Zero();
+    if (lever_arm_active) {
+      const Mat3<T> A = s_gain_times_skew(D, r, G_inv);  // D [r]x G^-1
+      slope_noise_shape = A * A.transpose();
+      rate_noise_factor = G_inv * L_g;
+    }
     return AccGyroSystem<T>{GyroIntegration<T>(b_g, G_inv, Sigma_g),
                             GravityMeasurement<T>(D, b_a, gravity),
                             D_inv,
@@ -167,7 +208,48 @@ struct AccGyroFilter {
                             Sigma_g,
                             L_g,
                             tilt,
-                            invertible};
+                            invertible,
+                            D,
+                            G_inv,
+                            r,
+                            motion_noise_active ? T(exp(T(2.0) * theta[kMotionNoiseOffset]))
+                                                : T(0.0),
+                            slope_noise_shape,
+                            rate_noise_factor};
+  }
+
+  /// D [r]x G^-1.
+  template <typename T>
+  static Mat3<T> s_gain_times_skew(const Mat3<T>& D, const Vec3<T>& r, const Mat3<T>& G_inv) {
+    return D * SkewTimes(r, G_inv);
+  }
+
+  /// Whether sample k carries the lever-arm term.
+  bool LeverArmAt(int k) const { return lever_arm_active && turning[k]; }
+
+  /// w = G^-1 (y_g - b_g) and dw/dt = G^-1 d y_g / dt at sample k (b_g is
+  /// constant, so it drops out of the slope).
+  template <typename T>
+  void BodyRates(const AccGyroSystem<T>& s, int k, Vec3<T>* omega, Vec3<T>* alpha) const {
+    const Vec3<T> rate = log->gyro[k].template cast<T>() - s.gyro_bias;
+    const Vec3<double>& slope = gyro_rate_slope[k];
+    for (int i = 0; i < 3; ++i) {
+      (*omega)[i] = Dot3(s.gyro_gain_inverse.row(i), rate);
+      (*alpha)[i] = Dot3(s.gyro_gain_inverse.row(i), slope);
+    }
+  }
+
+  /// The measurement model of sample k: gravity, plus D a_r on turning
+  /// samples when the lever arm is on. `offset` is storage for D a_r.
+  template <typename T>
+  OffsetMeasurement<T, GravityMeasurement<T>> MeasurementAt(const AccGyroSystem<T>& s, int k,
+                                                            Vec3<T>* offset) const {
+    if (!LeverArmAt(k)) return {s.measurement, nullptr};
+    Vec3<T> omega, alpha;
+    BodyRates(s, k, &omega, &alpha);
+    const Vec3<T> a = LeverArmAcceleration<T>(omega, alpha, s.lever_arm);
+    for (int i = 0; i < 3; ++i) (*offset)[i] = Dot3(s.gain.row(i), a);
+    return {s.measurement, offset};
   }
 
   template <typename T>
@@ -175,25 +257,71 @@ struct AccGyroFilter {
     if (!s.invertible) return false;
     P0->setZero();
     (*P0)(2, 2) = T(yaw_variance);
+    const Vec3<T> up_b = s.gain_inverse * (parts[p].initial_acc_mean.cast<T>() - s.acc_bias);
+    *q0 = TiltFromUp<T>(up_b);
     if (p == 0 && tilt_estimated) {
-      *q0 = ExpQuat<T>(s.tilt) * fixed_initial_attitude.cast<T>();
+      *q0 = ExpQuat<T>(s.tilt) * *q0;
       (*P0)(0, 0) = (*P0)(1, 1) = T(1e-12);
       return true;
     }
-    const Vec3<T> up_b = s.gain_inverse * (parts[p].initial_acc_mean.cast<T>() - s.acc_bias);
-    *q0 = TiltFromUp<T>(up_b);
     (*P0)(0, 0) = (*P0)(1, 1) = T(parts[p].tilt_variance);
     return true;
   }
 
   template <typename T>
   Mat3<T> MeasurementNoise(const AccGyroSystem<T>& s, int k) const {
+    Mat3<T> R = NominalMeasurementNoise(s, k);
+    if (!noise_scale.empty() && noise_scale[k] != 1.0) R *= T(noise_scale[k]);
+    return R;
+  }
+
+  /// The measurement noise before the robust weight: Sigma_a, the motion
+  /// inflation and the lever-arm term's noise.
+  template <typename T>
+  Mat3<T> NominalMeasurementNoise(const AccGyroSystem<T>& s, int k) const {
     Mat3<T> R = s.acc_noise_cov;
     if (!extra_acc_variance.empty() && extra_acc_variance[k] > 0.0) {
       R += Mat3<T>::Identity() * T(extra_acc_variance[k]);
     }
-    if (!noise_scale.empty() && noise_scale[k] != 1.0) R *= T(noise_scale[k]);
+    if (LeverArmAt(k)) R += LeverArmNoise(s, k);
+    if (motion_noise_active && turning[k]) {
+      for (int i = 0; i < 3; ++i) R(i, i) += s.motion_variance;
+    }
     return R;
+  }
+
+  /// Covariance of the lever-arm term's error D (alpha~ x r + J w~): the
+  /// slope's error alpha~ = G^-1 (slope error), variance c_k per component
+  /// of the raw slope, and the rate noise w~ = G^-1 v, v ~ N(0, Sigma_g),
+  /// through J = d (w x (w x r)) / d w. The two are taken as independent:
+  ///   c_k D [r]x G^-1 G^-T [r]x^T D^T + (D J G^-1 L_g)(D J G^-1 L_g)^T,
+  /// the first factor per system (slope_noise_shape), J per sample.
+  template <typename T>
+  Mat3<T> LeverArmNoise(const AccGyroSystem<T>& s, int k) const {
+    Vec3<T> omega, alpha;
+    BodyRates(s, k, &omega, &alpha);
+    const Mat3<T> B =
+        s.gain * (CentripetalRateJacobian<T>(omega, s.lever_arm) * s.rate_noise_factor);
+    Mat3<T> M;
+    const double c = gyro_rate_slope_variance[k];
+    for (int j = 0; j < 3; ++j) {
+      for (int i = j; i < 3; ++i) {
+        M(i, j) = s.slope_noise_shape(i, j) * c + Dot3(B.row(i), B.row(j));
+        M(j, i) = M(i, j);
+      }
+    }
+    return M;
+  }
+
+  /// [r]x A for a 3x3 A.
+  template <typename T>
+  static Mat3<T> SkewTimes(const Vec3<T>& r, const Mat3<T>& A) {
+    Mat3<T> out;
+    for (int j = 0; j < 3; ++j) {
+      const Vec3<T> c = A.col(j);
+      out.col(j) = Cross3(r, c);
+    }
+    return out;
   }
 
   /// The rest likelihood (see the file comment); each rest sample is passed

@@ -18,6 +18,14 @@
 //   e_a ~ N(0, Sigma_a) [(m/s^2)^2], D (3x3, dimensionless) is the gain /
 //   misalignment matrix relative to the gyroscope frame, b_a in m/s^2.
 //   H = d y_hat / d eta = D R^T [f]x, whose third column is exactly zero.
+// Lever arm (optional, accelerometer.lever_arm): an accelerometer at r (m,
+// body frame) from the centre of rotation also feels the acceleration of its
+// own circular motion,
+//   y_a,t = D (R(q_t)^T f + dw/dt x r + w x (w x r)) + b_a + e_a,t,
+// with w = G^-1 (y_g - b_g) from the calibrated gyroscope and dw/dt from
+// local slopes of the log (framework/local_slope.h); both are noisy, and
+// their noise enters S (accgyro_filter.h, MeasurementNoise). The extra term
+// does not depend on the attitude, so H is unchanged.
 // Calibrated accelerometer output: D^-1 (y_a - b_a).
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_MODEL_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_MODEL_H_
@@ -150,6 +158,53 @@ class GravityMeasurement {
   Mat3<T> gain_;
   Vec3<T> bias_;
   double gravity_;
+};
+
+/// a = alpha x r + w x (w x r): the acceleration (m/s^2, body frame) of a
+/// point at r from the centre of rotation of a body turning at w (rad/s)
+/// with angular acceleration alpha (rad/s^2).
+template <typename T>
+Vec3<T> LeverArmAcceleration(const Vec3<T>& omega, const Vec3<T>& alpha, const Vec3<T>& r) {
+  return Cross3(alpha, r) + Cross3(omega, Cross3(omega, r));
+}
+
+/// d (w x (w x r)) / d w = (w . r) I + w r^T - 2 r w^T, for the noise that
+/// the gyroscope's rate noise puts into the centripetal term.
+template <typename T>
+Mat3<T> CentripetalRateJacobian(const Vec3<T>& omega, const Vec3<T>& r) {
+  Mat3<T> J;
+  const T wr = Dot3(omega, r);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) J(i, j) = omega[i] * r[j] - T(2.0) * r[i] * omega[j];
+    J(i, i) += wr;
+  }
+  return J;
+}
+
+/// A measurement model plus an attitude-independent offset of its prediction
+/// for one sample (the lever-arm term D a of a turning sample). H is the
+/// base model's.
+template <typename T, class Base>
+class OffsetMeasurement {
+ public:
+  using Scalar = T;
+  static constexpr int kMeasDim = Base::kMeasDim;
+  static constexpr int kJacobianColumns = Base::kJacobianColumns;
+
+  /// offset == nullptr: the base model unchanged (bit for bit).
+  OffsetMeasurement(const Base& base, const Vec<T, kMeasDim>* offset)
+      : base_(base), offset_(offset) {}
+
+  template <class State, class Jacobian>
+  Vec<T, kMeasDim> Predict(const State& x, Jacobian* H) const {
+    Vec<T, kMeasDim> y = base_.Predict(x, H);
+    if (offset_) y += *offset_;
+    return y;
+  }
+
+ private:
+  const Base& base_;
+  const Vec<T, kMeasDim>* offset_;
 };
 
 }  // namespace accgyro

@@ -5,8 +5,11 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/QR>
+
 #include "framework/autodiff_objective.h"
 #include "framework/error.h"
+#include "framework/local_slope.h"
 #include "framework/numeric_diff_objective.h"
 #include "models/accgyro/accgyro_simulator.h"
 
@@ -59,6 +62,11 @@ const char* kBlockAccNoiseOff = "accelerometer.noise_cholesky_offdiag";
 const char* kBlockGyroNoiseSd = "gyroscope.noise_log_sd";
 const char* kBlockGyroNoiseOff = "gyroscope.noise_cholesky_offdiag";
 const char* kBlockTilt = "initial_tilt";
+const char* kBlockLeverArm = "accelerometer.lever_arm";
+const char* kBlockMotionNoise = "accelerometer.motion_noise_log_sd";
+// Start of the motion noise s_m (m/s^2): small against what a hand adds
+// (0.1-1 m/s^2 on the bundled logs), large against nothing.
+constexpr double kMotionNoiseStart = 0.05;
 
 // Every block, in theta order, with its description for `pemcal list`.
 struct BlockInfo {
@@ -76,6 +84,12 @@ const BlockInfo kBlocks[] = {
     {kBlockGyroNoiseSd, "(3; default: rest) log of the Cholesky diagonal of Sigma_g"},
     {kBlockGyroNoiseOff, "(3, rad/s; default: rest) Cholesky off-diagonal of Sigma_g"},
     {kBlockTilt, "(2, rad; default: from the first rest) roll/pitch of the initial attitude"},
+    {kBlockLeverArm,
+     "(3, m, body frame; default: 0) r: the accelerometer's offset from the centre of rotation, "
+     "y_a = D (R^T f + dw/dt x r + w x (w x r)) + b_a"},
+    {kBlockMotionNoise,
+     "(1, log(m/s^2); default: off) log s_m: extra accelerometer noise s_m^2 I outside the "
+     "rests (the estimated motion_accel_sigma)"},
 };
 
 Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
@@ -201,9 +215,37 @@ class AccGyroProblem : public CalibrationProblem {
       advice.push_back("record a longer rest");
     }
     if (any("initial_tilt")) advice.push_back("start the log at rest");
+    if (any("accelerometer.motion_noise")) {
+      advice.push_back("turn for longer between the rests (the motion noise is seen in the turns)");
+    }
+    if (any("accelerometer.lever_arm")) {
+      advice.push_back(
+          "turn about at least two different body axes, briskly (the lever arm along the only "
+          "turn axis, or on slow turns, is not seen)");
+    }
     std::string out;
     for (const auto& a : advice) out += (out.empty() ? "" : "; ") + a;
     return out.empty() ? "record a longer log with more varied motion" : out;
+  }
+
+  std::string MisfitAdvice() const override {
+    const auto free = [&](const char* b) { return setup_.layout.Find(b)->free; };
+    std::vector<std::string> tries;
+    if (!free(kBlockGyroBias) || !free(kBlockGyroGain) || !free(kBlockLeverArm)) {
+      tries.push_back("model.free: auto, which tests the gyroscope bias and gain and the lever "
+                      "arm (or free the ones not yet free)");
+    }
+    if (config_.motion_accel_sigma == 0.0) {
+      tries.push_back("model.motion_accel_sigma: 1.0 when the hand also moved the sensor along "
+                      "a path (the turns then only carry the attitude)");
+    }
+    if (config_.robust.loss == RobustLoss::kGaussian) {
+      tries.push_back("model.robust.loss: student_t when some samples are spikes or knocks");
+    }
+    tries.push_back("check data.units and the time column");
+    std::string out;
+    for (const auto& t : tries) out += (out.empty() ? "" : "; ") + t;
+    return out;
   }
 
   std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
@@ -220,6 +262,11 @@ class AccGyroProblem : public CalibrationProblem {
         {"gyroscope.noise_covariance", 3, 3, RowMajor(system.gyro_noise_cov)}};
     if (setup_.layout.Find(kBlockGyroGain)->free) {
       out.push_back({kBlockGyroGain, 3, 3, theta.segment<9>(kGyroGainOffset)});
+    }
+    if (f.lever_arm_active) out.push_back({kBlockLeverArm, 3, 1, theta.segment<3>(kLeverArmOffset)});
+    if (f.motion_noise_active) {
+      out.push_back({"accelerometer.motion_noise_sd", 1, 1,
+                     Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset]))});
     }
     out.push_back({"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())});
     return out;
@@ -337,9 +384,84 @@ class AccGyroPlugin : public ModelPlugin {
     for (const auto& b : kBlocks) out.push_back(std::string(b.name) + " " + b.description);
     return out;
   }
+
+  SelectionPlan Selection(const ModelConfig& config) const override {
+    const auto& c = dynamic_cast<const AccGyroConfig&>(config);
+    SelectionPlan plan;
+    plan.enabled = c.select;
+    plan.base = c.free;
+    plan.level = c.select_level;
+    for (const std::string& b : c.select_candidates) plan.candidates.push_back({b, {b}});
+    return plan;
+  }
+
+  std::unique_ptr<ModelConfig> WithFreeBlocks(const ModelConfig& config,
+                                              const std::vector<std::string>& free,
+                                              const Eigen::VectorXd* theta,
+                                              Eigen::VectorXd* start) const override {
+    auto c = std::make_unique<AccGyroConfig>(dynamic_cast<const AccGyroConfig&>(config));
+    c->free = free;
+    c->select = false;
+    if (!theta) return c;
+    auto has = [&](const char* b) { return std::find(free.begin(), free.end(), b) != free.end(); };
+    Eigen::VectorXd t = has(kBlockGain) && has(kBlockGyroGain) ? ToUpperTriangularGauge(*theta)
+                                                                : *theta;
+    // The start values of D, b_a, G and r are the configuration's; b_g, the
+    // noise and the tilt correction come from the start vector.
+    c->initial_gain = GainOf(t);
+    if (has(kBlockGyroGain) && has(kBlockGain)) {
+      c->initial_gain(1, 0) = c->initial_gain(2, 0) = c->initial_gain(2, 1) = 0.0;
+    }
+    c->initial_acc_bias = t.segment<3>(kAccBiasOffset);
+    c->initial_gyro_gain =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(t.data() + kGyroGainOffset);
+    c->initial_lever_arm = t.segment<3>(kLeverArmOffset);
+    if (has(kBlockMotionNoise)) c->initial_motion_noise_sd = std::exp(t[kMotionNoiseOffset]);
+    if (start) *start = t;
+    return c;
+  }
 };
 
 }  // namespace
+
+// The order in which `free: auto` tries blocks: the gyroscope bias first (it
+// drives the attitude drift that leaks into D), then the initial tilt (two
+// numbers the first rest sets only to its noise), then the lever arm (the
+// turns of a hand-held log), then the gyroscope gain (which needs fast turns
+// about every axis and costs the accelerometer's frame gauge), then the
+// motion noise (what the hand's path adds while it turns). The noise
+// covariances stay the rests' estimates: freed, Sigma_a would absorb the
+// misfit of the turns (on the MPU-9150 log a s.d. 10x that at rest) and
+// take the weight off the rests, which are described well.
+std::vector<std::string> DefaultSelectionCandidates() {
+  return {kBlockGyroBias, kBlockTilt, kBlockLeverArm, kBlockGyroGain, kBlockMotionNoise};
+}
+
+Eigen::VectorXd ToUpperTriangularGauge(const Eigen::VectorXd& theta) {
+  const Eigen::Matrix3d D = GainOf(theta);
+  if (D(1, 0) == 0.0 && D(2, 0) == 0.0 && D(2, 1) == 0.0) return theta;
+  // RQ from QR: with P the exchange matrix, (P D)^T = Q' R' gives
+  // D = (P R'^T P)(P Q'^T), the first factor upper triangular.
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  P(0, 2) = P(1, 1) = P(2, 0) = 1.0;
+  const Eigen::HouseholderQR<Eigen::Matrix3d> qr((P * D).transpose());
+  const Eigen::Matrix3d Qp = qr.householderQ();
+  const Eigen::Matrix3d Rp = qr.matrixQR().triangularView<Eigen::Upper>();
+  Eigen::Matrix3d U = P * Rp.transpose() * P, Q = P * Qp.transpose();
+  const Eigen::Vector3d sign = U.diagonal().cwiseSign();
+  U = U * sign.asDiagonal();
+  Q = sign.asDiagonal() * Q;
+  if (Q.determinant() < 0.0) return theta;
+  Eigen::VectorXd out = theta;
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Ur = U;
+  for (int i = 0; i < 9; ++i) out[kGainOffset + i] = Ur.data()[i];
+  const Eigen::Matrix3d G =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(theta.data() + kGyroGainOffset);
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Gr = G * Q.transpose();
+  for (int i = 0; i < 9; ++i) out[kGyroGainOffset + i] = Gr.data()[i];
+  out.segment<3>(kLeverArmOffset) = Q * theta.segment<3>(kLeverArmOffset);
+  return out;
+}
 
 AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
   AccGyroConfig c;
@@ -348,11 +470,33 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
   if (model.Has("free")) c.free = model.GetStringList("free");
   std::string known;
   for (const auto& b : kBlocks) known += (known.empty() ? "" : ", ") + std::string(b.name);
+  auto is_block = [](const std::string& name) {
+    for (const auto& b : kBlocks) {
+      if (name == b.name) return true;
+    }
+    return false;
+  };
+  if (c.free.size() == 1 && c.free[0] == "auto") {
+    c.select = true;
+    c.free = {kBlockGain, kBlockAccBias};
+  }
+  const ConfigNode select = model.Section("select");
+  if (select.IsDefined() && !c.select) {
+    model.AddError("select", "only read with 'free: auto'; remove it or set free: auto");
+  }
+  c.select_level = select.GetDouble("level", c.select_level, 0.5, 1.0 - 1e-12);
+  c.select_candidates = select.Has("candidates") ? select.GetStringList("candidates")
+                                                 : DefaultSelectionCandidates();
+  for (const auto& name : c.select_candidates) {
+    if (!is_block(name) || name == kBlockGain || name == kBlockAccBias) {
+      select.AddError("candidates", "'" + name + "' is not a candidate block; expected any of: " +
+                                        known + " (except the gain and bias, always free)");
+    }
+  }
   for (const auto& name : c.free) {
-    bool found = false;
-    for (const auto& b : kBlocks) found = found || name == b.name;
-    if (!found) {
-      model.AddError("free", "unknown parameter block '" + name + "'; expected any of: " + known);
+    if (!is_block(name)) {
+      model.AddError("free", "unknown parameter block '" + name + "'; expected any of: " + known +
+                                 " (or free: auto)");
     }
   }
   const ConfigNode acc = model.Section("initial").Section("accelerometer");
@@ -360,6 +504,9 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
   c.initial_acc_bias = acc.GetVector("bias", c.initial_acc_bias, 3);
   c.initial_gyro_gain = model.Section("initial").Section("gyroscope").GetMatrix3(
       "gain_misalignment", c.initial_gyro_gain);
+  c.initial_lever_arm = acc.GetVector("lever_arm", c.initial_lever_arm, 3);
+  c.angular_acceleration_window_s = model.GetDouble(
+      "angular_acceleration_window_s", c.angular_acceleration_window_s, 1e-3, 10.0);
   // Checked on the configured start, after it is read.
   const bool gyro_gain_free =
       std::find(c.free.begin(), c.free.end(), kBlockGyroGain) != c.free.end();
@@ -396,6 +543,13 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
       st.GetDouble("threshold_factor", c.stationary.threshold_factor, 1.0, 100.0);
   c.stationary.min_duration_s =
       st.GetDouble("min_duration_s", c.stationary.min_duration_s, 0.05, 3600.0);
+  if (c.select && (c.robust.loss != RobustLoss::kGaussian ||
+                   (c.calibrated_motion_detector && c.motion_accel_sigma > 0.0))) {
+    model.AddError("free",
+                   "'auto' compares likelihoods at fixed data weights; it cannot be combined "
+                   "with a robust loss or the calibrated motion detector (their weights change "
+                   "with every fit): name the free blocks instead");
+  }
   const ConfigNode ekf = model.Section("ekf");
   c.ekf.covariance_update =
       ekf.GetChoice("covariance_update", "symmetrized", {"symmetrized", "joseph"}) == "joseph"
@@ -584,6 +738,19 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   CheckGyroscopeUnits(seq, first_part, setup.rest, gyro_mean);
 
   const double acc_var = filter->acc_noise_cov.trace() / 3.0;
+  const double gyro_var = filter->gyro_noise_cov.trace() / 3.0;
+  // The lever-arm term needs the turning samples and the gyroscope's slopes.
+  auto frees = [&](const char* block) {
+    return std::find(config.free.begin(), config.free.end(), block) != config.free.end();
+  };
+  const bool lever_arm_active = frees(kBlockLeverArm) || config.initial_lever_arm.squaredNorm() > 0.0;
+  filter->motion_noise_active = frees(kBlockMotionNoise) || config.initial_motion_noise_sd > 0.0;
+  if (lever_arm_active || filter->motion_noise_active) filter->turning.assign(seq.size(), 0);
+  if (lever_arm_active) {
+    filter->lever_arm_active = true;
+    filter->gyro_rate_slope.assign(seq.size(), Eigen::Vector3d::Zero());
+    filter->gyro_rate_slope_variance.assign(seq.size(), 0.0);
+  }
   const double motion_var = config.motion_accel_sigma * config.motion_accel_sigma;
   if (motion_var > 0.0) filter->extra_acc_variance.assign(seq.size(), 0.0);
   // Every part is filtered from its first sample. When the part starts at
@@ -616,6 +783,17 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
         if (!det.at_rest[k - part.begin]) filter->extra_acc_variance[k] = motion_var;
       }
     }
+    if (!filter->turning.empty()) {
+      for (int k = part.begin; k < part.end; ++k) filter->turning[k] = !det.at_rest[k - part.begin];
+    }
+    if (lever_arm_active) {
+      const LocalSlopes slopes = EstimateLocalSlopes(
+          seq.t, seq.gyro, part, config.angular_acceleration_window_s, gyro_var);
+      for (int k = part.begin; k < part.end; ++k) {
+        filter->gyro_rate_slope[k] = slopes.slope[k - part.begin];
+        filter->gyro_rate_slope_variance[k] = slopes.variance[k - part.begin];
+      }
+    }
     filter->parts.push_back(fp);
   }
 
@@ -633,9 +811,12 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   auto is_free = [&](const std::string& name) {
     return std::find(config.free.begin(), config.free.end(), name) != config.free.end();
   };
-  const Eigen::VectorXd theta0 =
+  Eigen::VectorXd theta0 =
       PackTheta(config.initial_gain, config.initial_acc_bias, gyro_mean, filter->acc_noise_cov,
                 filter->gyro_noise_cov, config.initial_gyro_gain);
+  theta0.segment<3>(kLeverArmOffset) = config.initial_lever_arm;
+  theta0[kMotionNoiseOffset] = std::log(
+      config.initial_motion_noise_sd > 0.0 ? config.initial_motion_noise_sd : kMotionNoiseStart);
   layout.Add(kBlockGain, 3, 3, theta0.segment<9>(kGainOffset), "",
              "gain/misalignment D: y_a = D R^T f + b_a", is_free(kBlockGain));
   layout.Add(kBlockAccBias, 3, 1, theta0.segment<3>(kAccBiasOffset), "m/s^2",
@@ -654,6 +835,12 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
              "Cholesky off-diagonal of Sigma_g", is_free(kBlockGyroNoiseOff));
   layout.Add(kBlockTilt, 2, 1, Eigen::Vector2d::Zero(), "rad",
              "roll/pitch correction of the initial attitude", is_free(kBlockTilt));
+  layout.Add(kBlockLeverArm, 3, 1, theta0.segment<3>(kLeverArmOffset), "m",
+             "accelerometer offset from the centre of rotation (body frame)",
+             is_free(kBlockLeverArm));
+  layout.Add(kBlockMotionNoise, 1, 1, theta0.segment<1>(kMotionNoiseOffset), "log(m/s^2)",
+             "log s.d. of the extra accelerometer noise outside the rests",
+             is_free(kBlockMotionNoise));
   if (is_free(kBlockGyroGain) && is_free(kBlockGain)) {
     // Gauge: with both gains free, one common rotation of the body frame is
     // unobservable (D Q^T, G Q^T fit equally). The body frame is then defined
@@ -661,14 +848,7 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     // upper triangular (its lower triangle stays at 0).
     layout.SetEntryMask(kBlockGain, {1, 1, 1, 0, 1, 1, 0, 0, 1});
   }
-  if (is_free(kBlockTilt)) {
-    const auto sys = filter->MakeSystem(theta0.data());
-    Quat<double> q0;
-    Mat3<double> P0;
-    filter->InitialState(0, sys, &q0, &P0);  // the recomputed tilt at the start values
-    filter->fixed_initial_attitude = q0;
-    filter->tilt_estimated = true;
-  }
+  filter->tilt_estimated = is_free(kBlockTilt);
   setup.filter = filter;
   return setup;
 }
@@ -721,10 +901,7 @@ struct RobustWeightSink {
   template <int M>
   void Auxiliary(int, const Innovation<double, M>&) {}
   void operator()(int k, const Innovation<double, 3>& inn) {
-    Eigen::Matrix3d R = system->acc_noise_cov;
-    if (!filter->extra_acc_variance.empty()) {
-      R += Eigen::Matrix3d::Identity() * filter->extra_acc_variance[k];
-    }
+    const Eigen::Matrix3d R = filter->NominalMeasurementNoise(*system, k);
     const double old_scale = filter->noise_scale.empty() ? 1.0 : filter->noise_scale[k];
     const Eigen::Matrix3d S_nominal = inn.S - R * (old_scale - 1.0);
     const Eigen::LLT<Eigen::Matrix3d> llt(S_nominal);

@@ -5,9 +5,13 @@
 // YAML (section `model`, every key optional except name):
 //   name: accgyro
 //   gravity: 9.81                      # local |g|, m/s^2
-//   free: [accelerometer.gain_misalignment, accelerometer.bias]
+//   free: [accelerometer.gain_misalignment, accelerometer.bias]   # or: auto
+//   select: {level: 0.999, candidates: [gyroscope.bias, ...]}     # for free: auto
 //   initial: {accelerometer: {gain_misalignment: [[..]], bias: [..]},
 //             gyroscope: {gain_misalignment: [[..]]}}
+//   (initial.accelerometer.lever_arm: [x, y, z] m, when known; a non-zero
+//    or free lever arm turns the term on)
+//   angular_acceleration_window_s: 0.05  # half-width of the dw/dt window
 //   (free may list any block of accgyro_filter.h: the noise covariances,
 //    the gyroscope bias and gain, the initial tilt)
 //   motion_accel_sigma: 0.0            # m/s^2, extra accelerometer noise s.d.
@@ -45,6 +49,15 @@ struct AccGyroConfig : public ModelConfig {
   Eigen::Matrix3d initial_gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d initial_acc_bias = Eigen::Vector3d::Zero();
   Eigen::Matrix3d initial_gyro_gain = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d initial_lever_arm = Eigen::Vector3d::Zero();  ///< m, body frame
+  /// Start of the motion noise s.d. (m/s^2); 0: the block's default start,
+  /// and the term off unless the block is free.
+  double initial_motion_noise_sd = 0.0;
+  /// Half-width (s) of the local-slope window for dw/dt (framework/local_slope.h).
+  /// 0.05 s: at 100 Hz a line through 11 samples; its noise is a few % of a
+  /// hand turn's angular acceleration, and its curvature error O(h^2) stays
+  /// below that for turns longer than about 0.5 s.
+  double angular_acceleration_window_s = 0.05;
   double motion_accel_sigma = 0.0;
   /// Whether the motion mask comes from the calibrated norm and rate at the
   /// current estimate (true) or from the rest detector on the raw log.
@@ -59,7 +72,23 @@ struct AccGyroConfig : public ModelConfig {
   bool hold_attitude_at_rest = true;
   StationaryOptions stationary;
   EkfOptions ekf;
+  /// model.free: auto: the blocks beyond D and b_a are chosen by
+  /// likelihood-ratio tests (optimizers/model_selection.h), trying
+  /// select_candidates in order at select_level.
+  bool select = false;
+  std::vector<std::string> select_candidates;
+  double select_level = 0.999;
 };
+
+/// The candidates `model.free: auto` tries, in order (see the .cc for why).
+std::vector<std::string> DefaultSelectionCandidates();
+
+/// theta moved into the frame gauge of a fit with both gains free: D = U Q
+/// with U upper triangular (positive diagonal) and Q a rotation becomes U,
+/// with G Q^T and Q r, the same model in the body frame turned by Q
+/// (accgyro_plugin.cc, SetUpAccGyro). theta unchanged when D is already
+/// upper triangular or Q would be a reflection.
+Eigen::VectorXd ToUpperTriangularGauge(const Eigen::VectorXd& theta);
 
 /// Reads and validates the `model` section (errors go to the ConfigNode).
 AccGyroConfig ParseAccGyroConfig(const ConfigNode& model);

@@ -156,7 +156,8 @@ class AccGyroSimulator : public Simulator {
           {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
           {"gyroscope.noise_covariance", 3, 3,
            mat(Eigen::Matrix3d::Identity() * o_.gyro_sigma * o_.gyro_sigma)},
-          {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())}};
+          {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())},
+          {"accelerometer.lever_arm", 3, 1, o_.lever_arm}};
     }
     return seq;
   }

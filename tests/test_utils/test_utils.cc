@@ -79,6 +79,10 @@ SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std
   // The truth's noise covariances are those simulated (isotropic).
   p.theta_true =
       accgyro::PackTheta(p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias, acc_cov, gyro_cov);
+  p.theta_true.segment<3>(accgyro::kLeverArmOffset) = sim.lever_arm;
+  // The motion noise is not simulated: its block keeps its start value (the
+  // term is off unless the block is free).
+  p.theta_true[accgyro::kMotionNoiseOffset] = p.setup.layout.values()[accgyro::kMotionNoiseOffset];
   return p;
 }
 
