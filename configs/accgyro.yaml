@@ -14,14 +14,14 @@ data:
 model:
   name: accgyro
   gravity: 9.81                   # m/s^2
-  free:
-    - accelerometer.gain_misalignment
-    - accelerometer.bias
-  # Hand-held turns add centripetal and linear acceleration that the
-  # gravity-only model does not explain; samples the detector flags as moving
-  # get this much extra accelerometer noise (s.d., m/s^2), so that the rests
-  # carry the scale and bias and the turns the orientation.
-  motion_accel_sigma: 1.0
+  # D and b_a are always free; every other block is kept only when the
+  # recording determines it and a likelihood-ratio test at 0.999 supports it
+  # (README, "Model selection"): the gyroscope bias, the initial tilt, the
+  # lever arm (the accelerometer's offset from the centre of the hand's
+  # turns), the gyroscope gain and the extra noise of the turns. The table of
+  # what was tried is printed and written to the result. To fix the model
+  # instead, list its blocks here (`pemcal list` shows them).
+  free: auto
   stationary:
     window_s: 0.5
     threshold_factor: 3.0

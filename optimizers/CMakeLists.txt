@@ -1,6 +1,7 @@
 add_library(pemcal_optimizers
   optimizer.cc
   frozen_weights.cc
+  model_selection.cc
   gauss_newton.cc
   nlopt_optimizer.cc
   ceres_optimizer.cc

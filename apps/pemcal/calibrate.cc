@@ -15,8 +15,10 @@
 #include "framework/autodiff_objective.h"
 #include "framework/error.h"
 #include "framework/identifiability.h"
+#include "framework/model_fit.h"
 #include "framework/sandwich.h"
 #include "optimizers/frozen_weights.h"
+#include "optimizers/model_selection.h"
 
 namespace pemcal {
 
@@ -93,8 +95,14 @@ std::string ParseDataPath(const ConfigNode& data, const std::string& config_path
 std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelChoice& model,
                                                              std::shared_ptr<const Sequence> log,
                                                              const ConfigNode& cfg) {
-  std::unique_ptr<CalibrationProblem> problem =
-      model.plugin->CreateProblem(*model.config, std::move(log));
+  return CreateCalibrationProblem(*model.plugin, *model.config, std::move(log), cfg);
+}
+
+std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelPlugin& plugin,
+                                                             const ModelConfig& config,
+                                                             std::shared_ptr<const Sequence> log,
+                                                             const ConfigNode& cfg) {
+  std::unique_ptr<CalibrationProblem> problem = plugin.CreateProblem(config, std::move(log));
   const ParameterLayout& layout = problem->layout();
   if (layout.num_free() == 0) throw Error(cfg.Where("model") + ": no parameter block is free");
   if (layout.num_free() > kMaxAutoDiffParameters) {
@@ -206,15 +214,34 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   out.output_path = output_path;
   out.log = std::make_shared<const Sequence>(LoadSequence(data_path, load));
   out.problem = CreateCalibrationProblem(model, out.log, cfg);
-  const ParameterLayout& layout = out.problem->layout();
   const ModelPlugin* plugin = model.plugin.get();
   if (log) *log << out.problem->Preamble() << "\n";
 
   const int threads = EffectiveThreads(request.threads, opt.threads);
+  Eigen::VectorXd x = out.problem->layout().FreeValues();
+  WarmStart(model, opt, *out.log, cfg, threads, &x, log);
+  // model.free: auto: the blocks the recording supports, by likelihood-ratio
+  // tests from the configured base (optimizers/model_selection.h); the
+  // calibration below is then the selected model's, from its estimate.
+  const SelectionPlan plan = plugin->Selection(*model.config);
+  if (plan.enabled) {
+    const SelectionProblemFactory factory = [&](const std::vector<std::string>& free,
+                                                const Eigen::VectorXd* from,
+                                                Eigen::VectorXd* start) {
+      const std::unique_ptr<ModelConfig> c = plugin->WithFreeBlocks(*model.config, free, from, start);
+      if (!c) throw Error(cfg.Section("model").Where("free") + ": the model cannot select blocks");
+      return CreateCalibrationProblem(*plugin, *c, out.log, cfg);
+    };
+    out.selection = SelectModel(plan, factory, *optimizer, derivatives, threads, &x, log);
+    out.selection_level = plan.level;
+    if (out.selection.problem) {
+      out.problem = std::move(out.selection.problem);
+      x = out.selection.x;
+    }
+  }
+  const ParameterLayout& layout = out.problem->layout();
   const std::unique_ptr<Objective> objective = out.problem->MakeObjective(derivatives);
   objective->SetThreads(threads);
-  Eigen::VectorXd x = layout.FreeValues();
-  WarmStart(model, opt, *out.log, cfg, threads, &x, log);
   optimizer->set_log(log);
   // One minimisation, or several with refrozen robust weights / motion mask.
   const FrozenWeightsSummary refit =
@@ -295,6 +322,26 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("sample_rate_hz", period > 0 ? 1.0 / period : 0.0);
   result.Set("data", data_path);
   result.SetAll("", extras);
+  if (plan.enabled) {
+    const SelectionResult& sel = out.selection;
+    result.Set("model_selection.level", out.selection_level);
+    result.Set("model_selection.base_cost", sel.base_cost);
+    result.SetStrings("model_selection.selected", sel.free);
+    for (std::size_t i = 0; i < sel.steps.size(); ++i) {
+      const SelectionStep& st = sel.steps[i];
+      const std::string key = "model_selection.candidate_" + std::to_string(i + 1);
+      result.Set(key + ".block", st.candidate);
+      result.Set(key + ".dof", static_cast<double>(st.dof));
+      if (std::isfinite(st.statistic)) {
+        result.Set(key + (st.screened ? ".predicted_statistic_2dV" : ".statistic_2dV"),
+                   st.statistic);
+      }
+      result.Set(key + ".chi2_quantile", st.threshold);
+      result.SetBool(key + ".kept", st.kept);
+      if (st.screened) result.SetBool(key + ".decided_without_a_fit", true);
+      result.Set(key + ".reason", st.reason);
+    }
+  }
   if (out.problem->MaxOuterIterations() > 0) {
     result.Set("robust.outer_iterations", static_cast<double>(refit.outer_iterations));
     result.SetBool("robust.weights_converged", refit.weights_converged);
@@ -343,6 +390,12 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("diagnostics.fraction_nis_above_chi2_999", out.diagnostics.fraction_above_999);
   result.Set("diagnostics.max_autocorrelation_lags_1_10", out.diagnostics.max_autocorrelation);
   result.Set("diagnostics.autocorrelation_bound", out.diagnostics.autocorrelation_bound);
+  const ModelFit fit = AssessModelFit(out.diagnostics);
+  result.Set("diagnostics.model_fit.verdict", fit.poor ? "poor" : "good");
+  if (fit.poor) {
+    result.Set("diagnostics.model_fit.reason", fit.reason);
+    result.Set("diagnostics.model_fit.to_try", out.problem->MisfitAdvice());
+  }
   result.Set("diagnostics.gradient_max_norm", out.summary.gradient_max_norm);
   result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
   if (log && !converged) {
@@ -353,6 +406,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
                  ? "raise optimizer.max_iterations, or "
                  : "")
          << "free fewer blocks (model.free), or start closer (model.initial).\n";
+  }
+  if (log && fit.poor) {
+    *log << "warning: the model does not describe this log well: " << fit.reason
+         << ".\n  The estimate is the model's best fit, but it and its standard errors may be "
+         << "off. To try: " << out.problem->MisfitAdvice() << ".\n";
   }
   if (log && converged && !id.identifiable) {
     *log << "warning: the estimate is not identifiable from this recording:\n";

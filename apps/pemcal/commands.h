@@ -18,6 +18,7 @@
 #include "framework/identifiability.h"
 #include "framework/model_plugin.h"
 #include "framework/sequence.h"
+#include "optimizers/model_selection.h"
 #include "optimizers/optimizer.h"
 
 namespace pemcal {
@@ -50,6 +51,8 @@ struct CalibrationOutcome {
   IdentifiabilityReport identifiability;
   Diagnostics diagnostics;
   std::string model_name, output_path, result_yaml;
+  SelectionResult selection;        ///< model.free: auto only
+  double selection_level = 0.0;
 };
 
 /// Runs a calibration; writes the result YAML (and calibrated CSV if
@@ -126,6 +129,11 @@ std::string ParseDataPath(const ConfigNode& data, const std::string& config_path
 /// not too many parameters are free (errors name the config's `model` keys).
 /// Call only after cfg.Finish() succeeded (model.plugin is then set).
 std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelChoice& model,
+                                                             std::shared_ptr<const Sequence> log,
+                                                             const ConfigNode& cfg);
+/// The same for a plugin and one of its configurations (model selection).
+std::unique_ptr<CalibrationProblem> CreateCalibrationProblem(const ModelPlugin& plugin,
+                                                             const ModelConfig& config,
                                                              std::shared_ptr<const Sequence> log,
                                                              const ConfigNode& cfg);
 

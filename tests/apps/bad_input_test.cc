@@ -423,6 +423,22 @@ TEST_F(BadInput, ConfigProblemsAreReportedAllAtOnce) {
                      "in/exp.yaml:9:3: duplicated key 'model.gravity' (first at 5:3)"});
 }
 
+// model.free: auto compares likelihoods at fixed data weights: with a
+// robust loss it is refused, and so are a selection section without it and
+// a candidate that is not a block.
+TEST_F(BadInput, AutomaticSelectionProblems) {
+  Write("in/exp.yaml", Config("  free: auto\n"
+                              "  robust: {loss: student_t}\n"
+                              "  select: {candidates: [gyroscope.bias, lever_arm]}\n"));
+  const std::string log = Write("in/log.csv", Join(GoodLog()));
+  ExpectLogRejected(log, 2,
+                    {"2 problems in the configuration",
+                     "key 'model.free': 'auto' compares likelihoods at fixed data weights",
+                     "key 'model.select.candidates': 'lever_arm' is not a candidate block"});
+  Write("in/exp.yaml", Config("  select: {level: 0.99}\n"));
+  ExpectLogRejected(log, 2, {"key 'model.select': only read with 'free: auto'"});
+}
+
 TEST_F(BadInput, MissingConfigFile) {
   ExpectRejected([&] { return Pemcal("calibrate " + dir_ + "/in/absent.yaml"); }, 2,
                  {"in/absent.yaml: cannot open the configuration file for reading"});

@@ -1,0 +1,147 @@
+// The default configuration (configs/accgyro.yaml, model.free: auto) on
+// every bundled real log, with only the data path, the units and gravity
+// taken from the log's own config in configs/real/: the spread of the
+// calibrated norm at rest against a static fit to the same rests, the model
+// chosen and the misfit gate. Prints the README's "Default configuration on
+// the real logs" table.
+//
+// The static fit is the multi-position calibration: D upper triangular and
+// b_a minimising the RMS over the rests of |D^-1 (rest mean - b_a)| - g, the
+// very figure compared; no calibration from the same rests does better by
+// it, and with 9 parameters on 12-40 rests it also fits part of the rests'
+// own noise. Measured: MPU-9150 #2 1.46x (24 rests), Xsens 1.08x (40),
+// imucal 1.28x (12); each bound is the measured ratio with some 10 % room.
+// (The target of 1.05x is not reached on the MPU-9150 and imucal logs; their
+// published or peer calibrations are 1.3-1.4x the static fit as well, see
+// the README's "Real recordings" table. Where rest means scatter by noise
+// alone, even the truth is expected at sqrt(n / (n - 9)) times the static
+// fit: 1.26x, 1.14x and 2.0x for these 24, 40 and 12 rests.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "apps/pemcal/commands.h"
+#include "framework/model_fit.h"
+#include "framework/stationary.h"
+#include "models/accgyro/accgyro_filter.h"
+#include "tests/test_utils/test_utils.h"
+
+namespace pemcal {
+namespace {
+
+std::vector<Eigen::Vector3d> RestMeans(const Sequence& log) {
+  std::vector<Eigen::Vector3d> out;
+  for (const SampleRange& part : log.parts) {
+    for (const SampleRange& r : DetectStationary(log, part, StationaryOptions()).segments) {
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      for (int k = r.begin; k < r.end; ++k) m += log.acc[k];
+      out.push_back(m / r.size());
+    }
+  }
+  return out;
+}
+
+double NormSpread(const std::vector<Eigen::Vector3d>& means, const Eigen::Matrix3d& T,
+                  const Eigen::Vector3d& b, double g, Eigen::VectorXd* residuals = nullptr) {
+  double sum = 0.0;
+  if (residuals) residuals->resize(means.size());
+  for (std::size_t i = 0; i < means.size(); ++i) {
+    const double e = (T * (means[i] - b)).norm() - g;
+    if (residuals) (*residuals)[i] = e;
+    sum += e * e;
+  }
+  return std::sqrt(sum / means.size());
+}
+
+// T = D^-1 upper triangular (6) and b (3) by Gauss-Newton with a
+// central-difference Jacobian, from T = I, b = 0.
+double StaticFitSpread(const std::vector<Eigen::Vector3d>& means, double g) {
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(9);
+  p[0] = p[3] = p[5] = 1.0;
+  auto unpack = [](const Eigen::VectorXd& q, Eigen::Matrix3d* T, Eigen::Vector3d* b) {
+    *T << q[0], q[1], q[2], 0, q[3], q[4], 0, 0, q[5];
+    *b = q.tail<3>();
+  };
+  Eigen::Matrix3d T;
+  Eigen::Vector3d b;
+  for (int it = 0; it < 50; ++it) {
+    Eigen::VectorXd r;
+    unpack(p, &T, &b);
+    NormSpread(means, T, b, g, &r);
+    Eigen::MatrixXd J(r.size(), 9);
+    for (int j = 0; j < 9; ++j) {
+      Eigen::VectorXd qp = p, qm = p, rp, rm;
+      qp[j] += 1e-7;
+      qm[j] -= 1e-7;
+      unpack(qp, &T, &b);
+      NormSpread(means, T, b, g, &rp);
+      unpack(qm, &T, &b);
+      NormSpread(means, T, b, g, &rm);
+      J.col(j) = (rp - rm) / 2e-7;
+    }
+    const Eigen::VectorXd step = J.colPivHouseholderQr().solve(-r);
+    p += step;
+    if (step.norm() < 1e-12) break;
+  }
+  unpack(p, &T, &b);
+  return NormSpread(means, T, b, g);
+}
+
+struct Case {
+  const char* name;
+  const char* real_config;  ///< where the data path, units and gravity come from
+  double bound;             ///< on spread / static spread
+};
+
+class DefaultConfigOnRealLogs : public ::testing::TestWithParam<Case> {};
+
+TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
+  const Case c = GetParam();
+  const std::string dir = testing::MakeTempDir("default_config");
+  YAML::Node cfg = YAML::LoadFile("configs/accgyro.yaml");
+  const YAML::Node real = YAML::LoadFile(c.real_config);
+  const std::filesystem::path real_dir = std::filesystem::absolute(c.real_config).parent_path();
+  cfg["data"]["path"] = (real_dir / real["data"]["path"].as<std::string>()).string();
+  cfg["data"]["units"] = real["data"]["units"];
+  cfg["model"]["gravity"] = real["model"]["gravity"];
+  cfg["output"] = YAML::Node(YAML::NodeType::Map);
+  cfg["output"]["path"] = dir + "/result.yaml";
+  const std::string path = dir + "/config.yaml";
+  std::ofstream(path) << cfg;
+  CalibrateRequest request;
+  request.config_path = path;
+  const CalibrationOutcome out = Calibrate(request, nullptr);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(out.summary.termination, TerminationType::kConverged) << out.summary.message;
+
+  const double g = real["model"]["gravity"].as<double>();
+  const std::vector<Eigen::Vector3d> means = RestMeans(*out.log);
+  const Eigen::Matrix3d D = accgyro::GainOf(out.theta);
+  const double ours =
+      NormSpread(means, D.inverse(), out.theta.segment<3>(accgyro::kAccBiasOffset), g);
+  const double fit = StaticFitSpread(means, g);
+  std::string chosen;
+  for (const auto& b : out.selection.free) chosen += (chosen.empty() ? "" : ", ") + b;
+  std::printf("%s: %zu rests; norm spread %.4f m/s^2, static fit %.4f (%.2fx); mean NIS %.2f, "
+              "max autocorrelation %.2f (%s); model: %s\n",
+              c.name, means.size(), ours, fit, ours / fit, out.diagnostics.mean_nis,
+              out.diagnostics.max_autocorrelation,
+              AssessModelFit(out.diagnostics).poor ? "poor fit" : "good fit", chosen.c_str());
+  EXPECT_LT(ours, c.bound * fit);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryLog, DefaultConfigOnRealLogs,
+    ::testing::Values(Case{"mpu9150_1", "configs/real/mpu9150_imu1.yaml", 1.6},
+                      Case{"xsens", "configs/real/xsens.yaml", 1.2},
+                      Case{"imucal", "configs/real/imucal_ferraris.yaml", 1.4}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace pemcal
