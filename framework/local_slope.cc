@@ -50,17 +50,33 @@ LineFit FitLine(const std::vector<double>& t, const std::vector<Eigen::Vector3d>
 
 LocalSlopes EstimateLocalSlopes(const std::vector<double>& t,
                                 const std::vector<Eigen::Vector3d>& y, SampleRange range,
-                                double half_window_s, double noise_floor) {
+                                double min_half_window_s, double max_half_window_s,
+                                double noise_floor) {
   LocalSlopes out;
   const int n = range.size();
   out.slope.assign(std::max(0, n), Eigen::Vector3d::Zero());
   out.variance.assign(std::max(0, n), noise_floor);
   if (n < 3) return out;
   const double period = (t[range.end - 1] - t[range.begin]) / (n - 1);
-  const int m = std::max(2, static_cast<int>(std::lround(half_window_s / period)));
+  // The half-widths in samples, widest first.
+  std::vector<int> widths;
+  for (double h = max_half_window_s; h >= min_half_window_s * (1.0 - 1e-9); h *= 0.5) {
+    const int m = std::max(2, static_cast<int>(std::lround(h / period)));
+    if (widths.empty() || m < widths.back()) widths.push_back(m);
+    if (m == 2) break;
+  }
+  if (widths.empty()) widths.push_back(2);
   for (int k = range.begin; k < range.end; ++k) {
-    const int lo = std::max(range.begin, k - m), hi = std::min(range.end, k + m + 1);
-    LineFit best = FitLine(t, y, lo, hi);
+    int m = widths.back();
+    LineFit best;
+    for (int w : widths) {
+      const LineFit centred = FitLine(t, y, std::max(range.begin, k - w), std::min(range.end, k + w + 1));
+      if (w == widths.back() || (centred.valid && centred.residual_variance <= 2.0 * noise_floor)) {
+        m = w;
+        best = centred;
+        break;
+      }
+    }
     const LineFit left = FitLine(t, y, std::max(range.begin, k - 2 * m), k + 1);
     const LineFit right = FitLine(t, y, k, std::min(range.end, k + 2 * m + 1));
     const LineFit* side = &left;

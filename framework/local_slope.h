@@ -3,11 +3,18 @@
 // for the rate of a measured input (the angular acceleration dw/dt of a
 // gyroscope's rates, models/accgyro: the lever arm).
 //
-// At sample k three windows of the range are fitted, each clipped to it:
-// centred [k - m, k + m], left [k - 2m, k] and right [k, k + 2m], with
-// m = max(2, round(half_window_s / median period)). The centred line has no
-// bias from the signal's curvature (its error is O(h^2) in the third
-// derivative) and is used unless a one-sided line explains its samples far
+// The window adapts to the signal (a bandwidth choice): half-widths from
+// max_half_window_s down to min_half_window_s, halving; at each sample the
+// widest whose centred line leaves a residual variance of at most twice
+// `noise_floor` (no curvature the noise does not explain) is used, else the
+// narrowest. A wide window has less noise (its variance falls as h^-3) and a
+// narrow one less curvature error (O(h^2) in the third derivative): slow
+// turns get the first, fast ones the second. Half-widths are in samples
+// m = max(2, round(h / mean period)).
+//
+// Within the chosen width, three lines are fitted, each clipped to the
+// range: centred [k - m, k + m], left [k - 2m, k] and right [k, k + 2m]. The
+// centred line is used unless a one-sided line explains its samples far
 // better (residual variance below a quarter of the centred one's): the
 // centred window then straddles a kink or a step of the signal (a turn that
 // starts at once), and the side without it has the slope at t_k. Times are
@@ -37,7 +44,8 @@ struct LocalSlopes {
 /// samples get slope 0 with the noise floor's variance over a unit spread.
 LocalSlopes EstimateLocalSlopes(const std::vector<double>& t,
                                 const std::vector<Eigen::Vector3d>& y, SampleRange range,
-                                double half_window_s, double noise_floor);
+                                double min_half_window_s, double max_half_window_s,
+                                double noise_floor);
 
 }  // namespace pemcal
 

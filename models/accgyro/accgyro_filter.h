@@ -195,7 +195,7 @@ struct AccGyroFilter {
                     theta[kLeverArmOffset + 2]);
     Mat3<T> slope_noise_shape = Mat3<T>::Zero(), rate_noise_factor = Mat3<T>::Zero();
     if (lever_arm_active) {
-      const Mat3<T> A = s_gain_times_skew(D, r, G_inv);  // D [r]x G^-1
+      const Mat3<T> A = D * SkewTimes(r, G_inv);  // D [r]x G^-1
       slope_noise_shape = A * A.transpose();
       rate_noise_factor = G_inv * L_g;
     }
@@ -216,12 +216,6 @@ struct AccGyroFilter {
                                                 : T(0.0),
                             slope_noise_shape,
                             rate_noise_factor};
-  }
-
-  /// D [r]x G^-1.
-  template <typename T>
-  static Mat3<T> s_gain_times_skew(const Mat3<T>& D, const Vec3<T>& r, const Mat3<T>& G_inv) {
-    return D * SkewTimes(r, G_inv);
   }
 
   /// Whether sample k carries the lever-arm term.

@@ -11,7 +11,7 @@
 //             gyroscope: {gain_misalignment: [[..]]}}
 //   (initial.accelerometer.lever_arm: [x, y, z] m, when known; a non-zero
 //    or free lever arm turns the term on)
-//   angular_acceleration_window_s: 0.05  # half-width of the dw/dt window
+//   angular_acceleration_window_s: 0.2   # largest half-width of the dw/dt window
 //   (free may list any block of accgyro_filter.h: the noise covariances,
 //    the gyroscope bias and gain, the initial tilt)
 //   motion_accel_sigma: 0.0            # m/s^2, extra accelerometer noise s.d.
@@ -53,11 +53,13 @@ struct AccGyroConfig : public ModelConfig {
   /// Start of the motion noise s.d. (m/s^2); 0: the block's default start,
   /// and the term off unless the block is free.
   double initial_motion_noise_sd = 0.0;
-  /// Half-width (s) of the local-slope window for dw/dt (framework/local_slope.h).
-  /// 0.05 s: at 100 Hz a line through 11 samples; its noise is a few % of a
-  /// hand turn's angular acceleration, and its curvature error O(h^2) stays
-  /// below that for turns longer than about 0.5 s.
-  double angular_acceleration_window_s = 0.05;
+  /// Largest half-width (s) of the local-slope window for dw/dt; it narrows
+  /// to 1/8 of this where the rate curves (framework/local_slope.h). 0.2 s:
+  /// measured on simulated 4 s hand turns (40 runs, sigma_g = 0.006 rad/s),
+  /// the RMSE of b_a is 0.0072 / 0.0044 / 0.0036 / 0.0033 m/s^2 with fixed
+  /// half-widths of 0.025 / 0.05 / 0.1 / 0.2 s and 0.0105 at 0.3 s, where the
+  /// curvature error takes over; fast turns take the narrow end.
+  double angular_acceleration_window_s = 0.2;
   double motion_accel_sigma = 0.0;
   /// Whether the motion mask comes from the calibrated norm and rate at the
   /// current estimate (true) or from the rest detector on the raw log.

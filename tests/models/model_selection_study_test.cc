@@ -14,14 +14,14 @@
 //   clean logs:     D 1.02x, b_a 1.13x the bound (plain: 1.00x, 1.02x); the
 //                   selection keeps the plain model in 99 runs, and the one
 //                   false lever arm (the test's 0.1 % level) costs b_a 13 %;
-//   lever-arm logs: D 1.12x, b_a 1.31x the bound of the model with r free,
-//                   r free in every run, RMS z-score of r 1.30; the plain
-//                   model is 70x and 190x its bound.
+//   lever-arm logs: D 1.07x, b_a 1.21x the bound of the model with r free,
+//                   r free in every run, RMS z-score of r 1.19; the plain
+//                   model is 71x and 191x its bound.
 // With 360 deg turns the rests all see one pose, so b_a is learnt in the
 // turns, where the centripetal term w x (w x r) is an offset that grows with
 // w^2: r and b_a share that information, and the bound with r free is 2.3x
 // (b_a) and 1.3x (D) the clean one. No estimator of the r-free model beats
-// it; the RMSE against the clean logs' is therefore 1.4x (D) and 2.7x (b_a).
+// it; the RMSE against the clean logs' is therefore 1.3x (D) and 2.4x (b_a).
 // The assertions hold the measured figures with room for the RMSE's own
 // sampling error (some 5 % from 100 runs).
 #include <cmath>
@@ -220,9 +220,9 @@ TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   EXPECT_LT(clean_auto.rmse_b, 1.25 * clean_plain.rmse_b);
   EXPECT_LE(clean_auto.r_selected, 3);  // the 0.1 % test level, with room for chance
   EXPECT_LT(lever_auto.rmse_D, 1.25 * lever_auto.bound_D);
-  EXPECT_LT(lever_auto.rmse_b, 1.45 * lever_auto.bound_b);
+  EXPECT_LT(lever_auto.rmse_b, 1.3 * lever_auto.bound_b);
   EXPECT_EQ(lever_auto.r_selected, runs);
-  EXPECT_LT(lever_auto.r_z_rms, 1.45);
+  EXPECT_LT(lever_auto.r_z_rms, 1.3);
   std::printf("lever-arm logs against the clean ones: RMSE D %.2fx, b_a %.2fx; bounds %.2fx, "
               "%.2fx\n", lever_auto.rmse_D / clean_auto.rmse_D, lever_auto.rmse_b / clean_auto.rmse_b,
               lever_auto.bound_D / clean_auto.bound_D, lever_auto.bound_b / clean_auto.bound_b);
