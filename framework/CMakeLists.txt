@@ -9,6 +9,10 @@ add_library(pemcal_framework
   local_slope.cc
   statistics.cc
   model_fit.cc
+  block_table.cc
+  robust.cc
+  ekf.cc
+  availability.cc
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)

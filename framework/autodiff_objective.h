@@ -97,20 +97,8 @@ class AutoDiffObjective : public Objective {
   /// Evaluate is neither used nor changed.
   bool ScoreOuterProduct(const Eigen::VectorXd& x, Eigen::MatrixXd* J) const override {
     const Eigen::VectorXd theta = layout_.Expand(x);
-    const int n = NumParameters();
     return WithLaneWidth([&](auto width) {
-      constexpr int N = decltype(width)::value;
-      std::vector<Dual<N>> th = SeedLanes<N>(theta);
-      Dual<N> V;
-      ScoreSink<N> sink;
-      bool ok;
-      {
-        PipelinedSink<ScoreSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
-        ok = cost_->Evaluate(th.data(), &V, pipe);
-      }
-      if (!ok) return false;
-      *J = sink.outer_product().topLeftCorner(n, n);
-      return true;
+      return ScoreLanes<decltype(width)::value>(theta, J);
     });
   }
 
@@ -157,30 +145,14 @@ class AutoDiffObjective : public Objective {
     return th;
   }
 
+  // One pass at lane width N (defined below the class, not inline, so that
+  // a model can instantiate each width in a translation unit of its own:
+  // PEMCAL_AUTODIFF_LANES).
   template <int N>
   bool EvaluateLanes(const Eigen::VectorXd& theta, double* cost, Eigen::VectorXd* gradient,
-                   Eigen::MatrixXd* fisher) const {
-    using J = Dual<N>;
-    const int n = NumParameters();
-    std::vector<J> th = SeedLanes<N>(theta);
-    J V;
-    bool ok;
-    if (fisher) {
-      FisherSink<N> sink;
-      {
-        PipelinedSink<FisherSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
-        ok = cost_->Evaluate(th.data(), &V, pipe);
-      }  // the pipeline has passed on every innovation and stopped here
-      *fisher = sink.fisher().topLeftCorner(n, n);
-    } else {
-      NullSink sink;
-      ok = cost_->Evaluate(th.data(), &V, sink);
-    }
-    if (!ok) return false;
-    *cost = V.a;
-    if (gradient) *gradient = V.v.head(n);
-    return true;
-  }
+                     Eigen::MatrixXd* fisher) const;
+  template <int N>
+  bool ScoreLanes(const Eigen::VectorXd& theta, Eigen::MatrixXd* J) const;
 
   std::shared_ptr<const Cost> cost_;
   ParameterLayout layout_;
@@ -193,6 +165,73 @@ class AutoDiffObjective : public Objective {
   mutable Eigen::MatrixXd memo_fisher_;
 };
 
+template <class Cost>
+template <int N>
+bool AutoDiffObjective<Cost>::EvaluateLanes(const Eigen::VectorXd& theta, double* cost,
+                                            Eigen::VectorXd* gradient,
+                                            Eigen::MatrixXd* fisher) const {
+  using J = Dual<N>;
+  const int n = NumParameters();
+  std::vector<J> th = SeedLanes<N>(theta);
+  J V;
+  bool ok;
+  if (fisher) {
+    FisherSink<N> sink;
+    {
+      PipelinedSink<FisherSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
+      ok = cost_->Evaluate(th.data(), &V, pipe);
+    }  // the pipeline has passed on every innovation and stopped here
+    *fisher = sink.fisher().topLeftCorner(n, n);
+  } else {
+    NullSink sink;
+    ok = cost_->Evaluate(th.data(), &V, sink);
+  }
+  if (!ok) return false;
+  *cost = V.a;
+  if (gradient) *gradient = V.v.head(n);
+  return true;
+}
+
+template <class Cost>
+template <int N>
+bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, Eigen::MatrixXd* J) const {
+  const int n = NumParameters();
+  std::vector<Dual<N>> th = SeedLanes<N>(theta);
+  Dual<N> V;
+  ScoreSink<N> sink;
+  bool ok;
+  {
+    PipelinedSink<ScoreSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
+    ok = cost_->Evaluate(th.data(), &V, pipe);
+  }
+  if (!ok) return false;
+  *J = sink.outer_product().topLeftCorner(n, n);
+  return true;
+}
+
 }  // namespace pemcal
+
+// Explicit instantiation, so that the dual-number passes of a model's cost
+// (its slowest code to compile) are compiled once, in the model's library,
+// and in parallel: a header declares
+//   PEMCAL_EXTERN_AUTODIFF(MyCost)
+// at global scope, and the model's .cc files instantiate, one or more widths
+// each,
+//   PEMCAL_AUTODIFF_CLASS(MyCost)        // in exactly one of them
+//   PEMCAL_AUTODIFF_LANES(MyCost, 12, )  // every width of WithLaneWidth
+#define PEMCAL_AUTODIFF_LANES(Cost, N, prefix)                                           \
+  prefix template bool pemcal::AutoDiffObjective<Cost>::EvaluateLanes<N>(                \
+      const Eigen::VectorXd&, double*, Eigen::VectorXd*, Eigen::MatrixXd*) const;        \
+  prefix template bool pemcal::AutoDiffObjective<Cost>::ScoreLanes<N>(const Eigen::VectorXd&, \
+                                                                     Eigen::MatrixXd*) const;
+#define PEMCAL_AUTODIFF_CLASS(Cost) template class pemcal::AutoDiffObjective<Cost>;
+#define PEMCAL_EXTERN_AUTODIFF(Cost)                    \
+  extern template class pemcal::AutoDiffObjective<Cost>; \
+  PEMCAL_AUTODIFF_LANES(Cost, 6, extern)                 \
+  PEMCAL_AUTODIFF_LANES(Cost, 12, extern)                \
+  PEMCAL_AUTODIFF_LANES(Cost, 16, extern)                \
+  PEMCAL_AUTODIFF_LANES(Cost, 24, extern)                \
+  PEMCAL_AUTODIFF_LANES(Cost, 36, extern)                \
+  PEMCAL_AUTODIFF_LANES(Cost, 48, extern)
 
 #endif  // PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_

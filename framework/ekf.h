@@ -70,6 +70,10 @@ struct EkfOptions {
   CovarianceUpdate covariance_update = CovarianceUpdate::kSymmetrized;
 };
 
+class ConfigNode;
+/// Reads an `ekf` section (covariance_update: symmetrized | joseph).
+EkfOptions ParseEkfOptions(const ConfigNode& ekf);
+
 /// One innovation of an M-dimensional measurement: e = y - y_hat from the
 /// predicted state, S = H P H^T + R and quantities derived from its Cholesky
 /// factor L (S = L L^T).

@@ -139,6 +139,9 @@ class ModelPlugin {
   virtual Sequence Apply(const ConfigNode& parameters, const Sequence& log) const = 0;
   /// Names and descriptions of the parameter blocks, for `pemcal list`.
   virtual std::vector<std::string> BlockNames() const = 0;
+  /// How Apply turns raw samples into calibrated ones, for the result's
+  /// header ("accelerometer: D^-1 (y_a - b_a); ..."); empty: not said.
+  virtual std::string CalibratedOutput() const { return ""; }
 
   // --- Automatic model selection (model.free: auto) ---
   /// The plan of a configuration; disabled unless it asks for selection.

@@ -37,12 +37,32 @@
 //     // at rest); adds to *cost and passes each term, as an Innovation with
 //     // its own S, to sink.Auxiliary(k, innovation)
 //
-// A Sink has operator()(k, Innovation) for the filter's innovations and
+// Several measurement models (optional): a Definition whose sensors are not
+// one stacked vector at every sample (a magnetometer beside the
+// accelerometer, a sensor at a lower rate, a column with gaps) instead gives
+//   template <typename T> auto Channels(const System<T>& s) const;
+//     // a std::tuple of channel objects, one per measurement model, each
+//     //   static constexpr int kMeasDim;           // m_j
+//     //   bool Available(int k) const;             // sample k has this sensor
+//     //   Vec<double, m_j> Measurement(int k) const;
+//     //   Model ModelAt(int k, Vec<T, m_j>* storage) const;  // Predict, H
+//     //   Mat<T, m_j, m_j> Noise(int k) const;
+//     // which may refer to s and to the definition (both outlive the pass).
+// At sample k every available channel is updated in tuple order, each with
+// the exact likelihood of its own innovation given the ones before it: for
+// independent measurement noises the sum over the channels is the
+// log-likelihood of the stacked measurement (docs/theory.md section 2,
+// "Several measurement models per step").
+// Without Channels the single model above is channel 0, at every sample.
+//
+// A Sink has operator()(k, Innovation) for the filter's innovations, or
+// operator()(k, j, Innovation) to also receive the channel j, and
 // Auxiliary(k, Innovation) for the auxiliary terms.
 #ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 #define PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 
 #include <memory>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
@@ -68,15 +88,87 @@ struct HasMeasurementAt<Def, System, T, M,
                         std::void_t<decltype(std::declval<const Def&>().MeasurementAt(
                             std::declval<const System&>(), 0, std::declval<Vec<T, M>*>()))>>
     : std::true_type {};
+
+template <class Def, class System, class = void>
+struct HasChannels : std::false_type {};
+template <class Def, class System>
+struct HasChannels<Def, System,
+                   std::void_t<decltype(std::declval<const Def&>().Channels(
+                       std::declval<const System&>()))>> : std::true_type {};
+
+template <class Sink, class Inn, class = void>
+struct TakesChannel : std::false_type {};
+template <class Sink, class Inn>
+struct TakesChannel<Sink, Inn,
+                    std::void_t<decltype(std::declval<Sink&>()(0, 0, std::declval<const Inn&>()))>>
+    : std::true_type {};
+
+/// sink(k, j, inn) when the sink takes the channel, else sink(k, inn).
+template <class Sink, class Inn>
+void Send(Sink& sink, int k, int j, const Inn& inn) {
+  if constexpr (TakesChannel<Sink, Inn>::value) {
+    sink(k, j, inn);
+  } else {
+    static_cast<void>(j);
+    sink(k, inn);
+  }
+}
+
+/// The single-model form of a definition as channel 0, available at every
+/// sample: the same calls as the definition's own, in the same order.
+template <class Def, class System, class T>
+class SingleChannel {
+ public:
+  using Model = std::decay_t<decltype(std::declval<const System&>().measurement)>;
+  static constexpr int kMeasDim = Model::kMeasDim;
+
+  SingleChannel(const Def& def, const System& system) : def_(def), system_(system) {}
+  bool Available(int /*k*/) const { return true; }
+  decltype(auto) Measurement(int k) const { return def_.Measurement(k); }
+  decltype(auto) ModelAt(int k, Vec<T, kMeasDim>* storage) const {
+    if constexpr (HasMeasurementAt<Def, System, T, kMeasDim>::value) {
+      return def_.MeasurementAt(system_, k, storage);
+    } else {
+      static_cast<void>(k);
+      static_cast<void>(storage);
+      return (system_.measurement);  // a reference: the parentheses keep it one
+    }
+  }
+  decltype(auto) Noise(int k) const { return def_.template MeasurementNoise<T>(system_, k); }
+
+ private:
+  const Def& def_;
+  const System& system_;
+};
+/// The definition's channels, or its single model as channel 0.
+template <class Def, class System>
+auto ChannelsOf(const Def& def, const System& system) {
+  if constexpr (HasChannels<Def, System>::value) {
+    return def.Channels(system);
+  } else {
+    using T = typename std::decay_t<decltype(system.process)>::Scalar;
+    return std::make_tuple(SingleChannel<Def, System, T>(def, system));
+  }
+}
+
+template <class Def>
+using SystemOf = std::decay_t<decltype(std::declval<const Def&>().MakeSystem(
+    static_cast<const double*>(nullptr)))>;
+template <class Def>
+using ChannelTuple = decltype(ChannelsOf(std::declval<const Def&>(),
+                                         std::declval<const SystemOf<Def>&>()));
 }  // namespace internal
 
 template <class Definition>
 class PredictionErrorCost {
  public:
-  /// Size of the filter's innovations (the measurement model's kMeasDim).
-  static constexpr int kMeasurementDim = std::decay_t<decltype(
-      std::declval<const Definition&>().MakeSystem(static_cast<const double*>(nullptr))
-          .measurement)>::kMeasDim;
+  /// Size of the innovations of channel 0 (the single measurement model's
+  /// kMeasDim, or the first channel's).
+  static constexpr int kMeasurementDim =
+      std::tuple_element_t<0, internal::ChannelTuple<Definition>>::kMeasDim;
+  /// Number of measurement models (channels).
+  static constexpr int kNumChannels =
+      static_cast<int>(std::tuple_size_v<internal::ChannelTuple<Definition>>);
 
   explicit PredictionErrorCost(std::shared_ptr<const Definition> definition)
       : def_(std::move(definition)) {}
@@ -89,10 +181,8 @@ class PredictionErrorCost {
   template <typename T, class Sink>
   bool Evaluate(const T* theta, T* cost, Sink& sink) const {
     const auto system = def_->MakeSystem(theta);
-    using System = std::decay_t<decltype(system)>;
     using Process = std::decay_t<decltype(system.process)>;
-    using Measurement = std::decay_t<decltype(system.measurement)>;
-    constexpr int kM = Measurement::kMeasDim;
+    const auto channels = internal::ChannelsOf(*def_, system);
     *cost = T(0);
     for (int p = 0; p < def_->NumParts(); ++p) {
       typename Process::State x0;
@@ -102,23 +192,17 @@ class PredictionErrorCost {
       ekf.Reset(x0, P0);
       const SampleRange r = def_->Part(p);
       for (int k = r.begin; k < r.end; ++k) {
-        Innovation<T, kM> inn;
-        bool updated;
-        if constexpr (internal::HasMeasurementAt<Definition, System, T, kM>::value) {
-          Vec<T, kM> storage;
-          updated = ekf.Update(def_->MeasurementAt(system, k, &storage), def_->Measurement(k),
-                               def_->template MeasurementNoise<T>(system, k), &inn);
-        } else {
-          updated = ekf.Update(system.measurement, def_->Measurement(k),
-                               def_->template MeasurementNoise<T>(system, k), &inn);
-        }
+        const bool updated = std::apply(
+            [&](const auto&... channel) {
+              int j = 0;
+              // Left to right: channel 0 first; stops at the first failure.
+              return (UpdateChannel(channel, j++, k, &ekf, cost, sink) && ...);
+            },
+            channels);
         if (!updated) return false;
-        *cost += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
-        sink(k, inn);
         if (k + 1 < r.end) ekf.Predict(def_->Input(k), def_->Period(k));
       }
     }
-    static_cast<void>(sizeof(System));
     if (!def_->AuxiliaryCost(system, cost, sink)) return false;
     return IsFiniteAll(*cost);
   }
@@ -130,6 +214,21 @@ class PredictionErrorCost {
   }
 
  private:
+  // One channel's update at sample k when it is available there.
+  template <class Channel, class Ekf, typename T, class Sink>
+  static bool UpdateChannel(const Channel& channel, int j, int k, Ekf* ekf, T* cost, Sink& sink) {
+    if (!channel.Available(k)) return true;
+    constexpr int kM = Channel::kMeasDim;
+    Innovation<T, kM> inn;
+    Vec<T, kM> storage;
+    if (!ekf->Update(channel.ModelAt(k, &storage), channel.Measurement(k), channel.Noise(k), &inn)) {
+      return false;
+    }
+    *cost += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
+    internal::Send(sink, k, j, inn);
+    return true;
+  }
+
   std::shared_ptr<const Definition> def_;
 };
 

@@ -44,6 +44,12 @@ struct RobustOptions {
   double weight_tolerance = 0.01;
 };
 
+class ConfigNode;
+/// Reads a `robust` section: loss (gaussian | student_t | huber), dof,
+/// huber_threshold, max_outer_iterations, weight_tolerance; every key
+/// optional (the defaults above), errors reported to the node.
+RobustOptions ParseRobustOptions(const ConfigNode& robust);
+
 /// "gaussian", "student_t", "huber".
 inline std::string ToString(RobustLoss loss) {
   switch (loss) {

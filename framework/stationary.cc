@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "framework/config.h"
+
 namespace pemcal {
 
 namespace {
@@ -160,6 +162,18 @@ void PooledMeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
   }
   *mean = sum / std::max(1, n);
   *covariance = scatter / std::max(1, dof);
+}
+
+}  // namespace pemcal
+
+namespace pemcal {
+
+StationaryOptions ParseStationaryOptions(const ConfigNode& st) {
+  StationaryOptions o;
+  o.window_s = st.GetDouble("window_s", o.window_s, 0.02, 60.0);
+  o.threshold_factor = st.GetDouble("threshold_factor", o.threshold_factor, 1.0, 100.0);
+  o.min_duration_s = st.GetDouble("min_duration_s", o.min_duration_s, 0.05, 3600.0);
+  return o;
 }
 
 }  // namespace pemcal

@@ -32,6 +32,11 @@ struct StationaryOptions {
   double acc_floor_mps2 = 1e-2;    ///< smallest accelerometer threshold (m/s^2)
 };
 
+class ConfigNode;
+/// Reads a `stationary` section (window_s, threshold_factor,
+/// min_duration_s; every key optional), errors reported to the node.
+StationaryOptions ParseStationaryOptions(const ConfigNode& stationary);
+
 struct StationaryResult {
   std::vector<char> at_rest;          ///< one flag per sample of the part (1 = at rest)
   std::vector<SampleRange> segments;  ///< rest runs (absolute sample indices)

@@ -1,3 +1,4 @@
+add_subdirectory(imu)
 add_subdirectory(accgyro)
 
 add_library(pemcal_models register_models.cc)

@@ -429,9 +429,10 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
       previous_advice = advice;
     }
   }
-  out.result_yaml = result.Emit(
-      "pemcal calibration result (schema version 1). Calibrated accelerometer: "
-      "D^-1 (y_a - b_a); gyroscope: G^-1 (y_g - b_g) (G = I when not estimated).");
+  const std::string calibrated = plugin->CalibratedOutput();
+  out.result_yaml =
+      result.Emit("pemcal calibration result (schema version 1)." +
+                  (calibrated.empty() ? std::string() : " Calibrated " + calibrated + "."));
   if (!calibrated_csv.empty()) {
     SaveSequence(plugin->Apply(ConfigNode::LoadString(out.result_yaml, output_path)
                                    .Section("parameters"),

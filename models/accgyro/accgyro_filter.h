@@ -1,25 +1,8 @@
 // The accgyro model as a PredictionErrorCost definition: the full parameter
 // vector theta, the data the filter runs over, and the initial state.
 //
-// theta (kNumParameters = 38), row-major blocks:
-//   [0, 9)   accelerometer.gain_misalignment D (dimensionless)
-//   [9, 12)  accelerometer.bias b_a (m/s^2)
-//   [12, 15) gyroscope.bias b_g (rad/s)
-//   [15, 24) gyroscope.gain_misalignment G (dimensionless): y_g = G omega + b_g + v
-//   [24, 27) accelerometer.noise_log_sd: log of the diagonal of L_a (Sigma_a = L_a L_a^T)
-//   [27, 30) accelerometer.noise_cholesky_offdiag: L_a(1,0), L_a(2,0), L_a(2,1) (m/s^2)
-//   [30, 33) gyroscope.noise_log_sd: log diag of L_g (Sigma_g = L_g L_g^T)
-//   [33, 36) gyroscope.noise_cholesky_offdiag: L_g(1,0), L_g(2,0), L_g(2,1) (rad/s)
-//   [36, 38) initial_tilt: roll/pitch correction (rad), navigation frame, of the
-//            first part's initial attitude (used only when estimated)
-//   [38, 41) accelerometer.lever_arm r (m, body frame): the accelerometer's
-//            position relative to the centre of rotation (accgyro_model.h)
-//   [41, 42) accelerometer.motion_noise_log_sd: log s_m (log m/s^2) of the
-//            extra accelerometer noise s_m^2 I on the samples outside the
-//            detected rests (what a hand's path adds; the estimated form of
-//            motion_accel_sigma)
-// The Cholesky parameterisation keeps both covariances positive definite for
-// every theta.
+// theta (kNumParameters = 42): the blocks of accgyro_blocks.h, in order; the
+// two noise covariances are Cholesky-parameterised (framework/spd_parameters.h).
 //
 // Initial state of each part: the tilt that points the calibrated mean
 // accelerometer of the part's first rest, D^-1 (y_mean - b_a), up, with
@@ -31,60 +14,30 @@
 // the tilt block is a correction that means the same at any D, b_a, so an
 // estimate carries over to a fit with other blocks free.
 //
-// Rest likelihood: on samples at rest the body does not turn, so each
-// gyroscope sample there is y_g = b_g + v, v ~ N(0, Sigma_g). These terms,
-// 1/2 (r^T Sigma_g^-1 r + log det Sigma_g) with r = y_g - b_g, are added to
-// V: they are the information about b_g and Sigma_g that the two-stage
-// procedure takes from the rests, now inside one likelihood (docs/theory.md
-// section 5.3). They are constant while b_g and Sigma_g are fixed. With
-// these terms the gyroscope samples of a rest are used once: the filter holds
-// the attitude over steps inside a rest (dt = 0, no process noise) instead of
-// integrating the same samples as a random walk.
+// Rest likelihood (models/imu/rest_likelihood.h): the gyroscope samples of
+// the rests enter V as y_g = b_g + v; the filter holds the attitude over
+// steps inside a rest (dt = 0, no process noise) instead of integrating the
+// same samples as a random walk, so each is used once.
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 
 #include <memory>
 #include <vector>
 
+#include "framework/autodiff_objective.h"
+#include "framework/block_table.h"
 #include "framework/ekf.h"
 #include "framework/prediction_error_cost.h"
 #include "framework/rotation.h"
 #include "framework/sequence.h"
 #include "framework/small_linear_algebra.h"
+#include "framework/spd_parameters.h"
+#include "models/accgyro/accgyro_blocks.h"
 #include "models/accgyro/accgyro_model.h"
+#include "models/imu/rest_likelihood.h"
 
 namespace pemcal {
 namespace accgyro {
-
-inline constexpr int kGainOffset = 0;
-inline constexpr int kAccBiasOffset = 9;
-inline constexpr int kGyroBiasOffset = 12;
-inline constexpr int kGyroGainOffset = 15;
-inline constexpr int kAccNoiseLogSdOffset = 24;
-inline constexpr int kAccNoiseOffdiagOffset = 27;
-inline constexpr int kGyroNoiseLogSdOffset = 30;
-inline constexpr int kGyroNoiseOffdiagOffset = 33;
-inline constexpr int kTiltOffset = 36;
-inline constexpr int kLeverArmOffset = 38;
-inline constexpr int kMotionNoiseOffset = 41;
-inline constexpr int kNumParameters = 42;
-
-/// Sigma = L L^T from (log diag L, strict lower L) at theta[log_sd], theta[offdiag].
-template <typename T>
-Mat3<T> CovarianceFromCholesky(const T* log_sd, const T* offdiag) {
-  using std::exp;
-  Mat3<T> L = Mat3<T>::Zero();
-  L(0, 0) = exp(log_sd[0]);
-  L(1, 1) = exp(log_sd[1]);
-  L(2, 2) = exp(log_sd[2]);
-  L(1, 0) = offdiag[0];
-  L(2, 0) = offdiag[1];
-  L(2, 1) = offdiag[2];
-  return L * L.transpose();
-}
-
-/// The inverse map: (log diag L, strict lower L) of a positive definite Sigma.
-Eigen::Matrix<double, 6, 1> CholeskyParameters(const Eigen::Matrix3d& covariance);
 
 template <typename T>
 struct AccGyroSystem {
@@ -172,27 +125,20 @@ struct AccGyroFilter {
   template <typename T>
   AccGyroSystem<T> MakeSystem(const T* theta) const {
     using std::exp;
-    Mat3<T> D, G;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        D(r, c) = theta[kGainOffset + 3 * r + c];
-        G(r, c) = theta[kGyroGainOffset + 3 * r + c];
-      }
-    }
-    const Vec3<T> b_a(theta[kAccBiasOffset], theta[kAccBiasOffset + 1], theta[kAccBiasOffset + 2]);
-    const Vec3<T> b_g(theta[kGyroBiasOffset], theta[kGyroBiasOffset + 1],
-                      theta[kGyroBiasOffset + 2]);
+    const Mat3<T> D = BlockMatrix<3, 3>(theta, kGainOffset);
+    const Mat3<T> G = BlockMatrix<3, 3>(theta, kGyroGainOffset);
+    const Vec3<T> b_a = BlockVector<3>(theta, kAccBiasOffset);
+    const Vec3<T> b_g = BlockVector<3>(theta, kGyroBiasOffset);
     const Mat3<T> Sigma_a =
-        CovarianceFromCholesky<T>(theta + kAccNoiseLogSdOffset, theta + kAccNoiseOffdiagOffset);
+        CovarianceFromCholesky<3>(theta + kAccNoiseLogSdOffset, theta + kAccNoiseOffdiagOffset);
     const Mat3<T> Sigma_g =
-        CovarianceFromCholesky<T>(theta + kGyroNoiseLogSdOffset, theta + kGyroNoiseOffdiagOffset);
+        CovarianceFromCholesky<3>(theta + kGyroNoiseLogSdOffset, theta + kGyroNoiseOffdiagOffset);
     Mat3<T> L_g;
     CholeskyLower<T, 3>(Sigma_g, &L_g);
     Mat3<T> D_inv = Mat3<T>::Identity(), G_inv = Mat3<T>::Identity();
     const bool invertible = Inverse3<T>(D, &D_inv) && Inverse3<T>(G, &G_inv);
     const Vec3<T> tilt(theta[kTiltOffset], theta[kTiltOffset + 1], T(0));
-    const Vec3<T> r(theta[kLeverArmOffset], theta[kLeverArmOffset + 1],
-                    theta[kLeverArmOffset + 2]);
+    const Vec3<T> r = BlockVector<3>(theta, kLeverArmOffset);
     Mat3<T> slope_noise_shape = Mat3<T>::Zero(), rate_noise_factor = Mat3<T>::Zero();
     if (lever_arm_active) {
       const Mat3<T> A = D * SkewTimes(r, G_inv);  // D [r]x G^-1
@@ -322,23 +268,8 @@ struct AccGyroFilter {
   /// to the sink's Auxiliary() as an innovation with S = Sigma_g.
   template <typename T, class Sink>
   bool AuxiliaryCost(const AccGyroSystem<T>& s, T* cost, Sink& sink) const {
-    using std::log;
-    Innovation<T, 3> inn;
-    inn.S = s.gyro_noise_cov;
-    inn.L = s.gyro_noise_chol;
-    inn.log_det_S = T(2.0) * (log(inn.L(0, 0)) + log(inn.L(1, 1)) + log(inn.L(2, 2)));
-    T sum = T(0);
-    for (const SampleRange& r : gyro_rests) {
-      for (int k = r.begin; k < r.end; ++k) {
-        inn.e = this->log->gyro[k].template cast<T>() - s.gyro_bias;
-        inn.whitened = SolveLower<T, 3, 1>(inn.L, inn.e);
-        inn.mahalanobis2 = inn.whitened.squaredNorm();
-        sum += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
-        sink.Auxiliary(k, inn);
-      }
-    }
-    *cost += sum;
-    return IsFiniteAll(sum);
+    return imu::GyroRestLikelihood(*log, gyro_rests, s.gyro_bias, s.gyro_noise_cov,
+                                   s.gyro_noise_chol, cost, sink);
   }
 };
 
@@ -356,5 +287,8 @@ Eigen::Matrix3d GainOf(const Eigen::VectorXd& theta);
 
 }  // namespace accgyro
 }  // namespace pemcal
+
+// The dual-number passes are compiled once, in accgyro_lanes_*.cc.
+PEMCAL_EXTERN_AUTODIFF(pemcal::accgyro::AccGyroCost)
 
 #endif  // PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_

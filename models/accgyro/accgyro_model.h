@@ -8,11 +8,8 @@
 // (left deviation), chosen because gravity is fixed in n, so the yaw
 // component of eta drops out of the accelerometer Jacobian exactly.
 //
-// Process (gyroscope integration), sampling period dt (s), with the
-// gyroscope model y_g = G omega + b_g + v (G = I in the poster's model):
-//   q_{t+1} = q_t (.) Exp(dt G^-1 (y_g,t - b_g)),  y_g, b_g in rad/s,
-//   gyroscope noise v_t ~ N(0, Sigma_g) [(rad/s)^2], which enters the left
-//   deviation as F = I, Q = dt^2 R(q_{t+1}) G^-1 Sigma_g G^-T R(q_{t+1})^T.
+// Process: the gyroscope integration of the IMU layer
+// (models/imu/gyro_integration.h), y_g = G omega + b_g + v.
 // Measurement (quasi-static accelerometer):
 //   y_a,t = D R(q_t)^T f + b_a + e_a,t,  f = (0, 0, g) m/s^2,
 //   e_a ~ N(0, Sigma_a) [(m/s^2)^2], D (3x3, dimensionless) is the gain /
@@ -35,94 +32,15 @@
 #include "framework/eigen_types.h"
 #include "framework/rotation.h"
 #include "framework/small_linear_algebra.h"
+#include "models/imu/gyro_integration.h"
 
 namespace pemcal {
 namespace accgyro {
 
-/// q / |q|, written out so that Jets take the ADL sqrt.
-template <typename T>
-Quat<T> Normalized(const Quat<T>& q) {
-  using std::sqrt;
-  const T n = sqrt(q.coeffs().squaredNorm());
-  return Quat<T>(q.w() / n, q.x() / n, q.y() / n, q.z() / n);
-}
-
-/// Process model: attitude driven by the bias-corrected gyroscope.
-template <typename T>
-class GyroIntegration {
- public:
-  using Scalar = T;
-  using State = Quat<T>;
-  static constexpr int kTangentDim = 3;
-  static constexpr int kInputDim = 3;
-  /// F = I for the left deviation (see the header comment).
-  static constexpr bool kIdentityTransition = true;
-  /// dt = 0: Exp(0) is the identity and Q = 0, so the attitude is held.
-  static constexpr bool kHoldsAtZeroPeriod = true;
-
-  /// gain_inverse is G^-1 of y_g = G omega + b_g + v (the identity for the
-  /// poster's model); gyro_noise_cov is Sigma_g of v.
-  GyroIntegration(const Vec3<T>& gyro_bias, const Mat3<T>& gain_inverse,
-                  const Mat3<T>& gyro_noise_cov)
-      : gyro_bias_(gyro_bias),
-        gain_inverse_(gain_inverse),
-        gyro_noise_cov_(gain_inverse * gyro_noise_cov * gain_inverse.transpose()),
-        bias_value_(ValuesOf(gyro_bias)),
-        gain_inverse_value_(ValuesOf(gain_inverse)),
-        noise_value_(ValuesOf(gyro_noise_cov_)),
-        bias_is_constant_(LanesAllZero(gyro_bias) && LanesAllZero(gain_inverse)),
-        noise_is_constant_(LanesAllZero(gyro_noise_cov_)) {}
-
-  State Propagate(const State& q, const Vec3<double>& y_gyro, double dt, Mat3<T>* F,
-                  Mat3<T>* Q) const {
-    State q_next;
-    if (bias_is_constant_) {
-      // b_g is not differentiated (fixed, or plain double): the increment
-      // Exp(dt (y_g - b_g)) is a constant, computed in double and applied
-      // with Jet-by-double products.
-      const Vec3<double> phi = gain_inverse_value_ * (y_gyro - bias_value_) * dt;
-      q_next = Normalized<T>(QuatProduct(q, ExpQuat<double>(phi)));
-    } else {
-      const Vec3<T> omega = gain_inverse_ * (y_gyro.cast<T>() - gyro_bias_);
-      q_next = Normalized<T>(QuatProduct(q, ExpQuat<T>(omega * dt)));
-    }
-    const Mat3<T> R = RotationMatrix<T>(q_next);
-    F->setIdentity();
-    if (noise_is_constant_) {
-      // Q = R (dt^2 Sigma_g) R^T: R Sigma by Jet-by-double products, then
-      // only the lower triangle of the symmetric result.
-      const Mat3<double> sigma = (dt * dt) * noise_value_;
-      Mat3<T> RS;
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) RS(i, j) = Dot3(R.row(i), sigma.col(j));
-      }
-      for (int j = 0; j < 3; ++j) {
-        for (int i = j; i < 3; ++i) {
-          (*Q)(i, j) = Dot3(RS.row(i), R.row(j));
-          (*Q)(j, i) = (*Q)(i, j);
-        }
-      }
-    } else {
-      *Q = (T(dt * dt) * R) * gyro_noise_cov_ * R.transpose();
-    }
-    return q_next;
-  }
-
-  /// Exp(dx) (.) q: the left (navigation-frame) deviation.
-  State Retract(const State& q, const Vec3<T>& dx) const {
-    return Normalized<T>(QuatProduct(ExpQuat<T>(dx), q));
-  }
-
- private:
-  Vec3<T> gyro_bias_;
-  Mat3<T> gain_inverse_;
-  Mat3<T> gyro_noise_cov_;  ///< covariance of the rate error G^-1 v
-  Vec3<double> bias_value_;
-  Mat3<double> gain_inverse_value_;
-  Mat3<double> noise_value_;
-  bool bias_is_constant_;
-  bool noise_is_constant_;
-};
+// The process model (gyroscope integration) is the IMU layer's
+// (models/imu/gyro_integration.h).
+using imu::GyroIntegration;
+using imu::Normalized;
 
 /// Measurement model: the accelerometer sees gravity only.
 template <typename T>

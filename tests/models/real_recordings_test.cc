@@ -69,13 +69,13 @@ Calibration Estimate(const CalibrationOutcome& out) {
 
 // Noise s.d. of one sample (from the estimate's covariances), per axis.
 Eigen::Vector3d AccNoiseSd(const CalibrationOutcome& out) {
-  return accgyro::CovarianceFromCholesky<double>(out.theta.data() + accgyro::kAccNoiseLogSdOffset,
+  return CovarianceFromCholesky<3>(out.theta.data() + accgyro::kAccNoiseLogSdOffset,
                                                  out.theta.data() + accgyro::kAccNoiseOffdiagOffset)
       .diagonal()
       .cwiseSqrt();
 }
 Eigen::Vector3d GyroNoiseSd(const CalibrationOutcome& out) {
-  return accgyro::CovarianceFromCholesky<double>(
+  return CovarianceFromCholesky<3>(
              out.theta.data() + accgyro::kGyroNoiseLogSdOffset,
              out.theta.data() + accgyro::kGyroNoiseOffdiagOffset)
       .diagonal()

@@ -1,0 +1,54 @@
+#include "framework/block_table.h"
+
+namespace pemcal {
+
+const BlockSpec* BlockTable::Find(const std::string& name) const {
+  for (std::size_t i = 0; i < size_; ++i) {
+    if (name == specs_[i].name) return &specs_[i];
+  }
+  return nullptr;
+}
+
+int BlockTable::Offset(const std::string& name) const {
+  int offset = 0;
+  for (std::size_t i = 0; i < size_; ++i) {
+    if (name == specs_[i].name) return offset;
+    offset += specs_[i].rows * specs_[i].cols;
+  }
+  throw Error("no parameter block '" + name + "'; expected any of: " + NameList());
+}
+
+std::string BlockTable::NameList() const {
+  std::string out;
+  for (std::size_t i = 0; i < size_; ++i) out += (i ? ", " : "") + std::string(specs_[i].name);
+  return out;
+}
+
+std::vector<std::string> BlockTable::ListText() const {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < size_; ++i) {
+    const BlockSpec& b = specs_[i];
+    std::string shape = std::to_string(b.rows);
+    if (b.cols > 1) shape += "x" + std::to_string(b.cols);
+    if (b.unit[0] != '\0') shape += std::string(", ") + b.unit;
+    out.push_back(std::string(b.name) + " (" + shape + ") " + b.description);
+  }
+  return out;
+}
+
+ParameterLayout BlockTable::Layout(const Eigen::VectorXd& theta0,
+                                   const std::vector<std::string>& free) const {
+  ParameterLayout layout;
+  int offset = 0;
+  for (std::size_t i = 0; i < size_; ++i) {
+    const BlockSpec& b = specs_[i];
+    const int n = b.rows * b.cols;
+    bool is_free = false;
+    for (const std::string& f : free) is_free = is_free || f == b.name;
+    layout.Add(b.name, b.rows, b.cols, theta0.segment(offset, n), b.unit, b.description, is_free);
+    offset += n;
+  }
+  return layout;
+}
+
+}  // namespace pemcal

@@ -1,0 +1,69 @@
+// The part of a CalibrationProblem that every prediction-error model shares:
+// the layout, the objective (dual numbers or central differences over the
+// one PredictionErrorCost<Definition>) and the filter-consistency
+// diagnostics of its innovations. A model plugin derives from it and adds
+// what is its own: reporting, advice, and frozen weights if it has any.
+//
+// Definition is a PredictionErrorCost definition (framework/
+// prediction_error_cost.h); the problem shares it with the objectives it
+// makes, so a change of its frozen weights reaches them (Refreeze).
+#ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_PROBLEM_H_
+#define PEMCAL_FRAMEWORK_PREDICTION_ERROR_PROBLEM_H_
+
+#include <memory>
+#include <utility>
+
+#include "framework/autodiff_objective.h"
+#include "framework/model_plugin.h"
+#include "framework/nis_sink.h"
+#include "framework/numeric_diff_objective.h"
+#include "framework/parameter_layout.h"
+#include "framework/prediction_error_cost.h"
+
+namespace pemcal {
+
+template <class Definition>
+class PredictionErrorProblem : public CalibrationProblem {
+ public:
+  using Cost = PredictionErrorCost<Definition>;
+
+  PredictionErrorProblem(std::shared_ptr<Definition> definition, ParameterLayout layout)
+      : definition_(std::move(definition)),
+        cost_(std::make_shared<Cost>(definition_)),
+        layout_(std::move(layout)) {}
+
+  const ParameterLayout& layout() const override { return layout_; }
+
+  std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const override {
+    if (method == DerivativeMethod::kNumeric) {
+      return std::make_unique<NumericDiffObjective<Cost>>(cost_, layout_);
+    }
+    return std::make_unique<AutoDiffObjective<Cost>>(cost_, layout_);
+  }
+
+  /// NIS and whiteness of the filter's innovations at theta (NisSink); only
+  /// measurement_dim is set when the filter cannot be run there.
+  Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
+    NisSink<Cost::kMeasurementDim> sink;
+    double v;
+    if (!cost_->Evaluate(theta.data(), &v, sink)) {
+      Diagnostics d;
+      d.measurement_dim = Cost::kMeasurementDim;
+      return d;
+    }
+    return sink.Summary();
+  }
+
+ protected:
+  Definition& definition() const { return *definition_; }
+  const Cost& cost() const { return *cost_; }
+
+ private:
+  std::shared_ptr<Definition> definition_;
+  std::shared_ptr<Cost> cost_;
+  ParameterLayout layout_;
+};
+
+}  // namespace pemcal
+
+#endif  // PEMCAL_FRAMEWORK_PREDICTION_ERROR_PROBLEM_H_
