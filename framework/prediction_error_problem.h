@@ -1,8 +1,10 @@
 // The part of a CalibrationProblem that every prediction-error model shares:
 // the layout, the objective (dual numbers or central differences over the
 // one PredictionErrorCost<Definition>) and the filter-consistency
-// diagnostics of its innovations. A model plugin derives from it and adds
-// what is its own: reporting, advice, and frozen weights if it has any.
+// diagnostics of its innovations (channel 0), and a report of every block.
+// A model plugin derives from it and adds what is its own: its report,
+// advice, and frozen weights if it has any (kept in its definition, which
+// the objectives share, so that a refreeze reaches them).
 //
 // Definition is a PredictionErrorCost definition (framework/
 // prediction_error_cost.h); the problem shares it with the objectives it
@@ -12,6 +14,7 @@
 
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include "framework/autodiff_objective.h"
 #include "framework/model_plugin.h"
@@ -52,6 +55,17 @@ class PredictionErrorProblem : public CalibrationProblem {
       return d;
     }
     return sink.Summary();
+  }
+
+  /// Every parameter block at theta, as it is stored; a plugin overrides this
+  /// to report derived quantities instead (a covariance for its Cholesky
+  /// parameters, an initial orientation).
+  std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
+    std::vector<NamedValue> out;
+    for (const ParameterBlock& b : layout_.blocks()) {
+      out.push_back({b.name, b.rows, b.cols, theta.segment(b.offset, b.size())});
+    }
+    return out;
   }
 
  protected:

@@ -10,6 +10,7 @@
 #include "framework/error.h"
 #include "framework/local_slope.h"
 #include "framework/prediction_error_problem.h"
+#include "framework/robust_weight_sink.h"
 #include "models/accgyro/accgyro_simulator.h"
 #include "models/imu/imu_apply.h"
 #include "models/imu/imu_rests.h"
@@ -546,30 +547,6 @@ std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& f
   return mask;
 }
 
-namespace {
-
-// New robust weights from the innovations of one filter run with the
-// current frozen weights; d2 is taken under the nominal S (weight 1).
-struct RobustWeightSink {
-  const AccGyroFilter* filter;
-  const AccGyroSystem<double>* system;
-  const RobustOptions* options;
-  std::vector<double>* scale;  ///< out: 1 / w per sample
-  template <int M>
-  void Auxiliary(int, const Innovation<double, M>&) {}
-  void operator()(int k, const Innovation<double, 3>& inn) {
-    const Eigen::Matrix3d R = filter->NominalMeasurementNoise(*system, k);
-    const double old_scale = filter->noise_scale.empty() ? 1.0 : filter->noise_scale[k];
-    const Eigen::Matrix3d S_nominal = inn.S - R * (old_scale - 1.0);
-    const Eigen::LLT<Eigen::Matrix3d> llt(S_nominal);
-    const double d2 = llt.info() == Eigen::Success ? inn.e.dot(llt.solve(inn.e))
-                                                   : inn.mahalanobis2 * old_scale;
-    (*scale)[k] = 1.0 / RobustWeight(*options, d2, 3);
-  }
-};
-
-}  // namespace
-
 double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
                        AccGyroFilter* filter) {
   double change = 0.0;
@@ -587,7 +564,9 @@ double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta
   if (config.robust.loss != RobustLoss::kGaussian) {
     std::vector<double> scale(n, 1.0);
     const AccGyroSystem<double> system = filter->MakeSystem(theta.data());
-    RobustWeightSink sink{filter, &system, &config.robust, &scale};
+    auto sink = MakeRobustWeightSink<AccGyroCost::kMeasurementDim>(
+        0, [&](int k) { return filter->NominalMeasurementNoise(system, k); }, filter->noise_scale,
+        config.robust, &scale);
     // A non-owning view: the cost runs once, here.
     const AccGyroCost cost(std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), filter));
     double v;

@@ -19,6 +19,7 @@
 #include "framework/availability.h"
 #include "framework/nis_sink.h"
 #include "framework/prediction_error_cost.h"
+#include "framework/prediction_error_problem.h"
 
 namespace pemcal {
 namespace {
@@ -185,8 +186,10 @@ double StackedKalmanCost(const ToyData& d, const double* th) {
     Eigen::VectorXd y(m), y_hat(m);
     H(0, 0) = th[0];
     H(1, 1) = 1.0;
-    y.head(2) = d.y_a[k];
-    y_hat.head(2) = Eigen::Vector2d(th[0] * x[0] + th[1], x[1]);
+    y[0] = d.y_a[k][0];
+    y[1] = d.y_a[k][1];
+    y_hat[0] = th[0] * x[0] + th[1];
+    y_hat[1] = x[1];
     R(0, 0) = std::exp(2 * th[3]);
     R(1, 1) = std::exp(2 * th[4]);
     if (b) {
@@ -342,6 +345,34 @@ TEST(MultiMeasurement, NisPerChannelIsChiSquareAtTheTruth) {
   ASSERT_TRUE(cost.Evaluate(wrong, &v, wrong_a));
   ASSERT_TRUE(cost.Evaluate(wrong, &v, wrong_b));
   EXPECT_GT(wrong_b.Summary().mean_nis, 1.0 + 10.0 * std::sqrt(2.0 / b.samples));
+}
+
+// The shared problem base over the two-channel definition: both objectives
+// agree, the diagnostics are channel 0's, the report lists every block.
+TEST(MultiMeasurement, PredictionErrorProblemServesAnyDefinition) {
+  const auto data = Simulate(2000, 6);
+  ParameterLayout layout;
+  layout.Add("sensor_a", 2, 1, Eigen::Vector2d(kTruth[0], kTruth[1]), "", "", true);
+  layout.Add("sensor_b", 1, 1, Eigen::VectorXd::Constant(1, kTruth[2]), "", "", true);
+  layout.Add("noise", 3, 1, Eigen::Vector3d(kTruth[3], kTruth[4], kTruth[5]), "", "", false);
+  const PredictionErrorProblem<ChannelToy> problem(
+      std::make_shared<ChannelToy>(MakeChannelToy(data)), layout);
+  const Eigen::VectorXd x = layout.FreeValues() + Eigen::Vector3d(0.01, -0.02, 0.03);
+  double va, vn;
+  Eigen::VectorXd ga, gn;
+  ASSERT_TRUE(problem.MakeObjective(DerivativeMethod::kAutoDiff)->Evaluate(x, &va, &ga, nullptr));
+  ASSERT_TRUE(problem.MakeObjective(DerivativeMethod::kNumeric)->Evaluate(x, &vn, &gn, nullptr));
+  EXPECT_EQ(va, vn);
+  // Central differences against the exact gradient: 1e-4 relative (the
+  // numeric objective's own step error).
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(gn[i], ga[i], 1e-4 * std::max(1.0, std::abs(ga[i])));
+  const Diagnostics d = problem.Diagnose(layout.values());
+  EXPECT_EQ(d.measurement_dim, 2);
+  EXPECT_EQ(d.samples, 2000);
+  const std::vector<NamedValue> report = problem.Report(layout.values());
+  ASSERT_EQ(report.size(), 3u);
+  EXPECT_EQ(report[2].name, "noise");
+  EXPECT_EQ(report[2].values, Eigen::Vector3d(kTruth[3], kTruth[4], kTruth[5]));
 }
 
 TEST(Availability, NanIsMissingAndHeldRepeatsOnlyWhenAsked) {

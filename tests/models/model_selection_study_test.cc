@@ -200,6 +200,22 @@ void Print(const char* name, const Study& s) {
   std::printf("\n");
 }
 
+// One log of each condition, short enough for the sanitizer suite (which
+// leaves out the Monte Carlo studies and the real logs): the lever arm is
+// kept where the log has one, with a z-score of a well-described estimate,
+// and not where it has none.
+TEST(ModelSelection, OneHandTurnLogKeepsTheLeverArmOnlyWhereThereIsOne) {
+  const auto config = Parse("{name: accgyro, free: auto}");
+  const RunResult lever = RunOne(HandTurns(4000, 0.1), 4000, *config);
+  EXPECT_TRUE(lever.r_free);
+  EXPECT_LT(lever.r_z.cwiseAbs().maxCoeff(), 4.0) << lever.r_z.transpose();
+  const RunResult clean = RunOne(HandTurns(4001, 0.0), 4001, *config);
+  EXPECT_FALSE(clean.r_free);
+  for (int i = 0; i < 12; ++i) {
+    EXPECT_LT(std::abs(clean.error[i]), 4.0 * std::sqrt(clean.bound[i]) + 1e-12) << "entry " << i;
+  }
+}
+
 TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   const int runs = 100;
   const auto automatic = Parse("{name: accgyro, free: auto}");
