@@ -12,6 +12,7 @@
 #ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_PROBLEM_H_
 #define PEMCAL_FRAMEWORK_PREDICTION_ERROR_PROBLEM_H_
 
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -57,6 +58,23 @@ class PredictionErrorProblem : public CalibrationProblem {
     return sink.Summary();
   }
 
+  // --- Frozen weights (framework/robust.h, optimizers/frozen_weights.h) ---
+  // Off unless the plugin calls SetFrozenWeights. The weights themselves
+  // live in the definition, which the objectives share.
+  int MaxOuterIterations() const override {
+    return weights_.refreeze ? weights_.max_outer_iterations : 0;
+  }
+  double WeightTolerance() const override { return weights_.tolerance; }
+  void ResetFrozenWeights() override {
+    if (weights_.reset) weights_.reset();
+  }
+  double Refreeze(const Eigen::VectorXd& theta) override {
+    return weights_.refreeze ? weights_.refreeze(theta, false) : 0.0;
+  }
+  double RefreezeSmooth(const Eigen::VectorXd& theta) override {
+    return weights_.refreeze ? weights_.refreeze(theta, true) : 0.0;
+  }
+
   /// Every parameter block at theta, as it is stored; a plugin overrides this
   /// to report derived quantities instead (a covariance for its Cholesky
   /// parameters, an initial orientation).
@@ -69,6 +87,19 @@ class PredictionErrorProblem : public CalibrationProblem {
   }
 
  protected:
+  /// How a plugin's frozen weights are refrozen: at most max_outer_iterations
+  /// minimisations, until no weight changes by more than tolerance;
+  /// refreeze(theta, smooth_only) recomputes them at theta and returns the
+  /// largest change (+infinity when it cannot; smooth_only: hold the
+  /// discrete ones, e.g. a motion mask); reset() restores their start.
+  struct FrozenWeights {
+    int max_outer_iterations = 0;
+    double tolerance = 0.0;
+    std::function<double(const Eigen::VectorXd&, bool)> refreeze;
+    std::function<void()> reset;
+  };
+  void SetFrozenWeights(FrozenWeights weights) { weights_ = std::move(weights); }
+
   Definition& definition() const { return *definition_; }
   const Cost& cost() const { return *cost_; }
 
@@ -76,6 +107,7 @@ class PredictionErrorProblem : public CalibrationProblem {
   std::shared_ptr<Definition> definition_;
   std::shared_ptr<Cost> cost_;
   ParameterLayout layout_;
+  FrozenWeights weights_;
 };
 
 }  // namespace pemcal

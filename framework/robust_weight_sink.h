@@ -12,10 +12,14 @@
 #ifndef PEMCAL_FRAMEWORK_ROBUST_WEIGHT_SINK_H_
 #define PEMCAL_FRAMEWORK_ROBUST_WEIGHT_SINK_H_
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
 
 #include "framework/ekf.h"
 #include "framework/robust.h"
@@ -66,6 +70,29 @@ RobustWeightSink<M, NominalNoise> MakeRobustWeightSink(int channel, NominalNoise
                                                        const RobustOptions& options,
                                                        std::vector<double>* scale) {
   return RobustWeightSink<M, NominalNoise>(channel, std::move(nominal), old_scale, options, scale);
+}
+
+/// The weight step for channel `channel` of `cost` at theta: one filter run
+/// at the current scales *noise_scale (empty: all 1), then the new scales
+/// into *noise_scale (one per sample, n samples). Returns the largest change
+/// of a weight w = 1 / scale, or +infinity, leaving the scales as they were,
+/// when the filter cannot be run at theta (a change of 0 would read as
+/// converged).
+template <int M, class Cost, class NominalNoise>
+double RefreezeRobustWeights(const Cost& cost, const Eigen::VectorXd& theta, int channel,
+                             NominalNoise nominal, const RobustOptions& options, int n,
+                             std::vector<double>* noise_scale) {
+  std::vector<double> scale(n, 1.0);
+  auto sink = MakeRobustWeightSink<M>(channel, std::move(nominal), *noise_scale, options, &scale);
+  double v;
+  if (!cost.Evaluate(theta.data(), &v, sink)) return std::numeric_limits<double>::infinity();
+  if (noise_scale->empty()) noise_scale->assign(n, 1.0);
+  double change = 0.0;
+  for (int k = 0; k < n; ++k) {
+    change = std::max(change, std::abs(1.0 / scale[k] - 1.0 / (*noise_scale)[k]));
+    (*noise_scale)[k] = scale[k];
+  }
+  return change;
 }
 
 }  // namespace pemcal

@@ -60,25 +60,24 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
       : PredictionErrorProblem(setup.filter, setup.layout),
         setup_(std::move(setup)),
         config_(config),
-        initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {}
-
-  int MaxOuterIterations() const override {
-    const bool refrozen = config_.robust.loss != RobustLoss::kGaussian ||
-                          (config_.calibrated_motion_detector && config_.motion_accel_sigma > 0.0);
-    return refrozen ? config_.robust.max_outer_iterations : 0;
-  }
-  double WeightTolerance() const override { return config_.robust.weight_tolerance; }
-  void ResetFrozenWeights() override {
-    setup_.filter->extra_acc_variance = initial_extra_acc_variance_;
-    setup_.filter->noise_scale.clear();
-  }
-  double Refreeze(const Eigen::VectorXd& theta) override {
-    return RefreezeAccGyro(config_, theta, setup_.filter.get());
-  }
-  double RefreezeSmooth(const Eigen::VectorXd& theta) override {
-    AccGyroConfig robust_only = config_;
-    robust_only.calibrated_motion_detector = false;  // the motion mask stays as it is
-    return RefreezeAccGyro(robust_only, theta, setup_.filter.get());
+        initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {
+    // Frozen weights: the robust weights of the accelerometer innovations
+    // and the calibrated motion mask (not smooth in theta: held by the
+    // sandwich's refreeze).
+    if (config_.robust.loss != RobustLoss::kGaussian ||
+        (config_.calibrated_motion_detector && config_.motion_accel_sigma > 0.0)) {
+      SetFrozenWeights(
+          {config_.robust.max_outer_iterations, config_.robust.weight_tolerance,
+           [this](const Eigen::VectorXd& theta, bool smooth_only) {
+             AccGyroConfig c = config_;
+             if (smooth_only) c.calibrated_motion_detector = false;  // the mask stays as it is
+             return RefreezeAccGyro(c, theta, setup_.filter.get());
+           },
+           [this] {
+             setup_.filter->extra_acc_variance = initial_extra_acc_variance_;
+             setup_.filter->noise_scale.clear();
+           }});
+    }
   }
 
   std::string Advice(const std::vector<std::string>& entries) const override {
@@ -562,21 +561,13 @@ double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta
     }
   }
   if (config.robust.loss != RobustLoss::kGaussian) {
-    std::vector<double> scale(n, 1.0);
     const AccGyroSystem<double> system = filter->MakeSystem(theta.data());
-    auto sink = MakeRobustWeightSink<AccGyroCost::kMeasurementDim>(
-        0, [&](int k) { return filter->NominalMeasurementNoise(system, k); }, filter->noise_scale,
-        config.robust, &scale);
     // A non-owning view: the cost runs once, here.
     const AccGyroCost cost(std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), filter));
-    double v;
-    // Keep the old weights, and say so: a change of 0 would read as converged.
-    if (!cost.Evaluate(theta.data(), &v, sink)) return std::numeric_limits<double>::infinity();
-    if (filter->noise_scale.empty()) filter->noise_scale.assign(n, 1.0);
-    for (int k = 0; k < n; ++k) {
-      change = std::max(change, std::abs(1.0 / scale[k] - 1.0 / filter->noise_scale[k]));
-      filter->noise_scale[k] = scale[k];
-    }
+    change = std::max(change, RefreezeRobustWeights<AccGyroCost::kMeasurementDim>(
+                                  cost, theta, 0,
+                                  [&](int k) { return filter->NominalMeasurementNoise(system, k); },
+                                  config.robust, n, &filter->noise_scale));
   }
   return change;
 }
