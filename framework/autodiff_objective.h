@@ -120,7 +120,8 @@ class AutoDiffObjective : public Objective {
   // Calls f(std::integral_constant<int, N>()) with the smallest lane width N
   // (see the file comment) that holds the free parameters and returns its result (false
   // beyond kMaxAutoDiffParameters, which the constructor already refuses).
-  // The one place that lists the widths: f is instantiated once per width.
+  // f is instantiated once per width; PEMCAL_EXTERN_AUTODIFF (below) lists
+  // the same widths for explicit instantiation.
   template <class F>
   bool WithLaneWidth(F&& f) const {
     const int n = NumParameters();

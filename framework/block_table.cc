@@ -9,15 +9,6 @@ const BlockSpec* BlockTable::Find(const std::string& name) const {
   return nullptr;
 }
 
-int BlockTable::Offset(const std::string& name) const {
-  int offset = 0;
-  for (std::size_t i = 0; i < size_; ++i) {
-    if (name == specs_[i].name) return offset;
-    offset += specs_[i].rows * specs_[i].cols;
-  }
-  throw Error("no parameter block '" + name + "'; expected any of: " + NameList());
-}
-
 std::string BlockTable::NameList() const {
   std::string out;
   for (std::size_t i = 0; i < size_; ++i) out += (i ? ", " : "") + std::string(specs_[i].name);

@@ -97,8 +97,6 @@ class BlockTable {
   const BlockSpec& operator[](int i) const { return specs_[i]; }
   /// The block called `name`, or nullptr.
   const BlockSpec* Find(const std::string& name) const;
-  /// Offset of `name` in theta; throws Error when absent.
-  int Offset(const std::string& name) const;
   /// "a, b, c": every block name, for error messages.
   std::string NameList() const;
   /// One line per block for `pemcal list`: "name (RxC, unit) description".

@@ -57,7 +57,7 @@ std::string Fmt(double v) { return imu::FormatNumber(v); }
 class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
  public:
   AccGyroProblem(AccGyroSetup setup, const AccGyroConfig& config)
-      : PredictionErrorProblem(setup.filter, setup.layout),
+      : PredictionErrorProblem(setup.filter, std::move(setup.layout)),
         setup_(std::move(setup)),
         config_(config),
         initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {
@@ -200,7 +200,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   }
 
  private:
-  AccGyroSetup setup_;  ///< its layout is the start; layout() is the problem's
+  AccGyroSetup setup_;  ///< without its layout, which the base holds (layout())
   AccGyroConfig config_;
   std::vector<double> initial_extra_acc_variance_;  ///< from the rest detector
 };
@@ -418,12 +418,13 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
 
   const double acc_var = filter->acc_noise_cov.trace() / 3.0;
   const double gyro_var = filter->gyro_noise_cov.trace() / 3.0;
-  // The lever-arm term needs the turning samples and the gyroscope's slopes.
-  auto frees = [&](const char* block) {
-    return std::find(config.free.begin(), config.free.end(), block) != config.free.end();
+  auto is_free = [&](const std::string& name) {
+    return std::find(config.free.begin(), config.free.end(), name) != config.free.end();
   };
-  const bool lever_arm_active = frees(kBlockLeverArm) || config.initial_lever_arm.squaredNorm() > 0.0;
-  filter->motion_noise_active = frees(kBlockMotionNoise) || config.initial_motion_noise_sd > 0.0;
+  // The lever-arm term needs the turning samples and the gyroscope's slopes.
+  const bool lever_arm_active =
+      is_free(kBlockLeverArm) || config.initial_lever_arm.squaredNorm() > 0.0;
+  filter->motion_noise_active = is_free(kBlockMotionNoise) || config.initial_motion_noise_sd > 0.0;
   if (lever_arm_active || filter->motion_noise_active) filter->turning.assign(seq.size(), 0);
   if (lever_arm_active) {
     filter->lever_arm_active = true;
@@ -488,9 +489,6 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   }
 
   ParameterLayout& layout = setup.layout;
-  auto is_free = [&](const std::string& name) {
-    return std::find(config.free.begin(), config.free.end(), name) != config.free.end();
-  };
   Eigen::VectorXd theta0 =
       PackTheta(config.initial_gain, config.initial_acc_bias, gyro_mean, filter->acc_noise_cov,
                 filter->gyro_noise_cov, config.initial_gyro_gain);
