@@ -68,10 +68,18 @@ enum class CovarianceUpdate {
 
 struct EkfOptions {
   CovarianceUpdate covariance_update = CovarianceUpdate::kSymmetrized;
+  /// Held runs (samples at rest, the state held between them) enter the
+  /// cost and Fisher passes through their mean and scatter
+  /// (framework/held_runs.h) after the first rest_batching_prefix samples of
+  /// each run, which are updated one by one so that the filter has
+  /// relinearised to the noise level. Off: one update per sample.
+  bool rest_batching = true;
+  int rest_batching_prefix = 64;
 };
 
 class ConfigNode;
-/// Reads an `ekf` section (covariance_update: symmetrized | joseph).
+/// Reads an `ekf` section (covariance_update: symmetrized | joseph;
+/// rest_batching: true | false; rest_batching_prefix: samples >= 1).
 EkfOptions ParseEkfOptions(const ConfigNode& ekf);
 
 /// One innovation of an M-dimensional measurement: e = y - y_hat from the
@@ -122,6 +130,7 @@ inline constexpr bool kFlatten = JetTraits<T>::kLanes <= 16;
 template <class ProcessModel>
 class ErrorStateEkf {
  public:
+  using Process = ProcessModel;
   using T = typename ProcessModel::Scalar;
   using State = typename ProcessModel::State;
   static constexpr int kN = ProcessModel::kTangentDim;

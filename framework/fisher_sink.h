@@ -80,6 +80,15 @@ class FisherSink {
     (*this)(k, inn);
   }
 
+  /// The deviation terms of a held run (framework/held_runs.h): `count`
+  /// innovations of covariance noise.S whose values do not depend on the
+  /// parameters, so only the 1/2 tr(S^-1 dS_i S^-1 dS_j) rows, count times.
+  template <int M>
+  PEMCAL_FLATTEN void HeldScatter(int /*k*/, int count, const Innovation<Dual<N>, M>& noise) {
+    constexpr int K = M + M * (M + 1) / 2;
+    gram_.template NextRows<K>() = std::sqrt(static_cast<double>(count)) * FisherRows<N, M>(noise);
+  }
+
   const Eigen::Matrix<double, N, N>& fisher() const { return gram_.sum(); }
 
  private:

@@ -26,16 +26,25 @@ namespace pemcal {
 /// innovation adds its size M to `sizes` and M + M*M numbers to `values`.
 /// Innovations of several sizes may follow each other (a 3-D filter update,
 /// a 1-D or 6-D auxiliary term).
+/// A held run's deviation terms (framework/held_runs.h) are recorded with
+/// their count as weight.
 struct RecordingSink {
   std::vector<int> sizes;
+  std::vector<double> weights;
   std::vector<double> values;
   template <int M>
   void Auxiliary(int k, const Innovation<double, M>& inn) {
     (*this)(k, inn);
   }
   template <int M>
+  void HeldScatter(int k, int count, const Innovation<double, M>& noise) {
+    (*this)(k, noise);
+    weights.back() = count;
+  }
+  template <int M>
   void operator()(int /*k*/, const Innovation<double, M>& inn) {
     sizes.push_back(M);
+    weights.push_back(1.0);
     for (int a = 0; a < M; ++a) values.push_back(inn.e[a]);
     for (int a = 0; a < M; ++a) {
       for (int b = 0; b < M; ++b) values.push_back(inn.S(a, b));
@@ -108,7 +117,8 @@ class NumericDiffObjective : public Objective {
     }
     fisher->setZero(n, n);
     std::size_t offset = 0;
-    for (const int M : base.sizes) {
+    for (std::size_t t = 0; t < base.sizes.size(); ++t) {
+      const int M = base.sizes[t];
       const int K = M + M * (M + 1) / 2;
       Eigen::MatrixXd G(K, n), dS(M, M);
       Eigen::VectorXd de(M);
@@ -130,7 +140,7 @@ class NumericDiffObjective : public Objective {
           for (int c = 0; c < a; ++c) G(row++, i) = A(a, c);
         }
       }
-      fisher->noalias() += G.transpose() * G;
+      fisher->noalias() += base.weights[t] * (G.transpose() * G);
       offset += static_cast<std::size_t>(M + M * M);
     }
     return fisher->allFinite();

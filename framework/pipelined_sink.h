@@ -24,6 +24,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "framework/ekf.h"
@@ -78,6 +79,15 @@ class PipelinedSink {
   void Auxiliary(int k, const Innovation<U, M2>& inn) {
     Drain();
     inner_->Auxiliary(k, inn);
+  }
+
+  /// Held-run deviation terms (framework/held_runs.h), when the inner sink
+  /// takes them: passed on in order, like the auxiliary terms.
+  template <typename U, int M2, class I = Inner>
+  auto HeldScatter(int k, int count, const Innovation<U, M2>& noise)
+      -> decltype(std::declval<I&>().HeldScatter(k, count, noise), void()) {
+    Drain();
+    inner_->HeldScatter(k, count, noise);
   }
 
   /// Returns when the inner sink has received every innovation passed so far.

@@ -55,18 +55,31 @@
 // "Several measurement models per step").
 // Without Channels the single model above is channel 0, at every sample.
 //
+// Held runs (optional, framework/held_runs.h): a definition with
+//   int HeldRunEnd(int k) const;
+//     // the end e > k of the run of samples k..e-1 over which the state is
+//     // held (Period(i) = 0 for i in [k, e-1)) and whose measurement model
+//     // and noise are those of sample k; k + 1 when there is none
+// has each such run entered through its mean and scatter, after the first
+// EkfOptions::rest_batching_prefix samples of the run are updated one by one,
+// when EkfOptions::rest_batching is on, the definition has one measurement
+// model, and the sink takes batches (HeldScatter). Other sinks see every
+// sample. For a linear model the two are the same likelihood.
+//
 // A Sink has operator()(k, Innovation) for the filter's innovations, or
 // operator()(k, j, Innovation) to also receive the channel j, and
 // Auxiliary(k, Innovation) for the auxiliary terms.
 #ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 #define PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 
+#include <algorithm>
 #include <memory>
 #include <tuple>
 #include <type_traits>
 #include <utility>
 
 #include "framework/ekf.h"
+#include "framework/held_runs.h"
 #include "framework/scalar.h"
 #include "framework/sequence.h"
 
@@ -78,6 +91,8 @@ struct NullSink {
   void operator()(int /*k*/, const Innovation<T, M>& /*innovation*/) {}
   template <typename T, int M>
   void Auxiliary(int /*k*/, const Innovation<T, M>& /*innovation*/) {}
+  template <typename T, int M>
+  void HeldScatter(int /*k*/, int /*count*/, const Innovation<T, M>& /*noise*/) {}
 };
 
 namespace internal {
@@ -191,7 +206,25 @@ class PredictionErrorCost {
       ErrorStateEkf<Process> ekf(system.process, def_->ekf_options());
       ekf.Reset(x0, P0);
       const SampleRange r = def_->Part(p);
-      for (int k = r.begin; k < r.end; ++k) {
+      for (int k = r.begin; k < r.end;) {
+        if constexpr (kBatchesHeldRuns<T, Sink>) {
+          if (def_->ekf_options().rest_batching) {
+            const int end = std::min(def_->HeldRunEnd(k), r.end);
+            const int batch_begin = k + std::max(0, def_->ekf_options().rest_batching_prefix);
+            if (end - batch_begin >= 2) {
+              // The prefix one by one (the steps inside are held: no predictions).
+              for (; k < batch_begin; ++k) {
+                if (!UpdateChannel(std::get<0>(channels), 0, k, &ekf, cost, sink)) return false;
+              }
+              if (!UpdateHeldRun(std::get<0>(channels), batch_begin, end, &ekf, cost, sink)) {
+                return false;
+              }
+              k = end;
+              if (k < r.end) ekf.Predict(def_->Input(k - 1), def_->Period(k - 1));
+              continue;
+            }
+          }
+        }
         const bool updated = std::apply(
             [&](const auto&... channel) {
               int j = 0;
@@ -201,6 +234,7 @@ class PredictionErrorCost {
             channels);
         if (!updated) return false;
         if (k + 1 < r.end) ekf.Predict(def_->Input(k), def_->Period(k));
+        ++k;
       }
     }
     if (!def_->AuxiliaryCost(system, cost, sink)) return false;
@@ -226,6 +260,35 @@ class PredictionErrorCost {
     }
     *cost += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
     internal::Send(sink, k, j, inn);
+    return true;
+  }
+
+  // Whether passes with this scalar and sink enter held runs in batches.
+  template <typename T, class Sink>
+  static constexpr bool kBatchesHeldRuns =
+      internal::HasHeldRuns<Definition>::value && kNumChannels == 1 &&
+      internal::TakesHeldBatches<Sink, T, kMeasurementDim>::value;
+
+  // Samples [begin, end) of a held run as one update with their mean and
+  // R / n, plus the deviation terms (framework/held_runs.h).
+  template <class Channel, class Ekf, typename T, class Sink>
+  static bool UpdateHeldRun(const Channel& channel, int begin, int end, Ekf* ekf, T* cost,
+                            Sink& sink) {
+    static_assert(ekf_internal::HoldsAtZeroPeriod<typename Ekf::Process>::value,
+                  "held runs need a process model that holds its state at dt = 0");
+    constexpr int kM = Channel::kMeasDim;
+    const SampleMoments<kM> moments = MomentsOf<kM>(
+        begin, end, [&](int i) { return Vec<double, kM>(channel.Measurement(i)); });
+    const Mat<T, kM, kM> R = channel.Noise(begin);
+    const Mat<T, kM, kM> R_mean = R * T(1.0 / moments.count);
+    Innovation<T, kM> inn;
+    Vec<T, kM> storage;
+    if (!ekf->Update(channel.ModelAt(begin, &storage), moments.mean, R_mean, &inn)) return false;
+    *cost += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
+    internal::Send(sink, begin, 0, inn);
+    Innovation<T, kM> noise;
+    if (!AddScatterTerm<T, kM>(moments, R, cost, &noise)) return false;
+    sink.HeldScatter(begin, moments.count - 1, noise);
     return true;
   }
 

@@ -18,6 +18,10 @@
 // the rests enter V as y_g = b_g + v; the filter holds the attitude over
 // steps inside a rest (dt = 0, no process noise) instead of integrating the
 // same samples as a random walk, so each is used once.
+//
+// Held runs (framework/held_runs.h): the samples of a rest after its first
+// EkfOptions::rest_batching_prefix enter the cost and Fisher passes through
+// their mean and scatter (HeldRunEnd), and so do the rests' gyroscope terms.
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 
@@ -164,6 +168,27 @@ struct AccGyroFilter {
                             rate_noise_factor};
   }
 
+  /// The held run that starts at sample k (framework/held_runs.h): the
+  /// samples after k inside the same rest (attitude held) whose
+  /// accelerometer model and noise are those of k. k + 1 when k is not in a
+  /// rest.
+  int HeldRunEnd(int k) const {
+    const int n = static_cast<int>(rest_step.size());
+    int e = k + 1;
+    if (LeverArmAt(k)) return e;
+    while (e < n && rest_step[e - 1] && SameNoiseAs(k, e)) ++e;
+    return e;
+  }
+  /// Whether sample i has the accelerometer model and noise of sample k.
+  bool SameNoiseAs(int k, int i) const {
+    if (LeverArmAt(i)) return false;
+    if (!extra_acc_variance.empty() && extra_acc_variance[i] != extra_acc_variance[k]) {
+      return false;
+    }
+    if (!noise_scale.empty() && noise_scale[i] != noise_scale[k]) return false;
+    return !motion_noise_active || turning[i] == turning[k];
+  }
+
   /// Whether sample k carries the lever-arm term.
   bool LeverArmAt(int k) const { return lever_arm_active && turning[k]; }
 
@@ -269,7 +294,7 @@ struct AccGyroFilter {
   template <typename T, class Sink>
   bool AuxiliaryCost(const AccGyroSystem<T>& s, T* cost, Sink& sink) const {
     return imu::GyroRestLikelihood(*log, gyro_rests, s.gyro_bias, s.gyro_noise_cov,
-                                   s.gyro_noise_chol, cost, sink);
+                                   s.gyro_noise_chol, ekf.rest_batching, cost, sink);
   }
 };
 

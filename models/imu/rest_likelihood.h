@@ -15,6 +15,7 @@
 
 #include "framework/ekf.h"
 #include "framework/eigen_types.h"
+#include "framework/held_runs.h"
 #include "framework/scalar.h"
 #include "framework/sequence.h"
 #include "framework/small_linear_algebra.h"
@@ -23,11 +24,14 @@ namespace pemcal {
 namespace imu {
 
 /// Adds the terms of every sample of `rests` to *cost; `chol` is the lower
-/// Cholesky factor of `cov`. False when the sum is not finite.
+/// Cholesky factor of `cov`. False when the sum is not finite. With
+/// `batched` and a sink that takes batches (framework/held_runs.h), each rest
+/// enters as its mean, y_mean - b_g with S = Sigma_g / n, and its scatter:
+/// the same sum (the terms are linear-Gaussian in b_g), in one update a rest.
 template <typename T, class Sink>
 bool GyroRestLikelihood(const Sequence& seq, const std::vector<SampleRange>& rests,
-                        const Vec3<T>& bias, const Mat3<T>& cov, const Mat3<T>& chol, T* cost,
-                        Sink& sink) {
+                        const Vec3<T>& bias, const Mat3<T>& cov, const Mat3<T>& chol,
+                        bool batched, T* cost, Sink& sink) {
   using std::log;
   Innovation<T, 3> inn;
   inn.S = cov;
@@ -35,6 +39,26 @@ bool GyroRestLikelihood(const Sequence& seq, const std::vector<SampleRange>& res
   inn.log_det_S = T(2.0) * (log(inn.L(0, 0)) + log(inn.L(1, 1)) + log(inn.L(2, 2)));
   T sum = T(0);
   for (const SampleRange& r : rests) {
+    if constexpr (internal::TakesHeldBatches<Sink, T, 3>::value) {
+      if (batched && r.end - r.begin >= 2) {
+        const SampleMoments<3> m =
+            MomentsOf<3>(r.begin, r.end, [&](int k) { return seq.gyro[k]; });
+        const double n = static_cast<double>(m.count);
+        Innovation<T, 3> mean;
+        mean.e = m.mean.template cast<T>() - bias;
+        mean.S = cov * T(1.0 / n);
+        mean.L = chol * T(1.0 / std::sqrt(n));
+        mean.whitened = SolveLower<T, 3, 1>(mean.L, mean.e);
+        mean.mahalanobis2 = mean.whitened.squaredNorm();
+        mean.log_det_S = inn.log_det_S - T(3.0 * std::log(n));
+        sum += T(0.5) * (mean.mahalanobis2 + mean.log_det_S);
+        sink.Auxiliary(r.begin, mean);
+        Innovation<T, 3> noise;
+        if (!AddScatterTerm<T, 3>(m, cov, &sum, &noise)) return false;
+        sink.HeldScatter(r.begin, m.count - 1, noise);
+        continue;
+      }
+    }
     for (int k = r.begin; k < r.end; ++k) {
       inn.e = seq.gyro[k].template cast<T>() - bias;
       inn.whitened = SolveLower<T, 3, 1>(inn.L, inn.e);

@@ -126,6 +126,9 @@ TEST(ScoreOuterProduct, MatchesCentralDifferencesOfEveryPerSampleTerm) {
   config.free = {"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
                  "accelerometer.noise_log_sd", "gyroscope.noise_log_sd"};
   const auto p = testing::MakeSimulatedProblem(testing::PosterSimulation(), 7, false, config);
+  // The per-sample terms are the subject: every pass one update per sample
+  // (the score sink always sees them; the cost passes would batch the rests).
+  p.setup.filter->ekf.rest_batching = false;
   const auto objective = testing::AutoDiff(p);
   ASSERT_EQ(objective->NumParameters(), 21);  // Dual width 24: unused lanes stay out of J
   Eigen::VectorXd x = p.setup.layout.FreeValues(p.theta_true);
@@ -208,6 +211,8 @@ TEST(ScoreOuterProduct, ExpectationIsTheFisherInformationAtTheTruth) {
   accgyro::SimulationOptions sim = testing::PosterSimulation();
   sim.repeat = 3;  // T_eff about 500
   const auto p = testing::MakeSimulatedProblem(sim, 21, true);
+  // I summed sample by sample below: the Fisher pass without held-run batches.
+  p.setup.filter->ekf.rest_batching = false;
   const auto objective = testing::AutoDiff(p);
   ASSERT_EQ(objective->NumParameters(), kN);
   const Eigen::VectorXd x = p.setup.layout.FreeValues(p.theta_true);

@@ -201,6 +201,7 @@ TEST(AccGyroModel, YawOfTheInitialStateIsAGauge) {
   // gauge must survive as well.
   auto p = testing::MakeSimulatedProblem(testing::PosterSimulation(), 2, false);
   AccGyroFilter& f = *p.setup.filter;
+  f.ekf.rest_batching = false;  // CostFrom updates sample by sample
   const Eigen::VectorXd theta = accgyro::PackTheta(
       p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.09,
       Eigen::Vector3d(0.01, 0.02, 0.005).asDiagonal());
@@ -288,6 +289,55 @@ TEST(AccGyroIdentifiability, PassesOneTurnAboutEachAxisFromARandomStart) {
     std::printf("xyz from %g %g %g: smallest scaled eigenvalue %.3g\n", rpy.x(), rpy.y(), rpy.z(),
                 r.eigenvalues[0]);
   }
+}
+
+
+// Held runs (framework/held_runs.h) on the accgyro filter: the rests of a
+// hand-held log (2 s at rest between turns) entered through their mean and
+// scatter after a prefix of 16 samples (a shorter prefix than the default,
+// so more of each rest is batched and the check is harsher) against one
+// update per sample. The attitude model is nonlinear, so the two likelihoods
+// differ by the second-order terms of corrections at the noise level; what
+// matters is how far that moves the estimate: the Newton step between the
+// two gradients, I^-1 (g_batched - g_sequential), in standard errors. On
+// this log it is about 2e-4 of a standard error; 0.01 is the bound (a mean
+// update with R instead of R / n, n times too little information from each
+// rest, moves it by many standard errors).
+TEST(AccGyroModel, BatchedRestsMoveTheEstimateByFarLessThanItsStandardError) {
+  accgyro::AccGyroConfig config;
+  config.free = {"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
+                 "gyroscope.gain_misalignment"};
+  auto p = testing::MakeSimulatedProblem(testing::HandHeldSimulation(0.0, 0.0), 3, false, config);
+  accgyro::AccGyroFilter& f = *p.setup.filter;
+  const Eigen::VectorXd x = p.setup.layout.FreeValues(p.theta_true);
+  const auto objective = testing::AutoDiff(p);
+  double V_b, V_s;
+  Eigen::VectorXd g_b, g_s;
+  Eigen::MatrixXd I_b, I_s;
+  f.ekf.rest_batching_prefix = 16;
+  ASSERT_TRUE(objective->Evaluate(x, &V_b, &g_b, &I_b));
+  objective->ForgetCache();
+  f.ekf.rest_batching = false;
+  ASSERT_TRUE(objective->Evaluate(x, &V_s, &g_s, &I_s));
+  const Eigen::MatrixXd C = I_s.inverse();
+  const Eigen::VectorXd shift = C * (g_b - g_s);
+  double worst = 0.0;
+  for (int i = 0; i < shift.size(); ++i) {
+    worst = std::max(worst, std::abs(shift[i]) / std::sqrt(C(i, i)));
+  }
+  // The Fisher information: the same to 6e-5 of each entry's scale here (the
+  // data-dependent parts of the innovation derivatives differ); bound 5e-3.
+  double fisher = 0.0;
+  for (int i = 0; i < I_s.rows(); ++i) {
+    for (int j = 0; j < I_s.cols(); ++j) {
+      fisher = std::max(fisher, std::abs(I_b(i, j) - I_s(i, j)) / std::sqrt(I_s(i, i) * I_s(j, j)));
+    }
+  }
+  std::printf("batched rests: cost %.6f vs %.6f, estimate shift %.2e s.e., Fisher %.2e\n", V_b,
+              V_s, worst, fisher);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(fisher, 5e-3);
+  EXPECT_NEAR(V_b, V_s, 1e-6 * std::abs(V_s));
 }
 
 }  // namespace
