@@ -14,6 +14,12 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The backend shared objects (optimizers/backend_module.h) link the project's
+# static libraries, so every object is position independent; without
+# semantic interposition the code is the same as for a position-independent
+# executable (calls inside a library may still be inlined).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)

@@ -14,3 +14,5 @@ pemcal_target_defaults(pemcal)
 target_link_libraries(pemcal PRIVATE pemcal_app CLI11::CLI11)
 # The executable is build/pemcal (the documented contract).
 set_target_properties(pemcal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Loaded when a configuration chooses them, not linked: built with the program.
+add_dependencies(pemcal pemcal_nlopt pemcal_ceres)

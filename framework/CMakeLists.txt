@@ -16,4 +16,8 @@ add_library(pemcal_framework
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)
-target_link_libraries(pemcal_framework PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp Threads::Threads)
+# Ceres' headers only (ceres::Jet, which the scalar traits also accept): its
+# libraries are loaded by the Ceres backend alone (optimizers/backend_module.h).
+target_link_libraries(pemcal_framework PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads)
+target_include_directories(pemcal_framework SYSTEM PUBLIC
+                           $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)

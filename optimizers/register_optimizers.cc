@@ -2,12 +2,13 @@
 
 #include <memory>
 
-#include "optimizers/ceres_optimizer.h"
+#include "optimizers/backend_module.h"
 #include "optimizers/gauss_newton.h"
-#include "optimizers/nlopt_optimizer.h"
 
 namespace pemcal {
 
+// Gauss-Newton is part of the program; NLopt and Ceres are loaded from their
+// own shared objects when chosen (optimizers/backend_module.h).
 void RegisterBuiltinOptimizers(OptimizerRegistry* registry) {
   registry->Add("gauss_newton",
                 "Fisher-scoring Gauss-Newton with a trust region in standard-error units",
@@ -18,15 +19,11 @@ void RegisterBuiltinOptimizers(OptimizerRegistry* registry) {
   registry->Add("nlopt",
                 "any NLopt algorithm by its NLopt name (algorithm: LD_LBFGS, LD_SLSQP, "
                 "LN_BOBYQA, ...) on the exact cost and gradient",
-                [](const ConfigNode& section) {
-                  return std::make_unique<NloptOptimizer>(NloptOptions::FromConfig(section));
-                });
+                [](const ConfigNode& section) { return MakeLoadedBackend("nlopt", section); });
   registry->Add("ceres",
                 "Ceres GradientProblemSolver (line_search_direction: LBFGS, BFGS, ...) on the "
                 "exact cost and gradient",
-                [](const ConfigNode& section) {
-                  return std::make_unique<CeresOptimizer>(CeresOptions::FromConfig(section));
-                });
+                [](const ConfigNode& section) { return MakeLoadedBackend("ceres", section); });
 }
 
 }  // namespace pemcal

@@ -66,6 +66,38 @@ class CliTest : public ::testing::Test {
   std::string binary_, dir_;
 };
 
+// The NLopt and Ceres backends are shared objects loaded when a config
+// chooses them (optimizers/backend_module.h): the dynamic loader's own log
+// (LD_DEBUG=libs, glibc) lists what each run loaded.
+TEST_F(CliTest, BackendLibrariesAreLoadedOnlyWhenChosen) {
+  const auto loaded = [&](const std::string& args) {
+    const std::string log = dir_ + "/loader.txt";
+    const std::string cmd = "LD_DEBUG=libs " + binary_ + " " + args + " >/dev/null 2>" + log +
+                            " </dev/null";
+    const int raw = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << args;
+    return Read(log);
+  };
+  const std::string list = loaded("list");
+  ASSERT_NE(list.find("libyaml-cpp"), std::string::npos) << "LD_DEBUG gave no log";
+  // Ceres' chain starts with glog (Ceres itself may be linked statically).
+  EXPECT_EQ(list.find("libglog"), std::string::npos);
+  EXPECT_EQ(list.find("libpemcal_ceres"), std::string::npos);
+  EXPECT_EQ(list.find("libnlopt"), std::string::npos);
+  ASSERT_EQ(Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ +
+                   "/sim.csv").status, 0);
+  const std::string gn = loaded("calibrate " + dir_ + "/exp.yaml");
+  EXPECT_EQ(gn.find("libglog"), std::string::npos);
+  EXPECT_EQ(gn.find("libpemcal_nlopt"), std::string::npos);
+  std::string ceres = SimConfig();
+  ceres.replace(ceres.find("name: gauss_newton"), 18, "name: ceres");
+  const std::string with_ceres = loaded("calibrate " + Write("ceres.yaml", ceres));
+  EXPECT_NE(with_ceres.find("libpemcal_ceres.so"), std::string::npos);
+  EXPECT_NE(with_ceres.find("libglog"), std::string::npos);
+  EXPECT_EQ(with_ceres.find("libnlopt"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/result.yaml"));
+}
+
 TEST_F(CliTest, HelpAndList) {
   const CommandRun help = Pemcal("--help");
   EXPECT_EQ(help.status, 0);

@@ -230,7 +230,9 @@ TEST(HeldRuns, BatchedStateIsTheSequentialState) {
   Innovation<double, 2> inn;
   for (int k = 0; k < n; ++k) {
     ASSERT_TRUE(one_by_one.Update(s.measurement, data->y[k], s.R, &inn));
-    if (k < 50) ASSERT_TRUE(batch.Update(s.measurement, data->y[k], s.R, &inn));
+    if (k < 50) {
+      ASSERT_TRUE(batch.Update(s.measurement, data->y[k], s.R, &inn));
+    }
     if (k + 1 < n) one_by_one.Predict(Vec<double, 1>::Zero(), def->Period(k));
     if (k < 50) batch.Predict(Vec<double, 1>::Zero(), def->Period(k));
   }

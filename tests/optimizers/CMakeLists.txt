@@ -1,5 +1,6 @@
 pemcal_add_test(gauss_newton_test SOURCES gauss_newton_test.cc LIBS pemcal_app)
-pemcal_add_test(backend_parity_test SOURCES backend_parity_test.cc LIBS pemcal_app)
-pemcal_add_test(optimizer_errors_test SOURCES optimizer_errors_test.cc LIBS pemcal_app)
+pemcal_add_test(backend_parity_test SOURCES backend_parity_test.cc LIBS pemcal_app pemcal_nlopt pemcal_ceres)
+pemcal_add_test(optimizer_errors_test SOURCES optimizer_errors_test.cc LIBS pemcal_app pemcal_nlopt pemcal_ceres)
 pemcal_add_test(compare_command_test SOURCES compare_command_test.cc LIBS pemcal_app)
 pemcal_add_test(frozen_weights_test SOURCES frozen_weights_test.cc LIBS pemcal_app)
+pemcal_add_test(backend_module_test SOURCES backend_module_test.cc LIBS pemcal_app)
