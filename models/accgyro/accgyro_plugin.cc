@@ -14,6 +14,7 @@
 #include "models/accgyro/accgyro_simulator.h"
 #include "models/imu/imu_apply.h"
 #include "models/imu/imu_rests.h"
+#include "models/imu/sphere_fit.h"
 
 PEMCAL_AUTODIFF_CLASS(pemcal::accgyro::AccGyroCost)
 
@@ -192,6 +193,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
        << Fmt(std::sqrt(f.acc_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.acc_noise_cov(2, 2)))
        << ", gyroscope [rad/s]: " << Fmt(std::sqrt(f.gyro_noise_cov(0, 0))) << " "
        << Fmt(std::sqrt(f.gyro_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.gyro_noise_cov(2, 2)))
+       << "\n  " << setup_.start_note
        << "\n  filtered: " << f.parts.size() << " part(s), free blocks:";
     for (const auto& b : layout().blocks()) {
       if (b.free) ss << " " << b.name;
@@ -283,6 +285,7 @@ class AccGyroPlugin : public ModelPlugin {
       c->initial_gain(1, 0) = c->initial_gain(2, 0) = c->initial_gain(2, 1) = 0.0;
     }
     c->initial_acc_bias = t.segment<3>(kAccBiasOffset);
+    c->static_start = false;  // the start is this estimate
     c->initial_gyro_gain =
         Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(t.data() + kGyroGainOffset);
     c->initial_lever_arm = t.segment<3>(kLeverArmOffset);
@@ -364,6 +367,10 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
     }
   }
   const ConfigNode acc = model.Section("initial").Section("accelerometer");
+  // Given start values of D or b_a are used as given unless start: static.
+  const bool initial_given = acc.Has("gain_misalignment") || acc.Has("bias");
+  c.static_start = model.GetChoice("start", initial_given ? "initial" : "static",
+                                   {"static", "initial"}) == "static";
   c.initial_gain = acc.GetMatrix3("gain_misalignment", c.initial_gain);
   c.initial_acc_bias = acc.GetVector("bias", c.initial_acc_bias, 3);
   c.initial_gyro_gain = model.Section("initial").Section("gyroscope").GetMatrix3(
@@ -440,6 +447,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   const double period = seq.MedianPeriod();
   const int start_slack =
       static_cast<int>(std::lround(0.5 * config.stationary.window_s / period)) + 2;
+  std::vector<Eigen::Vector3d> rest_means;  // every rest of every part, for the static start
+  std::vector<int> rest_counts;
   for (std::size_t p = 0; p < seq.parts.size(); ++p) {
     const SampleRange part = seq.parts[p];
     if (part.size() < 2) continue;
@@ -448,6 +457,12 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     FilterPart fp;
     fp.range = part;
     Eigen::Matrix3d unused;
+    for (const SampleRange& rest : det.segments) {
+      Eigen::Vector3d mean;
+      MeanAndCovariance(seq.acc, rest, &mean, &unused);
+      rest_means.push_back(mean);
+      rest_counts.push_back(rest.size());
+    }
     if (!det.segments.empty() && det.segments.front().begin <= part.begin + start_slack) {
       const SampleRange rest = det.segments.front();
       MeanAndCovariance(seq.acc, rest, &fp.initial_acc_mean, &unused);
@@ -488,10 +503,30 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     }
   }
 
+  // The start of D and b_a: the static fit of the rests puts the first
+  // filter pass near the optimum (two to three fewer Gauss-Newton passes on
+  // a many-pose log); it is upper triangular, the frame gauge with G free,
+  // and a start the filter rotates away from when G is fixed.
+  Eigen::Matrix3d gain0 = config.initial_gain;
+  Eigen::Vector3d acc_bias0 = config.initial_acc_bias;
+  if (config.static_start && is_free(kBlockGain) && is_free(kBlockAccBias)) {
+    const imu::SphereFit fit = imu::FitSphere(rest_means, rest_counts, config.gravity);
+    if (fit.ok) {
+      gain0 = fit.D;
+      acc_bias0 = fit.b;
+      setup.start_note = "start: static fit of D and b_a to " + std::to_string(rest_means.size()) +
+                         " rests (rms norm residual " + imu::FormatNumber(fit.rms_residual) +
+                         " m/s^2)";
+    } else {
+      setup.start_note = "start: the configured D and b_a (static fit not used: " + fit.why + ")";
+    }
+  } else {
+    setup.start_note = "start: the configured D and b_a";
+  }
+
   ParameterLayout& layout = setup.layout;
-  Eigen::VectorXd theta0 =
-      PackTheta(config.initial_gain, config.initial_acc_bias, gyro_mean, filter->acc_noise_cov,
-                filter->gyro_noise_cov, config.initial_gyro_gain);
+  Eigen::VectorXd theta0 = PackTheta(gain0, acc_bias0, gyro_mean, filter->acc_noise_cov,
+                                     filter->gyro_noise_cov, config.initial_gyro_gain);
   theta0.segment<3>(kLeverArmOffset) = config.initial_lever_arm;
   theta0[kMotionNoiseOffset] = std::log(
       config.initial_motion_noise_sd > 0.0 ? config.initial_motion_noise_sd : kMotionNoiseStart);

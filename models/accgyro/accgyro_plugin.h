@@ -50,6 +50,11 @@ struct AccGyroConfig : public ModelConfig {
   Eigen::Vector3d initial_acc_bias = Eigen::Vector3d::Zero();
   Eigen::Matrix3d initial_gyro_gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d initial_lever_arm = Eigen::Vector3d::Zero();  ///< m, body frame
+  /// model.start: static (the default unless initial D or b_a are given):
+  /// with D and b_a free, they start from the static multi-position fit of
+  /// the rests' mean accelerometer (models/imu/sphere_fit.h) when the rests
+  /// determine it; initial: from initial_gain and initial_acc_bias.
+  bool static_start = true;
   /// Start of the motion noise s.d. (m/s^2); 0: the block's default start,
   /// and the term off unless the block is free.
   double initial_motion_noise_sd = 0.0;
@@ -103,6 +108,8 @@ struct AccGyroSetup {
   ParameterLayout layout;
   SampleRange rest;  ///< the first rest (sample indices)
   StationaryResult detection;
+  /// Where D and b_a start (the static fit, or why it was not used).
+  std::string start_note;
 };
 AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Sequence> log);
 
