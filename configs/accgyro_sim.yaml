@@ -17,6 +17,11 @@ model:
     - accelerometer.gain_misalignment   # D (3x3), start: identity
     - accelerometer.bias                # b_a (m/s^2), start: zero
   motion_accel_sigma: 0.0         # m/s^2; extra accelerometer noise while moving (0: the poster's model)
+  start: static                   # D, b_a from the static fit of the rests when 10+ rests determine it
+                                  # (this profile has 4: the configured start is used); initial: as configured
+  ekf:
+    rest_batching: true           # each rest after its first samples enters as its mean and scatter
+    rest_batching_prefix: 64      # samples of each rest updated one by one first
   stationary:                     # rest detector (first rest -> b_g, Sigma_a, Sigma_g, tilt)
     window_s: 0.5                 # window of the windowed standard deviation (s)
     threshold_factor: 3.0         # rest if below this multiple of the quietest window

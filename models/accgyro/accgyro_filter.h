@@ -236,7 +236,11 @@ struct AccGyroFilter {
   template <typename T>
   Mat3<T> MeasurementNoise(const AccGyroSystem<T>& s, int k) const {
     Mat3<T> R = NominalMeasurementNoise(s, k);
-    if (!noise_scale.empty() && noise_scale[k] != 1.0) R *= T(noise_scale[k]);
+    if (!noise_scale.empty() && noise_scale[k] != 1.0) {
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) R(i, j) *= noise_scale[k];  // a double factor: no lanes
+      }
+    }
     return R;
   }
 
@@ -246,7 +250,9 @@ struct AccGyroFilter {
   Mat3<T> NominalMeasurementNoise(const AccGyroSystem<T>& s, int k) const {
     Mat3<T> R = s.acc_noise_cov;
     if (!extra_acc_variance.empty() && extra_acc_variance[k] > 0.0) {
-      R += Mat3<T>::Identity() * T(extra_acc_variance[k]);
+      // The diagonal only, with a double: the same numbers as adding
+      // I * T(v), without 9 dual-number products per sample.
+      for (int i = 0; i < 3; ++i) R(i, i) += extra_acc_variance[k];
     }
     if (LeverArmAt(k)) R += LeverArmNoise(s, k);
     if (motion_noise_active && turning[k]) {
