@@ -18,42 +18,21 @@
 #include "framework/held_runs.h"
 #include "framework/numeric_diff_objective.h"
 #include "framework/prediction_error_cost.h"
+#include "tests/framework/constant_velocity_toy.h"
 
 namespace pemcal {
 namespace {
 
+using testing::CvProcess;
+
 // theta = (g, b, log r_p, log r_v): y = (g p + b, v) + e, e ~ N(0, diag(r_p^2, r_v^2)).
 constexpr int kParams = 4;
 constexpr double kDt = 0.01;
-constexpr double kQ = 0.5;  // acceleration noise intensity while moving
 const double kTruth[kParams] = {1.05, 0.2, std::log(0.05), std::log(0.1)};
 
-// x = (p, v): constant velocity with white acceleration noise; held at dt = 0.
+// x = (p, v), constant velocity held at dt = 0 (tests/framework/constant_velocity_toy.h).
 template <typename T>
-struct CvProcess {
-  using Scalar = T;
-  using State = Vec<T, 2>;
-  static constexpr int kTangentDim = 2;
-  static constexpr int kInputDim = 1;
-  static constexpr bool kHoldsAtZeroPeriod = true;
-  State Propagate(const State& x, const Vec<double, 1>& /*u*/, double dt, Mat<T, 2, 2>* F,
-                  Mat<T, 2, 2>* Q) const {
-    *F << T(1), T(dt), T(0), T(1);
-    *Q << T(kQ * dt * dt * dt / 3), T(kQ * dt * dt / 2), T(kQ * dt * dt / 2), T(kQ * dt);
-    return State(x[0] + x[1] * dt, x[1]);
-  }
-  State Retract(const State& x, const Vec<T, 2>& dx) const { return x + dx; }
-};
-
-template <typename T>
-struct Sensor {
-  static constexpr int kMeasDim = 2;
-  T g, b;
-  Vec<T, 2> Predict(const Vec<T, 2>& x, Mat<T, 2, 2>* H) const {
-    *H << g, T(0), T(0), T(1);
-    return Vec<T, 2>(g * x[0] + b, x[1]);
-  }
-};
+using Sensor = testing::PositionVelocitySensor<T>;
 
 template <typename T>
 struct ToySystem {

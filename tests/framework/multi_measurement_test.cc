@@ -19,43 +19,24 @@
 #include "framework/availability.h"
 #include "framework/nis_sink.h"
 #include "framework/prediction_error_cost.h"
+#include "tests/framework/constant_velocity_toy.h"
 #include "framework/prediction_error_problem.h"
 
 namespace pemcal {
 namespace {
 
+using testing::CvProcess;
+constexpr double kQ = testing::kToyQ;
+
 // theta = (g, b, c, log r_a, log r_v, log r_b): y_a = (g p + b, v) + e_a,
 // e_a ~ N(0, diag(r_a^2, r_v^2)); y_b = p + c v + e_b, e_b ~ N(0, r_b^2).
 constexpr int kParams = 6;
 constexpr double kDt = 0.01;
-constexpr double kQ = 0.5;  // acceleration noise intensity
 const double kTruth[kParams] = {1.05, 0.2, 0.3, std::log(0.05), std::log(0.1), std::log(0.02)};
 
-// x = (p, v): a constant velocity driven by white acceleration noise.
+// x = (p, v), constant velocity (tests/framework/constant_velocity_toy.h); sensor A.
 template <typename T>
-struct CvProcess {
-  using Scalar = T;
-  using State = Vec<T, 2>;
-  static constexpr int kTangentDim = 2;
-  static constexpr int kInputDim = 1;
-  State Propagate(const State& x, const Vec<double, 1>& /*u*/, double dt, Mat<T, 2, 2>* F,
-                  Mat<T, 2, 2>* Q) const {
-    *F << T(1), T(dt), T(0), T(1);
-    *Q << T(kQ * dt * dt * dt / 3), T(kQ * dt * dt / 2), T(kQ * dt * dt / 2), T(kQ * dt);
-    return State(x[0] + x[1] * dt, x[1]);
-  }
-  State Retract(const State& x, const Vec<T, 2>& dx) const { return x + dx; }
-};
-
-template <typename T>
-struct SensorA {
-  static constexpr int kMeasDim = 2;
-  T g, b;
-  Vec<T, 2> Predict(const Vec<T, 2>& x, Mat<T, 2, 2>* H) const {
-    *H << g, T(0), T(0), T(1);
-    return Vec<T, 2>(g * x[0] + b, x[1]);
-  }
-};
+using SensorA = testing::PositionVelocitySensor<T>;
 template <typename T>
 struct SensorB {
   static constexpr int kMeasDim = 1;
