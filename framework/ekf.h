@@ -123,7 +123,7 @@ struct JacobianColumns<Measurement, N, std::void_t<decltype(Measurement::kJacobi
 // Flattening every Jet width would multiply compile time for widths no
 // calibration uses; the wide ones keep ordinary inlining.
 template <typename T>
-inline constexpr bool kFlatten = JetTraits<T>::kLanes <= 24;
+inline constexpr bool kFlatten = JetTraits<T>::kLanes <= 16;
 
 }  // namespace ekf_internal
 
