@@ -206,9 +206,12 @@ class PredictionErrorCost {
       ErrorStateEkf<Process> ekf(system.process, def_->ekf_options());
       ekf.Reset(x0, P0);
       const SampleRange r = def_->Part(p);
+      // Samples before this one belong to a run already found too short to
+      // batch (any run starting inside it ends where it ends): no new scan.
+      int unbatched_until = r.begin;
       for (int k = r.begin; k < r.end;) {
         if constexpr (kBatchesHeldRuns<T, Sink>) {
-          if (def_->ekf_options().rest_batching) {
+          if (def_->ekf_options().rest_batching && k >= unbatched_until) {
             const int end = std::min(def_->HeldRunEnd(k), r.end);
             const int batch_begin = k + std::max(0, def_->ekf_options().rest_batching_prefix);
             if (end - batch_begin >= 2) {
@@ -223,6 +226,7 @@ class PredictionErrorCost {
               if (k < r.end) ekf.Predict(def_->Input(k - 1), def_->Period(k - 1));
               continue;
             }
+            unbatched_until = end;
           }
         }
         const bool updated = std::apply(
