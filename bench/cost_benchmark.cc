@@ -9,8 +9,8 @@
 //   BM_Cost             one EKF pass in double, cost only
 //   BM_Gradient         cost + gradient, forward autodiff (ceres::Jet)
 //   BM_GradientFisher   cost + gradient + Fisher information (FisherSink)
-//   BM_GradientFisherTwoThreads  the same with the Fisher sink on a second
-//                       thread (framework/pipelined_sink.h); wall time
+//   BM_GradientFisherTwoThreads  the same with the passes on two threads
+//                       (framework/lockstep_gram.h); wall time
 //   BM_NumericGradient  cost + central-difference gradient (1 + 2n passes)
 //
 // Arguments: samples (N) and params (free parameters). Counters:
@@ -184,11 +184,11 @@ void Sizes(benchmark::internal::Benchmark* b) {
   });
 }
 
-BENCHMARK(BM_Cost)->Apply(Sizes);
-BENCHMARK(BM_Gradient)->Apply(Sizes);
-BENCHMARK(BM_GradientFisher)->Apply(Sizes);
+BENCHMARK(BM_Cost)->Apply(Sizes)->UseRealTime();
+BENCHMARK(BM_Gradient)->Apply(Sizes)->UseRealTime();
+BENCHMARK(BM_GradientFisher)->Apply(Sizes)->UseRealTime();
 BENCHMARK(BM_GradientFisherTwoThreads)->Apply(Sizes)->UseRealTime();
-BENCHMARK(BM_NumericGradient)->Apply(Sizes);
+BENCHMARK(BM_NumericGradient)->Apply(Sizes)->UseRealTime();
 
 }  // namespace
 }  // namespace pemcal

@@ -12,6 +12,7 @@ add_library(pemcal_framework
   block_table.cc
   robust.cc
   ekf.cc
+  lockstep_gram.cc
   availability.cc
 )
 add_library(pemcal::framework ALIAS pemcal_framework)

@@ -5,20 +5,22 @@
 // optimizer world. Cost is any type with
 //   template <typename T, class Sink> bool Evaluate(const T* theta, T* V, Sink&) const;
 //   int NumParameters() const;
-//   static constexpr int kMeasurementDim;   // size of the filter's innovations
 // (PredictionErrorCost<Definition> is one). One dual-number pass gives V, its
 // gradient and, through FisherSink, the Fisher information; another with
 // ScoreSink gives the outer product of the per-sample scores.
 //
-// Lane width: compile time, chosen per call as the smallest of
-// {6, 12, 16, 24, 36, 48} that holds the free parameters; unused lanes stay
-// zero. One filter pass carries all derivatives, which is cheaper than
-// re-running the filter per stride of a narrower width. The steps follow the
-// configurations people free: 12 (D, b_a), 15 (+ b_g), 21 (+ b_g, G), 33
-// (+ the noise blocks), so that few lanes are spent on nothing.
+// Lanes: the free parameters are split into chunks of at most 16 lanes
+// (PlanLanes, framework/lockstep_gram.h), one dual-number pass per chunk,
+// because a pass costs a constant plus a part linear in its lanes only up to
+// that width (beyond it, several times more per lane). The passes run side
+// by side, on as many threads as SetThreads allows, and their lanes meet in
+// the Fisher and score sums sample by sample (framework/lockstep_gram.h).
+// Every output is the same bits for any split and thread count. The chunk
+// width is compile time, one of {6, 12, 16}.
 #ifndef PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -30,14 +32,16 @@
 #include "framework/fisher_sink.h"
 #include "framework/objective.h"
 #include "framework/parameter_layout.h"
-#include "framework/pipelined_sink.h"
+#include "framework/lockstep_gram.h"
 #include "framework/prediction_error_cost.h"
 #include "framework/score_sink.h"
 
 namespace pemcal {
 
-/// Largest number of free parameters the autodiff objective supports.
-inline constexpr int kMaxAutoDiffParameters = 48;
+/// Largest number of free parameters the autodiff objective takes: six
+/// passes of 16 lanes. The largest model configuration (accelerometer,
+/// gyroscope and magnetometer with every block free) has 52.
+inline constexpr int kMaxAutoDiffParameters = 96;
 
 template <class Cost>
 class AutoDiffObjective : public Objective {
@@ -77,8 +81,9 @@ class AutoDiffObjective : public Objective {
     }
     Eigen::VectorXd g;
     Eigen::MatrixXd F;
-    const bool ok = WithLaneWidth([&](auto width) {
-      return EvaluateLanes<decltype(width)::value>(theta, cost, &g, fisher ? &F : nullptr);
+    const LanePlan plan = PlanLanes(NumParameters(), threads_);
+    const bool ok = WithLaneWidth(plan, [&](auto width) {
+      return EvaluateLanes<decltype(width)::value>(theta, plan, cost, &g, fisher ? &F : nullptr);
     });
     if (!ok) return false;
     if (gradient) *gradient = g;
@@ -97,52 +102,41 @@ class AutoDiffObjective : public Objective {
   /// Evaluate is neither used nor changed.
   bool ScoreOuterProduct(const Eigen::VectorXd& x, Eigen::MatrixXd* J) const override {
     const Eigen::VectorXd theta = layout_.Expand(x);
-    return WithLaneWidth([&](auto width) {
-      return ScoreLanes<decltype(width)::value>(theta, J);
+    const LanePlan plan = PlanLanes(NumParameters(), threads_);
+    return WithLaneWidth(plan, [&](auto width) {
+      return ScoreLanes<decltype(width)::value>(theta, plan, J);
     });
   }
 
   void ForgetCache() const override { memo_valid_ = false; }
 
-  /// With 2 or more threads and at least kPipelineMinLanes lanes, the
-  /// Fisher and score sinks run on a second thread beside the filter
-  /// (framework/pipelined_sink.h); the results are the same bits.
-  void SetThreads(int threads) override { threads_ = threads; }
-
-  /// Below 24 lanes the sinks cost less than copying the innovations to the
-  /// second thread (bench/cost_benchmark, BM_GradientFisherTwoThreads: 1.10
-  /// -> 1.26 us per sample at 12 parameters, 5.0 -> 3.2 us at 21).
-  static constexpr int kPipelineMinLanes = 24;
+  /// Passes on up to `threads` threads at once (see the file comment); the
+  /// results are the same bits for any thread count.
+  void SetThreads(int threads) override { threads_ = std::max(1, threads); }
 
  private:
-  bool Pipelined(int lanes) const { return threads_ > 1 && lanes >= kPipelineMinLanes; }
-
-  // Calls f(std::integral_constant<int, N>()) with the smallest lane width N
-  // (see the file comment) that holds the free parameters and returns its result (false
-  // beyond kMaxAutoDiffParameters, which the constructor already refuses).
-  // f is instantiated once per width; PEMCAL_EXTERN_AUTODIFF (below) lists
-  // the same widths for explicit instantiation.
+  // Calls f(std::integral_constant<int, N>()) with the plan's lane width N
+  // and returns its result. f is instantiated once per width;
+  // PEMCAL_EXTERN_AUTODIFF (below) lists the same widths for explicit
+  // instantiation.
   template <class F>
-  bool WithLaneWidth(F&& f) const {
-    const int n = NumParameters();
-    if (n <= 6) return f(std::integral_constant<int, 6>());
-    if (n <= 12) return f(std::integral_constant<int, 12>());
-    if (n <= 16) return f(std::integral_constant<int, 16>());
-    if (n <= 24) return f(std::integral_constant<int, 24>());
-    if (n <= 36) return f(std::integral_constant<int, 36>());
-    if (n <= kMaxAutoDiffParameters) {
-      return f(std::integral_constant<int, kMaxAutoDiffParameters>());
+  static bool WithLaneWidth(const LanePlan& plan, F&& f) {
+    switch (plan.width) {
+      case 6: return f(std::integral_constant<int, 6>());
+      case 12: return f(std::integral_constant<int, 12>());
+      case 16: return f(std::integral_constant<int, 16>());
+      default: return false;
     }
-    return false;
   }
 
-  // theta as dual numbers with lane j seeded on the j-th free parameter.
+  // theta as dual numbers with lane j seeded on free parameter first + j,
+  // j < count.
   template <int N>
-  std::vector<Dual<N>> SeedLanes(const Eigen::VectorXd& theta) const {
+  std::vector<Dual<N>> SeedLanes(const Eigen::VectorXd& theta, int first, int count) const {
     using J = Dual<N>;
     std::vector<J> th(theta.size());
     for (int i = 0; i < theta.size(); ++i) th[i] = J(theta[i]);
-    for (int j = 0; j < NumParameters(); ++j) th[free_[j]].v[j] = 1.0;
+    for (int j = 0; j < count; ++j) th[free_[first + j]].v[j] = 1.0;
     return th;
   }
 
@@ -150,10 +144,10 @@ class AutoDiffObjective : public Objective {
   // a model can instantiate each width in a translation unit of its own:
   // PEMCAL_AUTODIFF_LANES).
   template <int N>
-  bool EvaluateLanes(const Eigen::VectorXd& theta, double* cost, Eigen::VectorXd* gradient,
-                     Eigen::MatrixXd* fisher) const;
+  bool EvaluateLanes(const Eigen::VectorXd& theta, const LanePlan& plan, double* cost,
+                     Eigen::VectorXd* gradient, Eigen::MatrixXd* fisher) const;
   template <int N>
-  bool ScoreLanes(const Eigen::VectorXd& theta, Eigen::MatrixXd* J) const;
+  bool ScoreLanes(const Eigen::VectorXd& theta, const LanePlan& plan, Eigen::MatrixXd* J) const;
 
   std::shared_ptr<const Cost> cost_;
   ParameterLayout layout_;
@@ -168,45 +162,52 @@ class AutoDiffObjective : public Objective {
 
 template <class Cost>
 template <int N>
-bool AutoDiffObjective<Cost>::EvaluateLanes(const Eigen::VectorXd& theta, double* cost,
-                                            Eigen::VectorXd* gradient,
+bool AutoDiffObjective<Cost>::EvaluateLanes(const Eigen::VectorXd& theta, const LanePlan& plan,
+                                            double* cost, Eigen::VectorXd* gradient,
                                             Eigen::MatrixXd* fisher) const {
-  using J = Dual<N>;
   const int n = NumParameters();
-  std::vector<J> th = SeedLanes<N>(theta);
-  J V;
-  bool ok;
-  if (fisher) {
-    FisherSink<N> sink;
-    {
-      PipelinedSink<FisherSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
-      ok = cost_->Evaluate(th.data(), &V, pipe);
-    }  // the pipeline has passed on every innovation and stopped here
-    *fisher = sink.fisher().topLeftCorner(n, n);
-  } else {
+  // Every pass computes the same value of V; each writes its own lanes of
+  // the gradient (disjoint entries, so the workers never share one).
+  double value = 0.0;
+  Eigen::VectorXd g(n);
+  auto pass = [&](int c, auto& sink) {
+    std::vector<Dual<N>> th = SeedLanes<N>(theta, plan.first[c], plan.count[c]);
+    Dual<N> V;
+    if (!cost_->Evaluate(th.data(), &V, sink)) return false;
+    if (c == 0) value = V.a;
+    g.segment(plan.first[c], plan.count[c]) = V.v.head(plan.count[c]);
+    return true;
+  };
+  // Without the Fisher information no lanes meet: the gram has no columns.
+  LockstepGram gram(fisher ? n : 0, plan.chunks(), threads_);
+  const bool ok = gram.Run(plan.first, plan.count, [&](int c, LockstepGram::Writer* out) {
+    if (fisher) {
+      FisherSink<N> sink(out);
+      return pass(c, sink);
+    }
     NullSink sink;
-    ok = cost_->Evaluate(th.data(), &V, sink);
-  }
+    return pass(c, sink);
+  });
   if (!ok) return false;
-  *cost = V.a;
-  if (gradient) *gradient = V.v.head(n);
+  *cost = value;
+  if (gradient) *gradient = std::move(g);
+  if (fisher) *fisher = gram.Sum();
   return true;
 }
 
 template <class Cost>
 template <int N>
-bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, Eigen::MatrixXd* J) const {
-  const int n = NumParameters();
-  std::vector<Dual<N>> th = SeedLanes<N>(theta);
-  Dual<N> V;
-  ScoreSink<N> sink;
-  bool ok;
-  {
-    PipelinedSink<ScoreSink<N>, Dual<N>, Cost::kMeasurementDim> pipe(&sink, Pipelined(N));
-    ok = cost_->Evaluate(th.data(), &V, pipe);
-  }
+bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, const LanePlan& plan,
+                                         Eigen::MatrixXd* J) const {
+  LockstepGram gram(NumParameters(), plan.chunks(), threads_);
+  const bool ok = gram.Run(plan.first, plan.count, [&](int c, LockstepGram::Writer* out) {
+    std::vector<Dual<N>> th = SeedLanes<N>(theta, plan.first[c], plan.count[c]);
+    Dual<N> V;
+    ScoreSink<N> sink(out);
+    return cost_->Evaluate(th.data(), &V, sink);
+  });
   if (!ok) return false;
-  *J = sink.outer_product().topLeftCorner(n, n);
+  *J = gram.Sum();
   return true;
 }
 
@@ -219,20 +220,18 @@ bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, Eigen::Ma
 // at global scope, and the model's .cc files instantiate, one or more widths
 // each,
 //   PEMCAL_AUTODIFF_CLASS(MyCost)        // in exactly one of them
-//   PEMCAL_AUTODIFF_LANES(MyCost, 12, )  // every width of WithLaneWidth
+//   PEMCAL_AUTODIFF_LANES(MyCost, 12, )  // every width of WithLaneWidth: 6, 12, 16
 #define PEMCAL_AUTODIFF_LANES(Cost, N, prefix)                                           \
   prefix template bool pemcal::AutoDiffObjective<Cost>::EvaluateLanes<N>(                \
-      const Eigen::VectorXd&, double*, Eigen::VectorXd*, Eigen::MatrixXd*) const;        \
-  prefix template bool pemcal::AutoDiffObjective<Cost>::ScoreLanes<N>(const Eigen::VectorXd&, \
-                                                                     Eigen::MatrixXd*) const;
+      const Eigen::VectorXd&, const pemcal::LanePlan&, double*, Eigen::VectorXd*,        \
+      Eigen::MatrixXd*) const;                                                           \
+  prefix template bool pemcal::AutoDiffObjective<Cost>::ScoreLanes<N>(                   \
+      const Eigen::VectorXd&, const pemcal::LanePlan&, Eigen::MatrixXd*) const;
 #define PEMCAL_AUTODIFF_CLASS(Cost) template class pemcal::AutoDiffObjective<Cost>;
 #define PEMCAL_EXTERN_AUTODIFF(Cost)                    \
   extern template class pemcal::AutoDiffObjective<Cost>; \
   PEMCAL_AUTODIFF_LANES(Cost, 6, extern)                 \
   PEMCAL_AUTODIFF_LANES(Cost, 12, extern)                \
-  PEMCAL_AUTODIFF_LANES(Cost, 16, extern)                \
-  PEMCAL_AUTODIFF_LANES(Cost, 24, extern)                \
-  PEMCAL_AUTODIFF_LANES(Cost, 36, extern)                \
-  PEMCAL_AUTODIFF_LANES(Cost, 48, extern)
+  PEMCAL_AUTODIFF_LANES(Cost, 16, extern)
 
 #endif  // PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_

@@ -9,8 +9,9 @@
 //
 // Speed: L^-1 is formed once per sample, and the whitening is a few M x M
 // by M x N products over all lanes at once (one row per entry of e or S)
-// instead of one lane at a time. The rows of several samples are buffered and folded into the sum by
-// one fixed-size product (framework/buffered_gram.h).
+// instead of one lane at a time. The rows go to a window of
+// framework/lockstep_gram.h, which folds many samples into the sum at once
+// and joins the lanes of several passes.
 #ifndef PEMCAL_FRAMEWORK_FISHER_SINK_H_
 #define PEMCAL_FRAMEWORK_FISHER_SINK_H_
 
@@ -18,8 +19,8 @@
 
 #include "framework/dual.h"
 
-#include "framework/buffered_gram.h"
 #include "framework/ekf.h"
+#include "framework/lockstep_gram.h"
 
 namespace pemcal {
 
@@ -66,13 +67,17 @@ Eigen::Matrix<double, M + M*(M + 1) / 2, N> FisherRows(const Innovation<Dual<N>,
   return G;
 }
 
+/// Writes the rows of every innovation of a pass, this pass's lanes only, to
+/// a LockstepGram window (framework/lockstep_gram.h), which sums G_t^T G_t
+/// over the lanes of every pass.
 template <int N>
 class FisherSink {
  public:
+  explicit FisherSink(LockstepGram::Writer* out) : out_(out) {}
+
   template <int M>
   PEMCAL_FLATTEN void operator()(int /*k*/, const Innovation<Dual<N>, M>& inn) {
-    constexpr int K = M + M * (M + 1) / 2;
-    gram_.template NextRows<K>() = FisherRows<N, M>(inn);
+    Write(FisherRows<N, M>(inn), 1.0);
   }
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) count the same way.
   template <int M>
@@ -85,15 +90,19 @@ class FisherSink {
   /// parameters, so only the 1/2 tr(S^-1 dS_i S^-1 dS_j) rows, count times.
   template <int M>
   PEMCAL_FLATTEN void HeldScatter(int /*k*/, int count, const Innovation<Dual<N>, M>& noise) {
-    constexpr int K = M + M * (M + 1) / 2;
-    gram_.template NextRows<K>() = std::sqrt(static_cast<double>(count)) * FisherRows<N, M>(noise);
+    Write(FisherRows<N, M>(noise), std::sqrt(static_cast<double>(count)));
   }
 
-  const Eigen::Matrix<double, N, N>& fisher() const { return gram_.sum(); }
-
  private:
-  // 8 samples of a 3-axis measurement (9 rows each).
-  BufferedGram<N, 72> gram_;
+  template <int K>
+  void Write(const Eigen::Matrix<double, K, N>& G, double scale) {
+    double* out = out_->Next(K);
+    for (int c = 0; c < out_->count(); ++c) {
+      for (int r = 0; r < K; ++r) out[c * LockstepGram::Writer::stride() + r] = scale * G(r, c);
+    }
+  }
+
+  LockstepGram::Writer* out_;
 };
 
 }  // namespace pemcal

@@ -76,7 +76,8 @@ Quat<T> ExpQuat(const Vec3<T>& phi) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  const T theta2 = phi.squaredNorm();
+  // Written out: the same order of operations for every scalar type.
+  const T theta2 = phi[0] * phi[0] + (phi[1] * phi[1] + phi[2] * phi[2]);
   if (ValueOf(theta2) < 1e-16) {
     // cos(t/2) = 1 - t^2/8 + ..., sin(t/2)/t = 1/2 - t^2/48 + ...; the
     // truncation error is below 1e-33 here, and the expressions stay smooth

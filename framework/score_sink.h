@@ -16,27 +16,29 @@
 // the Fisher information. sum_t s_t is the gradient of V (kept as a check).
 // O(1) memory.
 //
-// Speed: as in FisherSink, the score rows of several samples are buffered and
-// folded into J by one fixed-size product (framework/buffered_gram.h).
+// Speed: as in FisherSink, the score rows go to a window of
+// framework/lockstep_gram.h, which folds many samples into J at once.
 #ifndef PEMCAL_FRAMEWORK_SCORE_SINK_H_
 #define PEMCAL_FRAMEWORK_SCORE_SINK_H_
 
 #include "framework/dual.h"
 
-#include "framework/buffered_gram.h"
 #include "framework/ekf.h"
+#include "framework/lockstep_gram.h"
 
 namespace pemcal {
 
 template <int N>
 class ScoreSink {
  public:
-  ScoreSink() { score_sum_.setZero(); }
+  /// The rows go to `out` (this pass's lanes of a LockstepGram).
+  explicit ScoreSink(LockstepGram::Writer* out) : out_(out) { score_sum_.setZero(); }
 
   template <int M>
   void operator()(int /*k*/, const Innovation<Dual<N>, M>& inn) {
     const Eigen::Matrix<double, 1, N> s = 0.5 * (inn.mahalanobis2.v + inn.log_det_S.v).transpose();
-    gram_.template NextRows<1>() = s;
+    double* row = out_->Next(1);
+    for (int c = 0; c < out_->count(); ++c) row[c * LockstepGram::Writer::stride()] = s[c];
     score_sum_ += s;
   }
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) are terms
@@ -46,14 +48,11 @@ class ScoreSink {
     (*this)(k, inn);
   }
 
-  /// J = sum_t s_t s_t^T over every innovation seen so far.
-  const Eigen::Matrix<double, N, N>& outer_product() const { return gram_.sum(); }
-  /// sum_t s_t: the gradient of the cost over the same terms.
+  /// sum_t s_t over this pass's lanes: the gradient of the cost over the same terms.
   const Eigen::Matrix<double, 1, N>& score_sum() const { return score_sum_; }
 
  private:
-  // One row per sample; 32 rows keep the buffer small at the widest Jet.
-  BufferedGram<N, 32> gram_;
+  LockstepGram::Writer* out_;
   Eigen::Matrix<double, 1, N> score_sum_;
 };
 

@@ -1,5 +1,5 @@
 add_library(pemcal_accgyro accgyro_plugin.cc accgyro_simulator.cc
-  accgyro_lanes_6_12.cc accgyro_lanes_16_24.cc accgyro_lanes_36_48.cc)
+  accgyro_lanes_6_12.cc accgyro_lanes_16.cc)
 add_library(pemcal::accgyro ALIAS pemcal_accgyro)
 pemcal_target_defaults(pemcal_accgyro)
 target_link_libraries(pemcal_accgyro PUBLIC pemcal_imu)

@@ -61,35 +61,28 @@ class GyroIntegration {
 
   State Propagate(const State& q, const Vec3<double>& y_gyro, double dt, Mat3<T>* F,
                   Mat3<T>* Q) const {
+    // Each shortcut below computes the values of the general path with the
+    // same operations in the same order, so that a pass whose lanes do not
+    // reach b_g, G or Sigma_g (one chunk of several,
+    // framework/lockstep_gram.h) computes the same bits as one whose lanes
+    // do (test: LockstepGram.AutoDiffOutputsAreTheSameBitsForAnySplitAndThreadCount).
     State q_next;
     if (bias_is_constant_) {
-      // b_g is not differentiated (fixed, or plain double): the increment
-      // Exp(dt (y_g - b_g)) is a constant, computed in double and applied
-      // with Jet-by-double products.
-      const Vec3<double> phi = gain_inverse_value_ * (y_gyro - bias_value_) * dt;
-      q_next = Normalized<T>(QuatProduct(q, ExpQuat<double>(phi)));
+      // b_g and G are not differentiated (fixed, or plain double): the
+      // increment Exp(dt G^-1 (y_g - b_g)) is a constant, computed in
+      // double and applied with dual-by-double products.
+      q_next = Normalized<T>(
+          QuatProduct(q, ExpQuat<double>(Increment(gain_inverse_value_, y_gyro, bias_value_, dt))));
     } else {
-      const Vec3<T> omega = gain_inverse_ * (y_gyro.cast<T>() - gyro_bias_);
-      q_next = Normalized<T>(QuatProduct(q, ExpQuat<T>(omega * dt)));
+      q_next = Normalized<T>(QuatProduct(q, ExpQuat<T>(Increment(gain_inverse_, y_gyro, gyro_bias_, dt))));
     }
     const Mat3<T> R = RotationMatrix<T>(q_next);
     F->setIdentity();
     if (noise_is_constant_) {
-      // Q = R (dt^2 Sigma_g) R^T: R Sigma by Jet-by-double products, then
-      // only the lower triangle of the symmetric result.
-      const Mat3<double> sigma = (dt * dt) * noise_value_;
-      Mat3<T> RS;
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) RS(i, j) = Dot3(R.row(i), sigma.col(j));
-      }
-      for (int j = 0; j < 3; ++j) {
-        for (int i = j; i < 3; ++i) {
-          (*Q)(i, j) = Dot3(RS.row(i), R.row(j));
-          (*Q)(j, i) = (*Q)(i, j);
-        }
-      }
+      // Q = R (dt^2 Sigma_g) R^T with dual-by-double products.
+      RotatedNoise(R, Mat3<double>((dt * dt) * noise_value_), Q);
     } else {
-      *Q = (T(dt * dt) * R) * gyro_noise_cov_ * R.transpose();
+      RotatedNoise(R, Mat3<T>(T(dt * dt) * gyro_noise_cov_), Q);
     }
     return q_next;
   }
@@ -100,6 +93,32 @@ class GyroIntegration {
   }
 
  private:
+  // dt G^-1 (y_g - b_g), written out (the same order for every scalar).
+  template <typename S>
+  static Vec3<S> Increment(const Mat3<S>& gain_inverse, const Vec3<double>& y_gyro,
+                           const Vec3<S>& bias, double dt) {
+    Vec3<S> rate_error;
+    for (int i = 0; i < 3; ++i) rate_error[i] = y_gyro[i] - bias[i];
+    Vec3<S> phi;
+    for (int i = 0; i < 3; ++i) phi[i] = Dot3(gain_inverse.row(i), rate_error) * dt;
+    return phi;
+  }
+
+  // Q = R sigma R^T: R sigma, then the lower triangle of the symmetric result.
+  template <typename S>
+  static void RotatedNoise(const Mat3<T>& R, const Mat3<S>& sigma, Mat3<T>* Q) {
+    Mat3<T> RS;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) RS(i, j) = Dot3(R.row(i), sigma.col(j));
+    }
+    for (int j = 0; j < 3; ++j) {
+      for (int i = j; i < 3; ++i) {
+        (*Q)(i, j) = Dot3(RS.row(i), R.row(j));
+        (*Q)(j, i) = (*Q)(i, j);
+      }
+    }
+  }
+
   Vec3<T> gyro_bias_;
   Mat3<T> gain_inverse_;
   Mat3<T> gyro_noise_cov_;  ///< covariance of the rate error G^-1 v

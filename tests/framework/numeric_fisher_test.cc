@@ -37,8 +37,7 @@ bool Fill(const Vec<T, M>& e, const Mat<T, M, M>& S, Innovation<T, M>* inn) {
 // S = diag(1 + b^2, 2, e^c) + 0.1, and a 1-D term e = z_k - a c with S = e^b.
 // sign_of_S flips the 1-D variance to make S negative (refused).
 struct MixedCost {
-  // The size the autodiff objective pipelines; the 1-D terms take the
-  // pipeline's other-size path (framework/pipelined_sink.h).
+  // The size of the filter's innovations; the 1-D terms are of another size.
   static constexpr int kMeasurementDim = 3;
   double sign_of_S = 1.0;
   int NumParameters() const { return 3; }

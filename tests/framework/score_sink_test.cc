@@ -25,32 +25,38 @@ namespace {
 // innovation carries; filter and auxiliary terms count alike.
 TEST(ScoreSink, SumsOuterProductsOfHalfTheDerivativeLanes) {
   using Dx = Dual<2>;
-  ScoreSink<2> sink;
+  LockstepGram gram(2, 1, 1);
+  Eigen::RowVector2d score_sum = Eigen::RowVector2d::Zero();
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
-  // More samples than the row buffer holds, so that it is folded in mid-way.
-  for (int k = 0; k < 75; ++k) {
-    Innovation<Dx, 1> inn;
-    inn.e[0] = Dx(0.3, 0);  // not read: the lanes of e and S enter through
-    inn.S(0, 0) = Dx(2.0);  // mahalanobis2 and log_det_S
-    inn.L(0, 0) = Dx(std::sqrt(2.0));
-    inn.mahalanobis2 = Dx(0.045);
-    inn.mahalanobis2.v << std::sin(k), 0.5 * k;
-    inn.log_det_S = Dx(std::log(2.0));
-    inn.log_det_S.v << 1.0, -std::cos(k);
-    const Eigen::Vector2d s(0.5 * (std::sin(k) + 1.0), 0.5 * (0.5 * k - std::cos(k)));
-    sum += s;
-    outer += s * s.transpose();
-    if (k % 2 == 0) {
-      sink(k, inn);
-    } else {
-      sink.Auxiliary(k, inn);
+  // More samples than a window holds, so that windows are folded mid-way.
+  ASSERT_TRUE(gram.Run({0}, {2}, [&](int, LockstepGram::Writer* out) {
+    ScoreSink<2> sink(out);
+    for (int k = 0; k < 2 * LockstepGram::kWindowRows + 75; ++k) {
+      Innovation<Dx, 1> inn;
+      inn.e[0] = Dx(0.3, 0);  // not read: the lanes of e and S enter through
+      inn.S(0, 0) = Dx(2.0);  // mahalanobis2 and log_det_S
+      inn.L(0, 0) = Dx(std::sqrt(2.0));
+      inn.mahalanobis2 = Dx(0.045);
+      inn.mahalanobis2.v << std::sin(k), 0.5 * k;
+      inn.log_det_S = Dx(std::log(2.0));
+      inn.log_det_S.v << 1.0, -std::cos(k);
+      const Eigen::Vector2d s(0.5 * (std::sin(k) + 1.0), 0.5 * (0.5 * k - std::cos(k)));
+      sum += s;
+      outer += s * s.transpose();
+      if (k % 2 == 0) {
+        sink(k, inn);
+      } else {
+        sink.Auxiliary(k, inn);
+      }
     }
-  }
-  EXPECT_LT((sink.outer_product() - outer).cwiseAbs().maxCoeff(), 1e-12 * outer.norm());
-  EXPECT_LT((sink.score_sum().transpose() - sum).norm(), 1e-12 * sum.norm());
-  // Asking twice does not fold the buffer in twice.
-  EXPECT_LT((sink.outer_product() - outer).cwiseAbs().maxCoeff(), 1e-12 * outer.norm());
+    score_sum = sink.score_sum();
+    return true;
+  }));
+  EXPECT_LT((gram.Sum() - outer).cwiseAbs().maxCoeff(), 1e-12 * outer.norm());
+  EXPECT_LT((score_sum.transpose() - sum).norm(), 1e-12 * sum.norm());
+  // Asking twice gives the same sum.
+  EXPECT_TRUE(gram.Sum() == gram.Sum());
 }
 
 // Each term l_t = 1/2 (mahalanobis2 + log_det_S) of one double pass, split

@@ -1,0 +1,182 @@
+#include "framework/lockstep_gram.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <memory>
+#include <thread>
+
+#include <Eigen/Core>
+
+namespace pemcal {
+
+LanePlan PlanLanes(int num_parameters, int threads) {
+  const int n = std::max(1, num_parameters);
+  int chunks = (n + 15) / 16;
+  // With t threads, a multiple of t passes of at least 6 lanes each: the
+  // passes move in step, so a thread with one pass more than another would
+  // leave a core idle every window (bench/cost_benchmark: 33 parameters on
+  // two threads, 3 passes 40 ms, 4 passes see README).
+  const int t = std::min(std::max(1, threads), n / 6);
+  if (t >= 2) chunks = (chunks + t - 1) / t * t;
+  const int per = (n + chunks - 1) / chunks;
+  LanePlan plan;
+  plan.width = per <= 6 ? 6 : per <= 12 ? 12 : 16;
+  const int base = n / chunks, extra = n % chunks;
+  int at = 0;
+  for (int c = 0; c < chunks; ++c) {
+    const int count = base + (c < extra ? 1 : 0);
+    plan.first.push_back(at);
+    plan.count.push_back(num_parameters <= 0 ? 0 : count);
+    at += count;
+  }
+  return plan;
+}
+
+LockstepGram::LockstepGram(int num_parameters, int workers, int threads)
+    : p_(num_parameters),
+      workers_(std::max(1, workers)),
+      threads_(std::max(1, threads)),
+      buffers_(kBuffers, Eigen::MatrixXd(kWindowRows, std::max(0, num_parameters))),
+      sum_(Eigen::MatrixXd::Zero(std::max(0, num_parameters), std::max(0, num_parameters))),
+      free_permits_(threads_),
+      closed_(kBuffers, 0),
+      rows_(kBuffers, 0) {}
+
+LockstepGram::Writer::Writer(LockstepGram* gram, int worker, int first, int count)
+    : gram_(gram), worker_(worker), first_(first), count_(count) {}
+
+double* LockstepGram::Writer::Next(int rows) {
+  if (!dead_ && row_ + rows > kWindowRows && !gram_->CloseWindow(this, false)) dead_ = true;
+  if (dead_ || rows > kWindowRows) {
+    dead_ = true;
+    scratch_.resize(static_cast<size_t>(kWindowRows) * std::max(1, count_));
+    return scratch_.data();
+  }
+  double* at = gram_->buffers_[window_ % kBuffers].data() +
+               static_cast<std::ptrdiff_t>(first_) * kWindowRows + row_;
+  row_ += rows;
+  return at;
+}
+
+void LockstepGram::Acquire(std::unique_lock<std::mutex>& lock, Writer* writer) {
+  changed_.wait(lock, [&] { return aborted_ || free_permits_ > 0; });
+  if (aborted_) return;
+  --free_permits_;
+  writer->holding_ = true;
+}
+
+void LockstepGram::Release(Writer* writer) {
+  if (!writer->holding_) return;
+  writer->holding_ = false;
+  ++free_permits_;
+  changed_.notify_all();
+}
+
+void LockstepGram::Abort() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  aborted_ = true;
+  changed_.notify_all();
+}
+
+bool LockstepGram::CloseWindow(Writer* writer, bool last) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (aborted_) return false;
+  const int window = writer->window_;
+  const int b = window % kBuffers;
+  if (closed_[b] == 0) {
+    rows_[b] = writer->row_;
+  } else if (rows_[b] != writer->row_) {
+    // The passes did not produce the same events: nothing sound to fold.
+    aborted_ = true;
+    changed_.notify_all();
+    return false;
+  }
+  if (++closed_[b] == workers_) {
+    // The last worker to close a window folds it, after the windows before it.
+    changed_.wait(lock, [&] { return aborted_ || folded_ == window; });
+    if (aborted_) return false;
+    lock.unlock();
+    Fold(b, rows_[b]);
+    lock.lock();
+    closed_[b] = 0;
+    ++folded_;
+    changed_.notify_all();
+  }
+  if (last) {
+    Release(writer);
+    return true;
+  }
+  ++writer->window_;
+  writer->row_ = 0;
+  // The buffer of the next window is free once the window it held is
+  // folded. A worker keeps its permit while it can go on (fewer hand-overs:
+  // each costs a context switch) and gives it to the others while it waits.
+  auto buffer_free = [&] { return aborted_ || folded_ > writer->window_ - kBuffers; };
+  if (!buffer_free()) {
+    Release(writer);
+    changed_.wait(lock, buffer_free);
+    Acquire(lock, writer);
+  }
+  return !aborted_;
+}
+
+void LockstepGram::Fold(int buffer, int rows) {
+  if (rows == 0 || p_ == 0) return;
+  // sum += B^T B on the lower triangle (a symmetric rank-k update; the
+  // same blocking for the same sizes, hence the same bits every time).
+  sum_.selfadjointView<Eigen::Lower>().rankUpdate(buffers_[buffer].topRows(rows).transpose());
+}
+
+bool LockstepGram::Run(const std::vector<int>& first, const std::vector<int>& count,
+                       const std::function<bool(int, Writer*)>& body) {
+  std::vector<std::unique_ptr<Writer>> writers;
+  for (int c = 0; c < workers_; ++c) {
+    writers.emplace_back(new Writer(this, c, first.at(c), count.at(c)));
+  }
+  std::vector<std::exception_ptr> errors(workers_);
+  std::vector<char> ok(workers_, 0);
+  auto work = [&](int c) {
+    Writer* w = writers[c].get();
+    try {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        Acquire(lock, w);
+      }
+      bool good = body(c, w) && !w->dead_;
+      if (good) {
+        good = CloseWindow(w, true);
+      } else {
+        Abort();
+      }
+      ok[c] = good;
+    } catch (...) {
+      errors[c] = std::current_exception();
+      Abort();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    Release(w);
+  };
+  std::vector<std::thread> threads;
+  try {
+    for (int c = 1; c < workers_; ++c) threads.emplace_back(work, c);
+  } catch (...) {
+    // No thread for a worker: the others would wait for it forever.
+    Abort();
+    for (std::thread& t : threads) t.join();
+    throw;
+  }
+  work(0);
+  for (std::thread& t : threads) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  return !aborted_ && std::all_of(ok.begin(), ok.end(), [](char g) { return g != 0; });
+}
+
+Eigen::MatrixXd LockstepGram::Sum() const {
+  Eigen::MatrixXd full = sum_;
+  full.triangularView<Eigen::StrictlyUpper>() = sum_.transpose();
+  return full;
+}
+
+}  // namespace pemcal
