@@ -16,7 +16,8 @@
 //   BM_Calibrate_OneHour_1kHz_FourBlocks  the same hour with D, b_a, b_g and G
 //                               free (21 parameters), also opt-in.
 //
-// Logs and configs are written once into a temporary folder (not timed) and
+// Argument: threads (1 or 2, `--threads`); wall time. Logs and configs are
+// written once into a temporary folder (not timed) and
 // removed at exit. Counters: samples, iterations, Fisher (curvature)
 // evaluations and cost-only evaluations of the optimizer; items_per_second
 // is samples per second of the whole calibration.
@@ -134,6 +135,7 @@ void RunCalibrate(benchmark::State& state, const std::function<std::string()>& p
   }
   CalibrateRequest request;
   request.config_path = config;
+  request.threads = static_cast<int>(state.range(0));  // the benchmark's argument
   int samples = 0;
   Summary summary;
   for (auto _ : state) {
@@ -180,6 +182,8 @@ void BM_Calibrate_Sim21s_100Hz(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_Calibrate_Sim21s_100Hz)
+    ->ArgName("threads")->Arg(1)->Arg(2)
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("min", Fastest);
 
@@ -190,6 +194,8 @@ void BM_Calibrate_RealLog(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_Calibrate_RealLog)
+    ->ArgName("threads")->Arg(1)->Arg(2)
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("min", Fastest);
 
@@ -229,10 +235,14 @@ bool LongRunRequested(int argc, char** argv) {
 int main(int argc, char** argv) {
   if (pemcal::LongRunRequested(argc, argv)) {
     benchmark::RegisterBenchmark("BM_Calibrate_OneHour_1kHz", pemcal::BM_Calibrate_OneHour_1kHz)
+        ->ArgName("threads")->Arg(1)->Arg(2)
+        ->UseRealTime()
         ->Iterations(1)
         ->Unit(benchmark::kSecond);
     benchmark::RegisterBenchmark("BM_Calibrate_OneHour_1kHz_FourBlocks",
                                  pemcal::BM_Calibrate_OneHour_1kHz_FourBlocks)
+        ->ArgName("threads")->Arg(1)->Arg(2)
+        ->UseRealTime()
         ->Iterations(1)
         ->Unit(benchmark::kSecond);
   }

@@ -8,7 +8,7 @@
 // i.e. Delta is measured in (conditional) standard errors: the region is
 // unit-free, and a parameter's step is bounded by how well the data pin it.
 // The subproblem is solved exactly (eigen-decomposition of the unit-diagonal
-// Fisher matrix, at most 48 x 48, then a 1-D search for the Levenberg
+// Fisher matrix, at most 96 x 96, then a 1-D search for the Levenberg
 // multiplier that puts the step on the boundary), within the directions
 // that the data determine (scaled eigenvalue >= kIdentifiabilityThreshold;
 // the others, gauges and what the recording leaves open, are left where

@@ -6,6 +6,10 @@
 #include <sstream>
 #include <thread>
 
+#ifdef __linux__
+#include <sched.h>
+#endif
+
 #include <Eigen/Eigenvalues>
 #include <yaml-cpp/yaml.h>
 
@@ -80,6 +84,12 @@ OptimizerChoice ParseOptimizerSection(const ConfigNode& section) {
 int EffectiveThreads(std::optional<int> requested, int configured) {
   const int n = requested.value_or(configured);
   if (n > 0) return n;
+#ifdef __linux__
+  // The cores this process may run on (a container's or taskset's share),
+  // not every core of the machine.
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0) return std::max(1, CPU_COUNT(&allowed));
+#endif
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 

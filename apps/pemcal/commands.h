@@ -108,11 +108,11 @@ struct OptimizerChoice {
   /// Logs longer than 4x this many samples are first fitted on their first
   /// warm_start_samples samples; that estimate starts the full fit (0: off).
   int warm_start_samples = 100000;
-  /// optimizer.threads: threads an evaluation may use (0: one per core).
-  /// Results are the same bits for any value (framework/pipelined_sink.h).
-  /// Default 1: the second thread pays on the simulated 21-parameter
-  /// benchmark (1.5x) but not measurably on the Xsens log (README, Speed).
-  int threads = 1;
+  /// optimizer.threads: threads an evaluation may use (0: one per core
+  /// this process may run on). Results are the same bits for any value
+  /// (framework/lockstep_gram.h), so the default uses every core: the Xsens
+  /// log takes 0.23 s on two against 0.36 s on one (README, Speed).
+  int threads = 0;
 };
 
 /// The thread count to use: `requested` (--threads) when given, else the

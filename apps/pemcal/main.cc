@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   int cal_threads = 0;
   CLI::Option* cal_threads_opt = calibrate->add_option(
       "--threads", cal_threads,
-      "threads per evaluation (overrides optimizer.threads, default 1; 0: one per core); the result is the same for any")
+      "threads per evaluation (overrides optimizer.threads; default 0: one per core); the result is the same for any")
       ->check(CLI::Range(0, 1024));
 
   SimulateRequest sim;
