@@ -3,6 +3,7 @@ add_library(pemcal_app
   pemcal/compare.cc
   pemcal/simulate.cc
   pemcal/apply.cc
+  pemcal/export.cc
   pemcal/data_options.cc
   pemcal/result_yaml.cc
 )

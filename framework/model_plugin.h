@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -142,6 +143,21 @@ class ModelPlugin {
   /// How Apply turns raw samples into calibrated ones, for the result's
   /// header ("accelerometer: D^-1 (y_a - b_a); ..."); empty: not said.
   virtual std::string CalibratedOutput() const { return ""; }
+
+  // --- Exporters (`pemcal export`) ---
+  /// The file formats of other tools a result of this model can be written
+  /// in ("kalibr", ...), each with a one-line description; empty: none.
+  virtual std::vector<std::pair<std::string, std::string>> ExportFormats() const { return {}; }
+  /// The files of one of ExportFormats() for a whole result file (`result`:
+  /// its root), as (suffix, text): the suffix is appended to the output path
+  /// (empty for a one-file format). Missing or unusable keys are reported to
+  /// the node and thrown (ConfigNode::ThrowIfErrors), or thrown as Error.
+  virtual std::vector<std::pair<std::string, std::string>> Export(
+      const ConfigNode& result, const std::string& format) const {
+    static_cast<void>(result);
+    static_cast<void>(format);
+    return {};
+  }
 
   // --- Automatic model selection (model.free: auto) ---
   /// The plan of a configuration; disabled unless it asks for selection.

@@ -33,6 +33,7 @@ std::string ListText() {
     out += "  " + name + ": " + Models().Description(name) + "\n";
     for (const auto& block : Models().Create(name)->BlockNames()) out += "    - " + block + "\n";
   }
+  out += "export formats:\n" + ExportFormatsText();
   out += "optimizers:\n";
   for (const auto& name : Optimizers().Names()) {
     out += "  " + name + ": " + Optimizers().Description(name) + "\n";

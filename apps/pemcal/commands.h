@@ -82,6 +82,14 @@ struct ApplyRequest {
 };
 void ApplyCommand(const ApplyRequest& request);
 
+struct ExportRequest {
+  std::string result_path, format, output_path;
+};
+/// Writes the result in another tool's format (ModelPlugin::Export).
+void ExportCommand(const ExportRequest& request);
+/// "  name (model): description" per format of every model, for --help and `list`.
+std::string ExportFormatsText();
+
 /// Text of `pemcal list`.
 std::string ListText();
 

@@ -57,6 +57,14 @@ int main(int argc, char** argv) {
   apply_cmd->add_option("--data", apply.data_path, "log CSV (SI units)")->required();
   apply_cmd->add_option("--output", apply.output_path, "calibrated CSV to write")->required();
 
+  ExportRequest exp;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export", "Write a result in another tool's format (kalibr, openvins, imu_tk, imucal)");
+  export_cmd->add_option("result", exp.result_path, "result YAML of `pemcal calibrate`")
+      ->required();
+  export_cmd->add_option("--format", exp.format, "kalibr | openvins | imu_tk | imucal")->required();
+  export_cmd->add_option("--output", exp.output_path, "file to write")->required();
+
   CompareRequest cmp;
   std::string cmp_data, cmp_prefix;
   CLI::App* compare = app.add_subcommand(
@@ -96,6 +104,8 @@ int main(int argc, char** argv) {
       SimulateCommand(sim, &std::cerr);
     } else if (apply_cmd->parsed()) {
       ApplyCommand(apply);
+    } else if (export_cmd->parsed()) {
+      ExportCommand(exp);
     } else if (compare->parsed()) {
       if (!cmp_data.empty()) cmp.data_path = cmp_data;
       if (!cmp_prefix.empty()) cmp.output_prefix = cmp_prefix;

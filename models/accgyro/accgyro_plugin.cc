@@ -13,6 +13,7 @@
 #include "framework/robust_weight_sink.h"
 #include "models/accgyro/accgyro_simulator.h"
 #include "models/imu/imu_apply.h"
+#include "models/imu/imu_export.h"
 #include "models/imu/imu_rests.h"
 #include "models/imu/sphere_fit.h"
 
@@ -250,6 +251,14 @@ class AccGyroPlugin : public ModelPlugin {
 
   std::vector<std::string> BlockNames() const override {
     return kTable.ListText();
+  }
+
+  std::vector<std::pair<std::string, std::string>> ExportFormats() const override {
+    return imu::ImuExportFormats();
+  }
+  std::vector<std::pair<std::string, std::string>> Export(const ConfigNode& result,
+                                                          const std::string& format) const override {
+    return imu::ExportImu(imu::ReadImuCalibration(result), format);
   }
 
   std::string CalibratedOutput() const override {

@@ -101,7 +101,7 @@ TEST_F(CliTest, BackendLibrariesAreLoadedOnlyWhenChosen) {
 TEST_F(CliTest, HelpAndList) {
   const CommandRun help = Pemcal("--help");
   EXPECT_EQ(help.status, 0);
-  for (const char* cmd : {"calibrate", "simulate", "apply", "list"}) {
+  for (const char* cmd : {"calibrate", "simulate", "apply", "export", "list"}) {
     EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
   }
   EXPECT_EQ(Pemcal("calibrate --help").status, 0);
@@ -164,6 +164,38 @@ TEST_F(CliTest, SimulateCalibrateApplyEndToEnd) {
   for (int i = 0; i < 3; ++i) b[i] = result["parameters"]["accelerometer"]["bias"][i].as<double>();
   const Eigen::Vector3d expected = Dm.inverse() * (Eigen::Vector3d(y[1], y[2], y[3]) - b);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(z[1 + i], expected[i], 1e-9);
+}
+
+// export: the files of a format, and a bad format or result refused with
+// status 2, the option or key named, and nothing written or overwritten.
+TEST_F(CliTest, ExportWritesEachFormatAndRefusesBadRequests) {
+  const std::string config = Write("exp.yaml", SimConfig());
+  ASSERT_EQ(Pemcal("simulate " + config + " --output " + dir_ + "/sim.csv").status, 0);
+  ASSERT_EQ(Pemcal("calibrate " + config).status, 0);
+  const std::string result = dir_ + "/result.yaml";
+  for (const char* format : {"kalibr", "openvins", "imucal"}) {
+    const CommandRun r = Pemcal("export " + result + " --format " + format + " --output " + dir_ +
+                                "/out_" + format);
+    EXPECT_EQ(r.status, 0) << format << ": " << r.err;
+    EXPECT_TRUE(std::filesystem::exists(dir_ + "/out_" + format)) << format;
+  }
+  const CommandRun tk = Pemcal("export " + result + " --format imu_tk --output " + dir_ + "/xsens");
+  EXPECT_EQ(tk.status, 0) << tk.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/xsens_acc.calib"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/xsens_gyro.calib"));
+
+  const std::string kept = Write("kept.yaml", "existing: true\n");
+  const CommandRun bad = Pemcal("export " + result + " --format ros --output " + kept);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--format"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("kalibr, openvins, imu_tk, imucal"), std::string::npos) << bad.err;
+  EXPECT_EQ(Read(kept), "existing: true\n");
+  const std::string broken = Write("broken.yaml", "pemcal_result: 1\nmodel: accgyro\n");
+  const CommandRun missing = Pemcal("export " + broken + " --format kalibr --output " + kept);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("parameters"), std::string::npos) << missing.err;
+  EXPECT_EQ(Read(kept), "existing: true\n");
+  EXPECT_NE(Pemcal("list").out.find("openvins"), std::string::npos);
 }
 
 TEST_F(CliTest, TypoInConfigIsNamedAndNoResultIsWritten) {
