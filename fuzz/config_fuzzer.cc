@@ -10,7 +10,9 @@
 //   2. as `pemcal simulate` reads one (apps/pemcal/simulate.cc): model and
 //      simulation (the plugin's ParseSimulation);
 //   3. as `pemcal apply` reads a result file (apps/pemcal/apply.cc): the
-//      plugin's Apply on a two-sample log.
+//      plugin's Apply on a two-sample log;
+//   4. as `pemcal export` reads one: every export format of its model, to
+//      text.
 // No file is read or written, no optimizer runs, and the only simulation is
 // the set-up log, made once.
 //
@@ -130,6 +132,18 @@ void ReadAsResult(const std::string& text) {
   if (out.size() != log.size()) Finding("Apply changed the number of samples");
 }
 
+// 4. as `pemcal export` reads a result (apps/pemcal/export.cc): every format
+// of the model, to text only.
+void ReadAsExport(const std::string& text) {
+  const ConfigNode result = ConfigNode::LoadString(text, kSource);
+  const auto plugin = pemcal::ResultModel(result);
+  for (const auto& [format, description] : plugin->ExportFormats()) {
+    for (const auto& [suffix, file] : plugin->Export(result, format)) {
+      if (file.empty()) Finding("export " + format + " gave an empty file");
+    }
+  }
+}
+
 template <class F>
 void Expecting(const char* pass, F read, const std::string& text) {
   try {
@@ -149,5 +163,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Expecting("calibrate", ReadAsCalibrate, text);
   Expecting("simulate", ReadAsSimulate, text);
   Expecting("result", ReadAsResult, text);
+  Expecting("export", ReadAsExport, text);
   return 0;
 }

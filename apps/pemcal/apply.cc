@@ -4,8 +4,7 @@
 
 namespace pemcal {
 
-void ApplyCommand(const ApplyRequest& request) {
-  const ConfigNode result = ConfigNode::LoadFile(request.result_path);
+std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result) {
   if (result.GetInt("pemcal_result", 0, 0, 1000) != 1) {
     result.AddError("pemcal_result", "expected a pemcal result file of schema version 1");
   }
@@ -14,7 +13,12 @@ void ApplyCommand(const ApplyRequest& request) {
     result.AddError("model", Models().UnknownMessage(model_name));
   }
   result.ThrowIfErrors();
-  const auto plugin = Models().Create(model_name);
+  return Models().Create(model_name);
+}
+
+void ApplyCommand(const ApplyRequest& request) {
+  const ConfigNode result = ConfigNode::LoadFile(request.result_path);
+  const auto plugin = ResultModel(result);
   const ConfigNode parameters = result.Section("parameters");
   if (!parameters.IsDefined()) result.AddError("parameters", "missing");
   result.ThrowIfErrors();

@@ -82,6 +82,10 @@ struct ApplyRequest {
 };
 void ApplyCommand(const ApplyRequest& request);
 
+/// The model plugin of a result file (its root): checks `pemcal_result: 1`
+/// and a known `model`, throwing Error naming the key otherwise.
+std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result);
+
 struct ExportRequest {
   std::string result_path, format, output_path;
 };

@@ -11,15 +11,8 @@ namespace pemcal {
 
 void ExportCommand(const ExportRequest& request) {
   const ConfigNode result = ConfigNode::LoadFile(request.result_path);
-  if (result.GetInt("pemcal_result", 0, 0, 1000) != 1) {
-    result.AddError("pemcal_result", "expected a pemcal result file of schema version 1");
-  }
+  const auto plugin = ResultModel(result);
   const std::string model_name = result.GetString("model", "");
-  if (!Models().Has(model_name)) {
-    result.AddError("model", Models().UnknownMessage(model_name));
-  }
-  result.ThrowIfErrors();
-  const auto plugin = Models().Create(model_name);
   std::string known;
   bool found = false;
   for (const auto& [name, description] : plugin->ExportFormats()) {

@@ -16,6 +16,7 @@ namespace {
 
 // Every number with 17 significant digits: read back, it is the same double.
 std::string Num(double x) {
+  if (x == 0.0) x = 0.0;  // no "-0" in the files
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%.17g", x);
   return buf;
