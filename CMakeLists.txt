@@ -5,6 +5,7 @@ project(pemcal VERSION 0.1.0 LANGUAGES CXX)
 
 option(PEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PEMCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(PEMCAL_BUILD_PYTHON "Build the Python module when pybind11 is found" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -41,6 +42,11 @@ if(PEMCAL_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+# After the tests: the module registers its pytest suite with ctest.
+if(PEMCAL_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(PEMCAL_BUILD_BENCHMARKS)

@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make libeigen3-dev libceres-dev libnlopt-cxx-dev libyaml-cpp-dev
-          libgtest-dev libbenchmark-dev libcli11-dev)
+          libgtest-dev libbenchmark-dev libcli11-dev
+          pybind11-dev python3-dev python3-numpy python3-pytest)
 if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
 $sudo apt-get update
 DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${packages[@]}"

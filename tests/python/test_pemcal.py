@@ -1,0 +1,93 @@
+"""The Python module against the program's own behaviour: a simulated log is
+calibrated to within a few standard errors of its truth, from a file config
+and from a dict config with the log as arrays (the same estimate both ways),
+apply() is D^-1 (y - b), and bad input raises pemcal.Error with the key or
+file named, as the program's messages do."""
+
+import os
+
+import numpy as np
+import pytest
+
+import pemcal
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+SIM_CONFIG = {
+    "data": {"path": "unused.csv"},
+    "model": {"name": "accgyro", "gravity": 9.81},
+    "simulation": {
+        "seed": 4,
+        "initial_orientation_deg": [10, -20, 0],
+        "truth": {"accelerometer": {
+            "gain_misalignment": [[1.03, 0.01, -0.02], [0.0, 0.97, 0.03], [0.01, 0.0, 1.01]],
+            "bias": [0.1, -0.2, 0.15]}},
+    },
+    "optimizer": {"name": "gauss_newton"},
+}
+
+
+@pytest.fixture(scope="module")
+def simulated():
+    return pemcal.simulate(SIM_CONFIG, seed=4)
+
+
+def test_simulate_returns_arrays_and_truth(simulated):
+    log, truth = simulated
+    n = log["t"].shape[0]
+    assert n == 1600  # the default profile at 100 Hz
+    assert log["acc"].shape == (n, 3) and log["gyro"].shape == (n, 3)
+    assert truth["parameters"]["accelerometer"]["bias"] == [0.1, -0.2, 0.15]
+
+
+def test_calibrate_dict_config_and_array_log_recover_the_truth(simulated, tmp_path):
+    log, truth = simulated
+    config = dict(SIM_CONFIG, output={"path": str(tmp_path / "result.yaml")})
+    result = pemcal.calibrate(config, log=log, threads=1)
+    assert result["status"] == "converged"
+    assert result["samples"] == 1600
+    D = np.array(result["parameters"]["accelerometer"]["gain_misalignment"])
+    se = np.array(result["standard_errors"]["accelerometer"]["gain_misalignment"])
+    D_true = np.array(truth["parameters"]["accelerometer"]["gain_misalignment"])
+    assert np.all(np.abs(D - D_true) < 5 * se)  # every entry within 5 standard errors
+    # The same log from a file and the same config from a file: the same estimate.
+    csv = tmp_path / "sim.csv"
+    np.savetxt(csv, np.column_stack([log["t"], log["acc"], log["gyro"]]), fmt="%.17g",
+               delimiter=",", header="t,ax,ay,az,gx,gy,gz", comments="")
+    cfg = tmp_path / "exp.yaml"
+    cfg.write_text("data:\n  path: sim.csv\nmodel:\n  name: accgyro\n  gravity: 9.81\n"
+                   "optimizer:\n  name: gauss_newton\noutput:\n  path: result2.yaml\n")
+    again = pemcal.calibrate(str(cfg), threads=2)
+    assert again["parameters"] == result["parameters"]
+    assert os.path.exists(tmp_path / "result2.yaml")  # the config's output, as the program writes it
+
+
+def test_apply_is_the_inverse_affine_map(simulated, tmp_path):
+    log, _ = simulated
+    config = dict(SIM_CONFIG, output={"path": str(tmp_path / "result.yaml")})
+    result = pemcal.calibrate(config, log=log)
+    cal = pemcal.apply(result, log)
+    D = np.array(result["parameters"]["accelerometer"]["gain_misalignment"])
+    b = np.array(result["parameters"]["accelerometer"]["bias"])
+    expected = np.linalg.solve(D, (log["acc"] - b).T).T
+    np.testing.assert_allclose(cal["acc"], expected, rtol=1e-12, atol=1e-12)
+    # The result file gives the same samples as the dict.
+    from_file = pemcal.apply(str(tmp_path / "result.yaml"), log)
+    np.testing.assert_allclose(from_file["acc"], cal["acc"], rtol=1e-15, atol=0)
+
+
+def test_load_log_reads_the_bundled_example():
+    log = pemcal.load_log(os.path.join(ROOT, "data", "mikoff_mpu9150", "imu0.csv"))
+    assert log["acc"].shape[1] == 3 and log["acc"].shape[0] == log["t"].shape[0] > 10000
+    assert abs(np.median(np.linalg.norm(log["acc"], axis=1)) - 9.8) < 0.5  # m/s^2
+
+
+def test_errors_raise_pemcal_error_with_the_program_message(tmp_path):
+    bad = dict(SIM_CONFIG, model={"name": "accgyro", "gravty": 9.81})  # a typo
+    with pytest.raises(pemcal.Error, match="gravty"):
+        pemcal.calibrate(bad, log={"t": [0.0, 0.01], "acc": [[0, 0, 9.8]] * 2, "gyro": [[0, 0, 0]] * 2})
+    with pytest.raises(pemcal.Error, match="no_such_file.csv"):
+        pemcal.load_log(str(tmp_path / "no_such_file.csv"))
+    with pytest.raises(pemcal.Error, match="'gyro'"):
+        pemcal.apply({"pemcal_result": 1}, {"t": [0.0], "acc": [[0, 0, 9.8]]})
+    assert issubclass(pemcal.Error, ValueError)
