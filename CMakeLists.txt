@@ -57,3 +57,5 @@ endif()
 if(PEMCAL_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+include(cmake/pemcal_install.cmake)

@@ -27,6 +27,16 @@ std::string ProgramFolder() {
   return slash == std::string::npos ? "" : path.substr(0, slash);
 }
 
+// The folder of the object this code was linked into: the program, or the
+// Python module (python/), which is not the running program.
+std::string ThisObjectFolder() {
+  Dl_info info;
+  if (dladdr(reinterpret_cast<void*>(&ProgramFolder), &info) == 0 || !info.dli_fname) return "";
+  const std::string path = info.dli_fname;
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? "" : path.substr(0, slash);
+}
+
 const BackendEntry* Load(const std::string& name) {
   const std::string file = "libpemcal_" + name + ".so";
   const std::string symbol = "pemcal_backend_" + name;
@@ -35,6 +45,11 @@ const BackendEntry* Load(const std::string& name) {
   if (!folder.empty()) {
     candidates.push_back(folder + "/" + file);
     candidates.push_back(folder + "/../lib/pemcal/" + file);
+  }
+  // An installed Python module: PREFIX/lib/python3/dist-packages/pemcal/.
+  const std::string object = ThisObjectFolder();
+  if (!object.empty() && object != folder) {
+    candidates.push_back(object + "/../../../pemcal/" + file);
   }
   if (std::string(PEMCAL_BACKEND_BUILD_DIR) != "") {
     candidates.push_back(std::string(PEMCAL_BACKEND_BUILD_DIR) + "/" + file);
