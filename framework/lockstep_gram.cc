@@ -12,10 +12,12 @@ namespace pemcal {
 LanePlan PlanLanes(int num_parameters, int threads) {
   const int n = std::max(1, num_parameters);
   int chunks = (n + 15) / 16;
-  // With t threads, a multiple of t passes of at least 6 lanes each: the
-  // passes move in step, so a thread with one pass more than another would
-  // leave a core idle every window (bench/cost_benchmark: 33 parameters on
-  // two threads, 3 passes 40 ms, 4 passes see README).
+  // With t threads, a multiple of t passes of at least 6 lanes each, so that
+  // every thread has a pass of its own (bench/cost_benchmark,
+  // BM_GradientFisherTwoThreads: 12 parameters, one pass of 12 lanes 13.8 ms
+  // per 10^4 samples, two of 6 on two threads 9.4 ms; at 33 parameters three
+  // or four passes on two threads measured the same within the machine's
+  // drift, 40-42 ms).
   const int t = std::min(std::max(1, threads), n / 6);
   if (t >= 2) chunks = (chunks + t - 1) / t * t;
   const int per = (n + chunks - 1) / chunks;
@@ -35,15 +37,14 @@ LanePlan PlanLanes(int num_parameters, int threads) {
 LockstepGram::LockstepGram(int num_parameters, int workers, int threads)
     : p_(num_parameters),
       workers_(std::max(1, workers)),
-      threads_(std::max(1, threads)),
       buffers_(kBuffers, Eigen::MatrixXd(kWindowRows, std::max(0, num_parameters))),
       sum_(Eigen::MatrixXd::Zero(std::max(0, num_parameters), std::max(0, num_parameters))),
-      free_permits_(threads_),
+      free_permits_(std::max(1, threads)),
       closed_(kBuffers, 0),
       rows_(kBuffers, 0) {}
 
-LockstepGram::Writer::Writer(LockstepGram* gram, int worker, int first, int count)
-    : gram_(gram), worker_(worker), first_(first), count_(count) {}
+LockstepGram::Writer::Writer(LockstepGram* gram, int first, int count)
+    : gram_(gram), first_(first), count_(count) {}
 
 double* LockstepGram::Writer::Next(int rows) {
   if (!dead_ && row_ + rows > kWindowRows && !gram_->CloseWindow(this, false)) dead_ = true;
@@ -131,7 +132,7 @@ bool LockstepGram::Run(const std::vector<int>& first, const std::vector<int>& co
                        const std::function<bool(int, Writer*)>& body) {
   std::vector<std::unique_ptr<Writer>> writers;
   for (int c = 0; c < workers_; ++c) {
-    writers.emplace_back(new Writer(this, c, first.at(c), count.at(c)));
+    writers.emplace_back(new Writer(this, first.at(c), count.at(c)));
   }
   std::vector<std::exception_ptr> errors(workers_);
   std::vector<char> ok(workers_, 0);

@@ -79,9 +79,9 @@ class LockstepGram {
 
    private:
     friend class LockstepGram;
-    Writer(LockstepGram* gram, int worker, int first, int count);
+    Writer(LockstepGram* gram, int first, int count);
     LockstepGram* gram_;
-    int worker_, first_, count_;
+    int first_, count_;
     int window_ = 0, row_ = 0;
     bool holding_ = false;  // holds a permit (guarded by the gram's mutex)
     bool dead_ = false;     // aborted: rows go to scratch_
@@ -108,7 +108,7 @@ class LockstepGram {
   void Abort();
   void Fold(int buffer, int rows);
 
-  int p_, workers_, threads_;
+  int p_, workers_;
   friend class Writer;
   std::vector<Eigen::MatrixXd> buffers_;  // kWindowRows x p each
   Eigen::MatrixXd sum_;                   // lower triangle

@@ -115,20 +115,14 @@ void ReadAsSimulate(const std::string& text) {
 
 void ReadAsResult(const std::string& text) {
   const ConfigNode result = ConfigNode::LoadString(text, kSource);
-  if (result.GetInt("pemcal_result", 0, 0, 1000) != 1) result.AddError("pemcal_result", "not 1");
-  const std::string name = result.GetString("model", "");
-  if (!pemcal::Models().Has(name)) result.AddError("model", "unknown");
-  result.ThrowIfErrors();
-  const ConfigNode parameters = result.Section("parameters");
-  if (!parameters.IsDefined()) result.AddError("parameters", "missing");
-  result.ThrowIfErrors();
+  const auto plugin = pemcal::ResultModel(result);
   pemcal::Sequence log;
   log.source = "fuzz_log.csv";
   log.t = {0.0, 0.01};
   log.acc = {Eigen::Vector3d(0.1, 0.2, 9.8), Eigen::Vector3d(0.1, 0.2, 9.8)};
   log.gyro = {Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(0.01, 0.02, 0.03)};
   log.SplitParts(5.0);
-  const pemcal::Sequence out = pemcal::Models().Create(name)->Apply(parameters, log);
+  const pemcal::Sequence out = plugin->Apply(result.Section("parameters"), log);
   if (out.size() != log.size()) Finding("Apply changed the number of samples");
 }
 

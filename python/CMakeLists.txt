@@ -16,7 +16,6 @@ endif()
 # NO_EXTRAS: no link-time optimisation (a long link for a thin wrapper).
 pybind11_add_module(pemcal_python MODULE NO_EXTRAS pemcal_module.cc)
 target_link_libraries(pemcal_python PRIVATE pemcal_app)
-target_include_directories(pemcal_python PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(pemcal_python PROPERTIES OUTPUT_NAME _pemcal
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/pemcal)
 configure_file(pemcal/__init__.py ${PROJECT_BINARY_DIR}/python/pemcal/__init__.py COPYONLY)

@@ -100,8 +100,6 @@ py::dict PyApply(const std::string& result_path, const std::string& data_path) {
   const ConfigNode result = ConfigNode::LoadFile(result_path);
   const auto plugin = ResultModel(result);
   const ConfigNode parameters = result.Section("parameters");
-  if (!parameters.IsDefined()) result.AddError("parameters", "missing");
-  result.ThrowIfErrors();
   LoadOptions load;  // SI units, as `pemcal apply` reads a log
   return LogToPython(plugin->Apply(parameters, LoadSequence(data_path, load)));
 }

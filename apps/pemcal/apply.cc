@@ -12,6 +12,7 @@ std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result) {
   if (!Models().Has(model_name)) {
     result.AddError("model", Models().UnknownMessage(model_name));
   }
+  if (!result.Section("parameters").IsDefined()) result.AddError("parameters", "missing");
   result.ThrowIfErrors();
   return Models().Create(model_name);
 }
@@ -20,8 +21,6 @@ void ApplyCommand(const ApplyRequest& request) {
   const ConfigNode result = ConfigNode::LoadFile(request.result_path);
   const auto plugin = ResultModel(result);
   const ConfigNode parameters = result.Section("parameters");
-  if (!parameters.IsDefined()) result.AddError("parameters", "missing");
-  result.ThrowIfErrors();
   CheckWritable(request.output_path);
   CheckNotAnInput(request.output_path, "the calibrated log",
                   {request.result_path, request.data_path});

@@ -82,8 +82,9 @@ struct ApplyRequest {
 };
 void ApplyCommand(const ApplyRequest& request);
 
-/// The model plugin of a result file (its root): checks `pemcal_result: 1`
-/// and a known `model`, throwing Error naming the key otherwise.
+/// The model plugin of a result file (its root): checks `pemcal_result: 1`,
+/// a known `model` and a `parameters` section, throwing Error naming the
+/// key otherwise.
 std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result);
 
 struct ExportRequest {
@@ -91,7 +92,7 @@ struct ExportRequest {
 };
 /// Writes the result in another tool's format (ModelPlugin::Export).
 void ExportCommand(const ExportRequest& request);
-/// "  name (model): description" per format of every model, for --help and `list`.
+/// "  name (model): description" per format of every model, for `pemcal list`.
 std::string ExportFormatsText();
 
 /// Text of `pemcal list`.

@@ -37,20 +37,34 @@ std::string BlockRows(const Eigen::Matrix3d& M, const std::string& indent) {
   return out;
 }
 
-// The root mean square of the per-axis standard deviations: sqrt(tr / 3).
-double RmsSigma(const Eigen::Matrix3d& Sigma) { return std::sqrt(Sigma.trace() / 3.0); }
+// A continuous noise density from a per-sample covariance: the root mean
+// square of the per-axis standard deviations, sqrt(tr / 3), over sqrt(rate).
+double NoiseDensity(const Eigen::Matrix3d& Sigma, double rate_hz) {
+  return std::sqrt(Sigma.trace() / 3.0) / std::sqrt(rate_hz);
+}
 
-Eigen::Matrix3d CheckedInverse(const Eigen::Matrix3d& M, const ConfigNode& node,
-                               const std::string& key) {
+// "a b c": one row as imu_tk's files hold it.
+std::string SpacedRow(const Eigen::RowVector3d& r) {
+  return Num(r[0]) + " " + Num(r[1]) + " " + Num(r[2]) + "\n";
+}
+
+// Refuses a gain matrix that is singular or mirrors the axes.
+void CheckGain(const Eigen::Matrix3d& M, const ConfigNode& node, const std::string& key) {
   if (!(M.determinant() > 0.0)) {
     throw Error(node.Where(key) + ": the matrix has a determinant of " + Num(M.determinant()) +
                 "; expected a positive one (a gain matrix that keeps the axes' handedness)");
   }
-  return InverseOrThrow(M, node.Where(key));
+  InverseOrThrow(M, node.Where(key));
+}
+
+// Refuses a noise covariance the densities cannot come from.
+void CheckNoise(const Eigen::Matrix3d& Sigma, const ConfigNode& node) {
+  if (!(Sigma.trace() > 0.0) || !std::isfinite(Sigma.trace())) {
+    throw Error(node.Where("noise_covariance") + ": expected a covariance with a positive trace");
+  }
 }
 
 std::string Kalibr(const ImuCalibration& c) {
-  const double root_rate = std::sqrt(c.sample_rate_hz);
   std::string out;
   out += "# Kalibr IMU configuration written by `pemcal export` from " + c.source + ".\n";
   out += "# Noise densities: the per-sample standard deviation / sqrt(update_rate), from the\n";
@@ -60,9 +74,9 @@ std::string Kalibr(const ImuCalibration& c) {
   out += "# Allan-variance analysis of a long rest before using this file.\n";
   out += "rostopic: /imu0\n";
   out += "update_rate: " + Num(c.sample_rate_hz) + "  # Hz\n";
-  out += "accelerometer_noise_density: " + Num(RmsSigma(c.Sigma_a) / root_rate) +
+  out += "accelerometer_noise_density: " + Num(NoiseDensity(c.Sigma_a, c.sample_rate_hz)) +
          "  # m/s^2/sqrt(Hz)\n";
-  out += "gyroscope_noise_density: " + Num(RmsSigma(c.Sigma_g) / root_rate) +
+  out += "gyroscope_noise_density: " + Num(NoiseDensity(c.Sigma_g, c.sample_rate_hz)) +
          "  # rad/s/sqrt(Hz)\n";
   return out;
 }
@@ -71,7 +85,6 @@ std::string OpenVins(const ImuCalibration& c) {
   Eigen::Matrix3d Q_a, U_a, Q_g, U_g;
   RotationTimesUpper(c.D.inverse(), &Q_a, &U_a);
   RotationTimesUpper(c.G.inverse(), &Q_g, &U_g);
-  const double root_rate = std::sqrt(c.sample_rate_hz);
   std::string out = "%YAML:1.0\n";
   out += "# OpenVINS IMU chain written by `pemcal export` from " + c.source + ".\n";
   out += "# Intrinsics, model rpng: a = R_IMUtoACC^T Ta^-1 (a_m - b_a),\n";
@@ -85,8 +98,8 @@ std::string OpenVins(const ImuCalibration& c) {
   out += "  T_i_b:\n";
   out += "    - [1.0, 0.0, 0.0, 0.0]\n    - [0.0, 1.0, 0.0, 0.0]\n"
          "    - [0.0, 0.0, 1.0, 0.0]\n    - [0.0, 0.0, 0.0, 1.0]\n";
-  out += "  accelerometer_noise_density: " + Num(RmsSigma(c.Sigma_a) / root_rate) + "\n";
-  out += "  gyroscope_noise_density: " + Num(RmsSigma(c.Sigma_g) / root_rate) + "\n";
+  out += "  accelerometer_noise_density: " + Num(NoiseDensity(c.Sigma_a, c.sample_rate_hz)) + "\n";
+  out += "  gyroscope_noise_density: " + Num(NoiseDensity(c.Sigma_g, c.sample_rate_hz)) + "\n";
   out += "  model: \"rpng\"\n";
   out += "  rostopic: /imu0\n";
   out += "  time_offset: 0.0\n";
@@ -106,9 +119,9 @@ std::string ImuTkTriad(const Eigen::Matrix3d& M, const Eigen::Vector3d& bias) {
   Eigen::Matrix3d T = M * K.inverse();
   T.diagonal().setOnes();  // exactly 1, as imu_tk's misalignment matrix has it
   std::string out;
-  for (int i = 0; i < 3; ++i) out += Num(T(i, 0)) + " " + Num(T(i, 1)) + " " + Num(T(i, 2)) + "\n";
+  for (int i = 0; i < 3; ++i) out += SpacedRow(T.row(i));
   out += "\n";
-  for (int i = 0; i < 3; ++i) out += Num(K(i, 0)) + " " + Num(K(i, 1)) + " " + Num(K(i, 2)) + "\n";
+  for (int i = 0; i < 3; ++i) out += SpacedRow(K.row(i));
   out += "\n";
   for (int i = 0; i < 3; ++i) out += Num(bias[i]) + "\n";
   out += "\n";
@@ -200,14 +213,10 @@ ImuCalibration ReadImuCalibration(const ConfigNode& result) {
   if (!result.Has("sample_rate_hz")) result.AddError("sample_rate_hz", "missing; expected Hz > 0");
   c.sample_rate_hz = result.GetDouble("sample_rate_hz", 100.0, 1e-9, 1e9);
   result.ThrowIfErrors();
-  CheckedInverse(c.D, acc, "gain_misalignment");
-  CheckedInverse(c.G, gyro, "gain_misalignment");
-  for (const auto& [node, Sigma] : {std::pair<const ConfigNode*, const Eigen::Matrix3d*>{&acc, &c.Sigma_a},
-                                    {&gyro, &c.Sigma_g}}) {
-    if (!(Sigma->trace() > 0.0) || !std::isfinite(Sigma->trace())) {
-      throw Error(node->Where("noise_covariance") + ": expected a covariance with a positive trace");
-    }
-  }
+  CheckGain(c.D, acc, "gain_misalignment");
+  CheckGain(c.G, gyro, "gain_misalignment");
+  CheckNoise(c.Sigma_a, acc);
+  CheckNoise(c.Sigma_g, gyro);
   // Named in comments of the exported files: one line, whatever the path.
   c.source = result.source();
   for (char& ch : c.source) {

@@ -44,9 +44,9 @@ def _write_dict(mapping, folder, name, absolute_paths):
     if absolute_paths:
         mapping = json.loads(json.dumps(mapping, default=_json_default))
         for section, key in _PATH_KEYS:
-            value = mapping.get(section, {}).get(key) if isinstance(mapping.get(section), dict) else None
-            if isinstance(value, str) and not os.path.isabs(value):
-                mapping[section][key] = os.path.abspath(value)
+            values = mapping.get(section)
+            if isinstance(values, dict) and isinstance(values.get(key), str):
+                values[key] = os.path.abspath(values[key])  # unchanged when absolute
     path = os.path.join(folder, name)
     with open(path, "w", encoding="utf-8") as f:
         json.dump(mapping, f, default=_json_default)
