@@ -6,6 +6,7 @@ project(pemcal VERSION 0.1.0 LANGUAGES CXX)
 option(PEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PEMCAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PEMCAL_BUILD_PYTHON "Build the Python module when pybind11 is found" ON)
+option(PEMCAL_BROWSER_TEST "Test the HTML report in headless Chromium when it is installed" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

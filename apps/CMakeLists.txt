@@ -4,6 +4,7 @@ add_library(pemcal_app
   pemcal/simulate.cc
   pemcal/apply.cc
   pemcal/export.cc
+  pemcal/report.cc
   pemcal/data_options.cc
   pemcal/result_yaml.cc
 )

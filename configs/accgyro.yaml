@@ -35,3 +35,4 @@ optimizer:
 output:
   path: ../results/accgyro_result.yaml
   calibrated_csv: ../results/accgyro_calibrated.csv   # D^-1 (y_a - b_a), y_g - b_g
+  report: ../results/accgyro_report.html               # figures, parameters, uncertainty (README, "The report")

@@ -14,6 +14,8 @@ add_library(pemcal_framework
   ekf.cc
   lockstep_gram.cc
   availability.cc
+  svg_plot.cc
+  html_report.cc
 )
 add_library(pemcal::framework ALIAS pemcal_framework)
 pemcal_target_defaults(pemcal_framework)

@@ -24,6 +24,7 @@
 #include "framework/objective.h"
 #include "framework/parameter_layout.h"
 #include "framework/registry.h"
+#include "framework/report_figure.h"
 #include "framework/sequence.h"
 
 namespace pemcal {
@@ -47,6 +48,10 @@ struct Diagnostics {
   /// autocorrelation_bound = 3 / sqrt(samples) (about 3 s.d.).
   double max_autocorrelation = 0.0;
   double autocorrelation_bound = 0.0;
+  /// NIS of every innovation, in filter order, and the log sample it
+  /// belongs to (for the report's NIS-over-time figure).
+  std::vector<int> nis_sample;
+  std::vector<double> nis;
 };
 
 enum class DerivativeMethod { kAutoDiff, kNumeric };
@@ -76,6 +81,10 @@ class CalibrationProblem {
   virtual std::string Advice(const std::vector<std::string>& /*entries*/) const {
     return "record a longer log with more varied motion";
   }
+  /// The model's own figures of the HTML report at theta (full vector), in
+  /// the order shown, before the figures every model gets (NIS over time,
+  /// cost per iteration, correlations, identifiability).
+  virtual std::vector<ReportFigure> Figures(const Eigen::VectorXd& /*theta*/) const { return {}; }
   /// What to try when the fitted model does not describe the log
   /// (framework/model_fit.h).
   virtual std::string MisfitAdvice() const {

@@ -5,8 +5,8 @@
 //
 // A Sink for PredictionErrorCost (double only): it sees the innovations of
 // an M-dimensional measurement model, ignores the auxiliary terms (rest
-// likelihoods are not innovations), and keeps the whitened innovations
-// (O(N) memory: it runs once per calibration, after the fit).
+// likelihoods are not innovations), and keeps the whitened innovations and
+// each NIS (O(N) memory: it runs once per calibration, after the fit).
 #ifndef PEMCAL_FRAMEWORK_NIS_SINK_H_
 #define PEMCAL_FRAMEWORK_NIS_SINK_H_
 
@@ -30,8 +30,10 @@ class NisSink {
 
   template <int K>
   void Auxiliary(int, const Innovation<double, K>&) {}
-  void operator()(int /*k*/, int j, const Innovation<double, M>& inn) {
+  void operator()(int k, int j, const Innovation<double, M>& inn) {
     if (j != channel_) return;
+    samples_.push_back(k);
+    nis_.push_back(inn.mahalanobis2);
     sum_ += inn.mahalanobis2;
     ++count_;
     above_ += inn.mahalanobis2 > threshold_;
@@ -49,6 +51,8 @@ class NisSink {
     d.fraction_above_999 = count_ ? static_cast<double>(above_) / count_ : 0.0;
     d.max_autocorrelation = MaxAutocorrelation();
     d.autocorrelation_bound = count_ ? 3.0 / std::sqrt(static_cast<double>(count_)) : 0.0;
+    d.nis_sample = samples_;
+    d.nis = nis_;
     return d;
   }
 
@@ -81,6 +85,8 @@ class NisSink {
   double sum_ = 0.0;
   long count_ = 0, above_ = 0;
   std::vector<Vec<double, M>> whitened_;
+  std::vector<int> samples_;
+  std::vector<double> nis_;
 };
 
 }  // namespace pemcal

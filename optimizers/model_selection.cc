@@ -22,6 +22,7 @@ struct Fit {
   double cost = std::numeric_limits<double>::quiet_NaN();
   int free = 0;
   int iterations = 0;
+  std::vector<double> costs;  ///< Summary::CostHistory
   bool converged = false;
   bool identifiable = false;
 };
@@ -67,6 +68,7 @@ Fit Minimize(Prepared p, Optimizer& optimizer, DerivativeMethod derivatives, int
   const FrozenWeightsSummary s =
       MinimizeWithFrozenWeights(*p.problem, optimizer, *p.objective, &p.x, nullptr);
   fit.iterations = s.summary.iterations;
+  fit.costs = s.summary.CostHistory();
   if (!s.summary.IsUsable()) return fit;
   fit.theta = p.problem->layout().Expand(p.x);
   fit.cost = s.summary.final_cost;
@@ -104,6 +106,7 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
   Fit kept = Minimize(Prepare(factory, plan.base, nullptr, base_start, derivatives, threads),
                       optimizer, derivatives, threads);
   result.base_cost = kept.cost;
+  result.base_costs = kept.costs;
   result.base_converged = kept.converged;
   if (!kept.converged) {
     if (log) *log << "model selection: the base model did not converge; no candidate tried\n";
@@ -152,6 +155,7 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
     step.converged = fit.converged;
     step.identifiable = fit.identifiable;
     step.iterations = fit.iterations;
+    step.costs = fit.costs;
     step.statistic = fit.converged ? 2.0 * (kept.cost - fit.cost)
                                    : std::numeric_limits<double>::quiet_NaN();
     if (step.dof <= 0) {

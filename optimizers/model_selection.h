@@ -54,6 +54,7 @@ struct SelectionStep {
   bool screened = false;
   std::string reason;         ///< why it was kept or not, one phrase
   int iterations = 0;
+  std::vector<double> costs;  ///< Summary::CostHistory of its fit (empty when screened)
 };
 
 struct SelectionResult {
@@ -64,6 +65,7 @@ struct SelectionResult {
   std::unique_ptr<CalibrationProblem> problem;
   Eigen::VectorXd x;
   double base_cost = 0.0;
+  std::vector<double> base_costs;  ///< Summary::CostHistory of the base fit
   bool base_converged = false;
   std::vector<SelectionStep> steps;
   double wall_time_s = 0.0;

@@ -96,6 +96,13 @@ struct Summary {
   }
   bool IsConverged() const { return termination == TerminationType::kConverged; }
   std::string BriefReport() const;
+  /// The cost at the start and after each recorded iteration (the result's
+  /// cost_per_iteration, the report's convergence figure).
+  std::vector<double> CostHistory() const {
+    std::vector<double> costs = {initial_cost};
+    for (const IterationRecord& r : records) costs.push_back(r.cost);
+    return costs;
+  }
 };
 
 /// The end of every backend's run: evaluates the cost, gradient and Fisher

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <ostream>
 #include <sstream>
@@ -206,6 +207,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   if (output.Has("calibrated_csv")) {
     calibrated_csv = ResolveConfigPath(request.config_path, output.GetString("calibrated_csv", ""));
   }
+  output.Accept("report");  // also when --report overrides it
+  std::string report_path = request.report_path.value_or("");
+  if (!request.report_path && output.Has("report")) {
+    report_path = ResolveConfigPath(request.config_path, output.GetString("report", ""));
+  }
   cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
   cfg.Finish();  // every configuration problem, at once, before any work
 
@@ -217,6 +223,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     CheckWritable(calibrated_csv);
     CheckNotAnInput(calibrated_csv, "the calibrated log",
                     {data_path, request.config_path, output_path});
+  }
+  if (!report_path.empty()) {
+    CheckWritable(report_path);
+    CheckNotAnInput(report_path, "the report",
+                    {data_path, request.config_path, output_path, calibrated_csv});
   }
 
   CalibrationOutcome out;
@@ -408,6 +419,38 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   result.Set("diagnostics.gradient_max_norm", out.summary.gradient_max_norm);
   result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
+  // The cost V at the start and after every iteration of each minimisation,
+  // in the order run (the report's convergence figure).
+  auto history = [&](const std::string& key, const std::vector<double>& costs) {
+    if (costs.empty()) return;
+    result.Set("cost_per_iteration." + key,
+               NamedValue{"", static_cast<int>(costs.size()), 1,
+                          Eigen::Map<const Eigen::VectorXd>(costs.data(), costs.size())});
+  };
+  if (plan.enabled) {
+    history("selection_base", out.selection.base_costs);
+    for (std::size_t i = 0; i < out.selection.steps.size(); ++i) {
+      history("selection_candidate_" + std::to_string(i + 1), out.selection.steps[i].costs);
+    }
+  }
+  history("fit", out.summary.CostHistory());
+  // What `pemcal report` needs to run the filter at this estimate again:
+  // the configuration, the free blocks and the full parameter vector.
+  result.Set("reproduce.config", request.config_path);
+  std::vector<std::string> free_blocks;
+  for (const ParameterBlock& b : layout.blocks()) {
+    if (b.free) free_blocks.push_back(b.name);
+  }
+  result.SetStrings("reproduce.free_blocks", free_blocks);
+  // At 17 significant digits (the rest of the file has 12), so that the
+  // cost there is the result's to the last bits.
+  std::vector<std::string> theta_text;
+  for (int i = 0; i < out.theta.size(); ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", out.theta[i]);
+    theta_text.push_back(buf);
+  }
+  result.SetStrings("reproduce.theta", theta_text);
   if (log && !converged) {
     *log << "warning: the fit did not converge (" << ToString(out.summary.termination)
          << "): " << out.summary.message << ".\n  The result holds the point where the "
@@ -443,14 +486,19 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   out.result_yaml =
       result.Emit("pemcal calibration result (schema version 1)." +
                   (calibrated.empty() ? std::string() : " Calibrated " + calibrated + "."));
+  // Every output is made before any is written.
+  const ConfigNode written = ConfigNode::LoadString(out.result_yaml, output_path);
+  const std::string report_html =
+      report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, *out.log);
   if (!calibrated_csv.empty()) {
-    SaveSequence(plugin->Apply(ConfigNode::LoadString(out.result_yaml, output_path)
-                                   .Section("parameters"),
-                               *out.log),
-                 calibrated_csv);
+    SaveSequence(plugin->Apply(written.Section("parameters"), *out.log), calibrated_csv);
   }
   WriteFileAtomically(output_path, out.result_yaml);
   if (log) *log << "result written to " << output_path << "\n";
+  if (!report_path.empty()) {
+    WriteFileAtomically(report_path, report_html);
+    if (log) *log << "report written to " << report_path << "\n";
+  }
   return out;
 }
 

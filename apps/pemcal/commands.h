@@ -38,6 +38,8 @@ struct CalibrateRequest {
   std::optional<std::string> data_path;    ///< overrides data.path
   std::optional<std::string> output_path;  ///< overrides output.path
   std::optional<int> threads;              ///< overrides optimizer.threads
+  /// Overrides output.report (the HTML report); empty: no report.
+  std::optional<std::string> report_path;
 };
 
 struct CalibrationOutcome {
@@ -86,6 +88,26 @@ void ApplyCommand(const ApplyRequest& request);
 /// a known `model` and a `parameters` section, throwing Error naming the
 /// key otherwise.
 std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result);
+
+/// `pemcal report`: the HTML report of a result (apps/pemcal/report.cc).
+/// The filter is run again at the result's estimate (its `reproduce`
+/// section: the configuration, the free blocks and the full parameter
+/// vector) on the log (`data`, or data_path), and the cost there must be the
+/// result's: a different log or configuration is an error, not a report of
+/// something else.
+struct ReportRequest {
+  std::string result_path, output_path;
+  std::optional<std::string> data_path;    ///< overrides the result's `data`
+  std::optional<std::string> config_path;  ///< overrides reproduce.config
+  std::optional<int> threads;
+};
+void ReportCommand(const ReportRequest& request, std::ostream* log);
+
+/// The report's HTML: the result file's figures and tables (its root node
+/// `result`) and those that need the filter: `problem` (the one calibrated,
+/// on `log`) evaluated at `theta` (full vector).
+std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& problem,
+                            const Eigen::VectorXd& theta, const Sequence& log);
 
 struct ExportRequest {
   std::string result_path, format, output_path;

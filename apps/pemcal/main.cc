@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   calibrate->add_option("config", cal.config_path, "experiment YAML")->required();
   calibrate->add_option("--data", cal_data, "log file (overrides data.path)");
   calibrate->add_option("--output", cal_output, "result YAML (overrides output.path)");
+  std::string cal_report;
+  calibrate->add_option("--report", cal_report, "HTML report to write (overrides output.report)");
   int cal_threads = 0;
   CLI::Option* cal_threads_opt = calibrate->add_option(
       "--threads", cal_threads,
@@ -65,6 +67,18 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--format", exp.format, "kalibr | openvins | imu_tk | imucal")->required();
   export_cmd->add_option("--output", exp.output_path, "file to write")->required();
 
+  ReportRequest rep;
+  std::string rep_data, rep_config;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report", "Write the HTML report of a result: figures of the fit, parameters, uncertainty");
+  report_cmd->add_option("result", rep.result_path, "result YAML of `pemcal calibrate`")
+      ->required();
+  report_cmd->add_option("--data", rep_data, "log file (default: the result's data)");
+  report_cmd->add_option("--config", rep_config,
+                         "experiment YAML it was calibrated with (default: the result's "
+                         "reproduce.config)");
+  report_cmd->add_option("--output", rep.output_path, "HTML file to write")->required();
+
   CompareRequest cmp;
   std::string cmp_data, cmp_prefix;
   CLI::App* compare = app.add_subcommand(
@@ -95,6 +109,7 @@ int main(int argc, char** argv) {
     if (calibrate->parsed()) {
       if (!cal_data.empty()) cal.data_path = cal_data;
       if (!cal_output.empty()) cal.output_path = cal_output;
+      if (!cal_report.empty()) cal.report_path = cal_report;
       if (cal_threads_opt->count() > 0) cal.threads = cal_threads;
       const CalibrationOutcome out = Calibrate(cal, &std::cerr);
       return CalibrationExitStatus(out);  // README, "Exit status"
@@ -104,6 +119,10 @@ int main(int argc, char** argv) {
       SimulateCommand(sim, &std::cerr);
     } else if (apply_cmd->parsed()) {
       ApplyCommand(apply);
+    } else if (report_cmd->parsed()) {
+      if (!rep_data.empty()) rep.data_path = rep_data;
+      if (!rep_config.empty()) rep.config_path = rep_config;
+      ReportCommand(rep, &std::cerr);
     } else if (export_cmd->parsed()) {
       ExportCommand(exp);
     } else if (compare->parsed()) {

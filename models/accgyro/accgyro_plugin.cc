@@ -14,6 +14,7 @@
 #include "models/accgyro/accgyro_simulator.h"
 #include "models/imu/imu_apply.h"
 #include "models/imu/imu_export.h"
+#include "models/imu/imu_report.h"
 #include "models/imu/imu_rests.h"
 #include "models/imu/sphere_fit.h"
 
@@ -159,6 +160,19 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     }
     out.push_back({"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())});
     return out;
+  }
+
+  std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
+    const Sequence& log = *setup_.filter->log;
+    // The rests of every part, as the set-up detected them.
+    std::vector<SampleRange> rests = setup_.detection.segments;
+    for (std::size_t p = 1; p < log.parts.size(); ++p) {
+      if (log.parts[p].size() < 2) continue;
+      const StationaryResult det = DetectStationary(log, log.parts[p], config_.stationary);
+      rests.insert(rests.end(), det.segments.begin(), det.segments.end());
+    }
+    return imu::AccelerometerFigures(log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
+                                     config_.gravity, rests);
   }
 
   std::vector<NamedValue> Extras() const override {

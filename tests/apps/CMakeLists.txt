@@ -3,3 +3,21 @@ add_dependencies(cli_test pemcal)
 pemcal_add_test(bad_input_test SOURCES bad_input_test.cc)
 add_dependencies(bad_input_test pemcal)
 pemcal_add_test(warm_start_test SOURCES warm_start_test.cc)
+pemcal_add_test(report_test SOURCES report_test.cc)
+
+# The HTML report in a real browser (report_browser_test.py): headless
+# Chromium and Python's imaging library, both installed by scripts/setup.sh.
+if(PEMCAL_BROWSER_TEST)
+  find_program(PEMCAL_CHROMIUM NAMES chromium chromium-browser)
+  set(pemcal_browser_python /usr/bin/python3)
+  execute_process(COMMAND ${pemcal_browser_python} -c "import PIL"
+                  RESULT_VARIABLE pemcal_pil OUTPUT_QUIET ERROR_QUIET)
+  if(PEMCAL_CHROMIUM AND pemcal_pil EQUAL 0)
+    add_test(NAME report_browser
+             COMMAND ${pemcal_browser_python} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py
+                     $<TARGET_FILE:pemcal> ${PEMCAL_CHROMIUM}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  else()
+    message(STATUS "chromium or python3-pil missing: the report's browser test is not registered")
+  endif()
+endif()

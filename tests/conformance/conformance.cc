@@ -67,7 +67,7 @@ Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std:
   const Experiment e = WriteExperiment("conformance_" + c.name, yaml);
   Run run;
   SimulateCommand({e.config, e.log, e.truth, seed}, nullptr);
-  const CalibrationOutcome out = Calibrate({e.config, std::nullopt, std::nullopt, 1}, nullptr);
+  const CalibrationOutcome out = Calibrate({e.config, std::nullopt, std::nullopt, 1, std::nullopt}, nullptr);
   run.converged = out.summary.termination == TerminationType::kConverged;
   const ConfigNode truth = ConfigNode::LoadFile(e.truth).Section("parameters");
   const ParameterLayout& layout = out.problem->layout();
@@ -155,7 +155,7 @@ void ExpectBadConfigsRefused(const ConformanceCase& c) {
     const Experiment b = WriteExperiment("conformance_bad_" + c.name, bad.experiment_yaml);
     std::filesystem::copy_file(e.log, b.log);
     try {
-      Calibrate({b.config, std::nullopt, std::nullopt, 1}, nullptr);
+      Calibrate({b.config, std::nullopt, std::nullopt, 1, std::nullopt}, nullptr);
       ADD_FAILURE() << "accepted: " << bad.experiment_yaml;
     } catch (const Error& error) {
       EXPECT_NE(std::string(error.what()).find(bad.expected), std::string::npos)

@@ -18,6 +18,7 @@ TEST(AccGyroRealData, BundledLogCalibratesAndImprovesTheNormAtRest) {
   CalibrateRequest request;
   request.config_path = "configs/accgyro.yaml";
   request.output_path = dir + "/result.yaml";
+  request.report_path = dir + "/report.html";  // not the config's, in results/
   const CalibrationOutcome out = Calibrate(request, nullptr);
   ASSERT_EQ(out.summary.termination, TerminationType::kConverged) << out.summary.BriefReport();
   EXPECT_EQ(out.summary.termination, TerminationType::kConverged);

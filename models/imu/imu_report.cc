@@ -1,0 +1,91 @@
+#include "models/imu/imu_report.h"
+
+#include <limits>
+#include <string>
+
+#include <Eigen/LU>
+
+#include "models/imu/imu_rests.h"
+
+namespace pemcal {
+namespace imu {
+
+std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen::Matrix3d& D,
+                                               const Eigen::Vector3d& b_a, double gravity,
+                                               const std::vector<SampleRange>& rests) {
+  const int n = log.size();
+  const Eigen::Matrix3d D_inv = D.inverse();
+  std::vector<Eigen::Vector3d> calibrated(n);
+  for (int k = 0; k < n; ++k) calibrated[k] = D_inv * (log.acc[k] - b_a);
+
+  ReportFigure sphere;
+  sphere.id = "sphere";
+  sphere.title = "Accelerometer samples against the sphere of radius g";
+  sphere.caption =
+      "Raw samples y_a and calibrated samples D^-1 (y_a - b_a), every sample of the log, "
+      "projected on three body planes; the dashed circle has radius g = " +
+      FormatNumber(gravity) +
+      " m/s^2. At rest a calibrated sample lies on the sphere; in a turn the hand's "
+      "acceleration (and the lever arm) moves it off.";
+  const int axes[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  const char* names = "xyz";
+  for (const auto& a : axes) {
+    PlotPanel p;
+    p.title = std::string(1, names[a[0]]) + "-" + names[a[1]] + " plane";
+    p.x_label = std::string("a_") + names[a[0]] + " [m/s^2]";
+    p.y_label = std::string("a_") + names[a[1]] + " [m/s^2]";
+    p.circle_radius = gravity;
+    PlotSeries raw{"raw", 1, PlotSeries::Mark::kDots, {}, {}};
+    PlotSeries cal{"calibrated", 0, PlotSeries::Mark::kDots, {}, {}};
+    raw.dot_cell = cal.dot_cell = 3.0;  // the cloud's shape, at a third of the file size of 1 px
+    raw.x.reserve(n), raw.y.reserve(n), cal.x.reserve(n), cal.y.reserve(n);
+    for (int k = 0; k < n; ++k) {
+      raw.x.push_back(log.acc[k][a[0]]);
+      raw.y.push_back(log.acc[k][a[1]]);
+      cal.x.push_back(calibrated[k][a[0]]);
+      cal.y.push_back(calibrated[k][a[1]]);
+    }
+    p.series = {std::move(raw), std::move(cal)};
+    sphere.panels.push_back(std::move(p));
+  }
+
+  ReportFigure norm;
+  norm.id = "norm";
+  norm.title = "Accelerometer norm over time";
+  norm.caption =
+      "|y_a| before and |D^-1 (y_a - b_a)| after calibration; the shaded intervals are the "
+      "rests the model detected, where the calibrated norm should equal g.";
+  PlotPanel p;
+  p.title = "norm of the specific force";
+  p.x_label = "t [s]";
+  p.y_label = "norm [m/s^2]";
+  PlotSeries raw{"raw", 1, PlotSeries::Mark::kLine, {}, {}};
+  PlotSeries cal{"calibrated", 0, PlotSeries::Mark::kLine, {}, {}};
+  std::vector<char> part_start(n, 0);
+  for (const SampleRange& part : log.parts) {
+    if (part.begin > 0 && part.begin < n) part_start[part.begin] = 1;
+  }
+  for (int k = 0; k < n; ++k) {
+    if (part_start[k]) {  // a gap between parts breaks the line
+      for (PlotSeries* s : {&raw, &cal}) {
+        s->x.push_back(log.t[k]);
+        s->y.push_back(std::numeric_limits<double>::quiet_NaN());
+      }
+    }
+    raw.x.push_back(log.t[k]);
+    raw.y.push_back(log.acc[k].norm());
+    cal.x.push_back(log.t[k]);
+    cal.y.push_back(calibrated[k].norm());
+  }
+  p.series = {std::move(raw), std::move(cal)};
+  for (const SampleRange& r : rests) {
+    if (r.size() > 0 && r.end <= n) p.x_spans.push_back({log.t[r.begin], log.t[r.end - 1]});
+  }
+  p.x_spans_label = "rest";
+  p.lines.push_back({gravity, "g"});
+  norm.panels.push_back(std::move(p));
+  return {std::move(sphere), std::move(norm)};
+}
+
+}  // namespace imu
+}  // namespace pemcal
