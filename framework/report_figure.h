@@ -47,6 +47,17 @@ struct PlotPanel {
   /// scale and are symmetric about 0.
   double circle_radius = 0.0;
   bool log_y = false;  ///< logarithmic y axis (values <= 0 are skipped)
+
+  /// An empty panel with its title and axis labels.
+  static PlotPanel Titled(std::string title, std::string x_label, std::string y_label,
+                          bool log_y = false) {
+    PlotPanel p;
+    p.title = std::move(title);
+    p.x_label = std::move(x_label);
+    p.y_label = std::move(y_label);
+    p.log_y = log_y;
+    return p;
+  }
 };
 
 struct ReportFigure {

@@ -190,21 +190,15 @@ void SelectionTable(const ConfigNode& result, HtmlReport* page) {
 }
 
 ReportFigure NisFigure(const Diagnostics& d, const Sequence& log) {
-  ReportFigure fig;
-  fig.id = "nis";
-  fig.title = "Normalised innovation squared over time";
   const int m = d.measurement_dim;
   const double lo = ChiSquareQuantile(0.025, m), hi = ChiSquareQuantile(0.975, m);
+  ReportFigure fig{"nis", "Normalised innovation squared over time", "", {}};
   fig.caption = "NIS = e^T S^-1 e of every innovation at the estimate (grey) and its 1 s moving "
                 "mean (red). A filter whose model and noise fit the log has NIS ~ chi-square(" +
                 std::to_string(m) + "): mean " + std::to_string(m) +
                 ", 95 % of the samples inside the shaded band [" + Fmt(lo, 3) + ", " + Fmt(hi, 3) +
                 "]. Stretches far above it show where the model does not describe the log.";
-  PlotPanel p;
-  p.title = "NIS";
-  p.x_label = "t [s]";
-  p.y_label = "NIS";
-  p.log_y = true;
+  PlotPanel p = PlotPanel::Titled("NIS", "t [s]", "NIS", true);
   p.band_low = lo;
   p.band_high = hi;
   p.band_label = "chi2 95 % band";
@@ -255,17 +249,14 @@ bool CostFigure(const ConfigNode& result, ReportFigure* fig) {
     stages.push_back({label, std::move(costs)});
   }
   if (stages.empty() || !std::isfinite(floor_cost)) return false;
-  fig->id = "cost";
-  fig->title = "Cost per iteration";
-  fig->caption = "V - min V (+0.001, so that the minimum shows on the log axis) at the start and "
-                 "after every iteration of each minimisation, in the order run: the base model and "
-                 "each candidate of the model selection, then the final fit. Costs of nested "
-                 "models of one log are comparable; a candidate starts where the kept model ended.";
-  PlotPanel p;
-  p.title = "convergence";
-  p.x_label = "iteration (all minimisations, in order)";
-  p.y_label = "V - min V + 0.001";
-  p.log_y = true;
+  *fig = {"cost", "Cost per iteration",
+          "V - min V (+0.001, so that the minimum shows on the log axis) at the start and after "
+          "every iteration of each minimisation, in the order run: the base model and each "
+          "candidate of the model selection, then the final fit. Costs of nested models of one "
+          "log are comparable; a candidate starts where the kept model ended.",
+          {}};
+  PlotPanel p = PlotPanel::Titled("convergence", "iteration (all minimisations, in order)",
+                                  "V - min V + 0.001", true);
   int x0 = 0;
   int color = 0;
   for (const auto& [label, costs] : stages) {
@@ -347,18 +338,13 @@ bool UncertaintyFigures(const ConfigNode& result, HtmlReport* page) {
                   "not defined, the information is singular). Hover a cell for its pair and value.",
                   RenderCorrelationSvg(names, correlation, "correlation-1"));
 
-  ReportFigure eig;
-  eig.id = "eigenvalues";
-  eig.title = "Identifiability: eigenvalues of the scaled Fisher information";
-  eig.caption = "Eigenvalues of the Fisher information scaled to unit diagonal, smallest first. A "
-                "value below the threshold " + Fmt(id.threshold) +
-                " is a direction the recording does not determine (a weak direction, listed "
-                "below with what to record). Non-positive values are not drawn.";
-  PlotPanel p;
-  p.title = "scaled eigenvalues";
-  p.x_label = "index (ascending)";
-  p.y_label = "eigenvalue";
-  p.log_y = true;
+  ReportFigure eig{"eigenvalues", "Identifiability: eigenvalues of the scaled Fisher information",
+                   "Eigenvalues of the Fisher information scaled to unit diagonal, smallest "
+                   "first. A value below the threshold " + Fmt(id.threshold) +
+                       " is a direction the recording does not determine (a weak direction, "
+                       "listed below with what to record). Non-positive values are not drawn.",
+                   {}};
+  PlotPanel p = PlotPanel::Titled("scaled eigenvalues", "index (ascending)", "eigenvalue", true);
   p.lines = {{id.threshold, "threshold"}};
   PlotSeries dots{"eigenvalue", 0, PlotSeries::Mark::kDots, {}, {}};
   for (int i = 0; i < id.eigenvalues.size(); ++i) {

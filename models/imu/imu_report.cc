@@ -18,22 +18,19 @@ std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen:
   std::vector<Eigen::Vector3d> calibrated(n);
   for (int k = 0; k < n; ++k) calibrated[k] = D_inv * (log.acc[k] - b_a);
 
-  ReportFigure sphere;
-  sphere.id = "sphere";
-  sphere.title = "Accelerometer samples against the sphere of radius g";
-  sphere.caption =
+  ReportFigure sphere{
+      "sphere", "Accelerometer samples against the sphere of radius g",
       "Raw samples y_a and calibrated samples D^-1 (y_a - b_a), every sample of the log, "
-      "projected on three body planes; the dashed circle has radius g = " +
-      FormatNumber(gravity) +
-      " m/s^2. At rest a calibrated sample lies on the sphere; in a turn the hand's "
-      "acceleration (and the lever arm) moves it off.";
+      "projected on three body planes; the dashed circle has radius g = " + FormatNumber(gravity) +
+          " m/s^2. At rest a calibrated sample lies on the sphere; in a turn the hand's "
+          "acceleration (and the lever arm) moves it off.",
+      {}};
   const int axes[3][2] = {{0, 1}, {0, 2}, {1, 2}};
   const char* names = "xyz";
   for (const auto& a : axes) {
-    PlotPanel p;
-    p.title = std::string(1, names[a[0]]) + "-" + names[a[1]] + " plane";
-    p.x_label = std::string("a_") + names[a[0]] + " [m/s^2]";
-    p.y_label = std::string("a_") + names[a[1]] + " [m/s^2]";
+    PlotPanel p = PlotPanel::Titled(std::string(1, names[a[0]]) + "-" + names[a[1]] + " plane",
+                                    std::string("a_") + names[a[0]] + " [m/s^2]",
+                                    std::string("a_") + names[a[1]] + " [m/s^2]");
     p.circle_radius = gravity;
     PlotSeries raw{"raw", 1, PlotSeries::Mark::kDots, {}, {}};
     PlotSeries cal{"calibrated", 0, PlotSeries::Mark::kDots, {}, {}};
@@ -49,16 +46,11 @@ std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen:
     sphere.panels.push_back(std::move(p));
   }
 
-  ReportFigure norm;
-  norm.id = "norm";
-  norm.title = "Accelerometer norm over time";
-  norm.caption =
-      "|y_a| before and |D^-1 (y_a - b_a)| after calibration; the shaded intervals are the "
-      "rests the model detected, where the calibrated norm should equal g.";
-  PlotPanel p;
-  p.title = "norm of the specific force";
-  p.x_label = "t [s]";
-  p.y_label = "norm [m/s^2]";
+  ReportFigure norm{"norm", "Accelerometer norm over time",
+                    "|y_a| before and |D^-1 (y_a - b_a)| after calibration; the shaded intervals "
+                    "are the rests the model detected, where the calibrated norm should equal g.",
+                    {}};
+  PlotPanel p = PlotPanel::Titled("norm of the specific force", "t [s]", "norm [m/s^2]");
   PlotSeries raw{"raw", 1, PlotSeries::Mark::kLine, {}, {}};
   PlotSeries cal{"calibrated", 0, PlotSeries::Mark::kLine, {}, {}};
   std::vector<char> part_start(n, 0);
