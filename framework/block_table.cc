@@ -2,8 +2,14 @@
 
 namespace pemcal {
 
+int BlockTable::TotalSize() const {
+  int size = 0;
+  for (const BlockSpec& b : specs_) size += b.rows * b.cols;
+  return size;
+}
+
 const BlockSpec* BlockTable::Find(const std::string& name) const {
-  for (std::size_t i = 0; i < size_; ++i) {
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
     if (name == specs_[i].name) return &specs_[i];
   }
   return nullptr;
@@ -11,13 +17,13 @@ const BlockSpec* BlockTable::Find(const std::string& name) const {
 
 std::string BlockTable::NameList() const {
   std::string out;
-  for (std::size_t i = 0; i < size_; ++i) out += (i ? ", " : "") + std::string(specs_[i].name);
+  for (std::size_t i = 0; i < specs_.size(); ++i) out += (i ? ", " : "") + std::string(specs_[i].name);
   return out;
 }
 
 std::vector<std::string> BlockTable::ListText() const {
   std::vector<std::string> out;
-  for (std::size_t i = 0; i < size_; ++i) {
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
     const BlockSpec& b = specs_[i];
     std::string shape = std::to_string(b.rows);
     if (b.cols > 1) shape += "x" + std::to_string(b.cols);
@@ -31,7 +37,7 @@ ParameterLayout BlockTable::Layout(const Eigen::VectorXd& theta0,
                                    const std::vector<std::string>& free) const {
   ParameterLayout layout;
   int offset = 0;
-  for (std::size_t i = 0; i < size_; ++i) {
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
     const BlockSpec& b = specs_[i];
     const int n = b.rows * b.cols;
     bool is_free = false;

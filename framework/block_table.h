@@ -86,14 +86,23 @@ void SetBlock(Eigen::VectorXd* theta, int offset, const Eigen::MatrixBase<Derive
   }
 }
 
-/// A run-time view of a table: what the plugin's parsing, layout and
-/// listing code needs.
+/// A run-time copy of a table (or of several, one after the other): what
+/// the plugin's parsing, layout and listing code needs.
 class BlockTable {
  public:
   template <std::size_t N>
-  constexpr BlockTable(const BlockSpec (&table)[N]) : specs_(table), size_(N) {}  // NOLINT
+  BlockTable(const BlockSpec (&table)[N]) : specs_(table, table + N) {}  // NOLINT
+  /// `first`'s blocks, then `second`'s: the theta of a model that extends
+  /// another (its offsets are TotalSize(first) + BlockOffset(second, name)).
+  template <std::size_t N, std::size_t M>
+  BlockTable(const BlockSpec (&first)[N], const BlockSpec (&second)[M])
+      : specs_(first, first + N) {
+    specs_.insert(specs_.end(), second, second + M);
+  }
 
-  int size() const { return static_cast<int>(size_); }
+  int size() const { return static_cast<int>(specs_.size()); }
+  /// Size of theta.
+  int TotalSize() const;
   const BlockSpec& operator[](int i) const { return specs_[i]; }
   /// The block called `name`, or nullptr.
   const BlockSpec* Find(const std::string& name) const;
@@ -106,8 +115,7 @@ class BlockTable {
   ParameterLayout Layout(const Eigen::VectorXd& theta0, const std::vector<std::string>& free) const;
 
  private:
-  const BlockSpec* specs_;
-  std::size_t size_;
+  std::vector<BlockSpec> specs_;
 };
 
 }  // namespace pemcal

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "framework/config.h"
 #include "framework/objective.h"
@@ -54,6 +55,13 @@ struct Diagnostics {
   std::vector<double> nis;
 };
 
+/// The filtered attitude at one sample (models whose state is an attitude).
+struct AttitudeSample {
+  double t = 0.0;                                           ///< s
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();    ///< q_nb, after the sample's updates
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();     ///< of its error, navigation frame, rad^2
+};
+
 enum class DerivativeMethod { kAutoDiff, kNumeric };
 
 /// Opaque, validated model options (phase 1 result).
@@ -85,6 +93,13 @@ class CalibrationProblem {
   /// the order shown, before the figures every model gets (NIS over time,
   /// cost per iteration, correlations, identifiability).
   virtual std::vector<ReportFigure> Figures(const Eigen::VectorXd& /*theta*/) const { return {}; }
+  /// The filtered attitude of every sample at theta (full vector), in the
+  /// model's navigation frame (z up); false when the model has none or the
+  /// filter cannot be run there.
+  virtual bool FilteredAttitude(const Eigen::VectorXd& /*theta*/,
+                                std::vector<AttitudeSample>* /*out*/) const {
+    return false;
+  }
   /// What to try when the fitted model does not describe the log
   /// (framework/model_fit.h).
   virtual std::string MisfitAdvice() const {

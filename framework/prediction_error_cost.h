@@ -68,7 +68,10 @@
 //
 // A Sink has operator()(k, Innovation) for the filter's innovations, or
 // operator()(k, j, Innovation) to also receive the channel j, and
-// Auxiliary(k, Innovation) for the auxiliary terms.
+// Auxiliary(k, Innovation) for the auxiliary terms. A sink with
+// State(k, state, P) also sees the filtered state of every sample after its
+// updates (the attitude output); it should not take held batches
+// (HeldScatter): the samples of a batch are not seen one by one.
 #ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 #define PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 
@@ -110,6 +113,14 @@ template <class Def, class System>
 struct HasChannels<Def, System,
                    std::void_t<decltype(std::declval<const Def&>().Channels(
                        std::declval<const System&>()))>> : std::true_type {};
+
+template <class Sink, class State, class Cov, class = void>
+struct TakesState : std::false_type {};
+template <class Sink, class State, class Cov>
+struct TakesState<Sink, State, Cov,
+                  std::void_t<decltype(std::declval<Sink&>().State(
+                      0, std::declval<const State&>(), std::declval<const Cov&>()))>>
+    : std::true_type {};
 
 template <class Sink, class Inn, class = void>
 struct TakesChannel : std::false_type {};
@@ -237,6 +248,10 @@ class PredictionErrorCost {
             },
             channels);
         if (!updated) return false;
+        using Ekf = decltype(ekf);
+        if constexpr (internal::TakesState<Sink, typename Ekf::State, typename Ekf::Cov>::value) {
+          sink.State(k, ekf.state(), ekf.covariance());  // filtered: after every update of k
+        }
         if (k + 1 < r.end) ekf.Predict(def_->Input(k), def_->Period(k));
         ++k;
       }

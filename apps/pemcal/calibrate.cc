@@ -12,6 +12,7 @@
 #endif
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
@@ -207,6 +208,14 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   if (output.Has("calibrated_csv")) {
     calibrated_csv = ResolveConfigPath(request.config_path, output.GetString("calibrated_csv", ""));
   }
+  std::string orientation_csv;
+  if (output.Has("orientation_csv")) {
+    orientation_csv =
+        ResolveConfigPath(request.config_path, output.GetString("orientation_csv", ""));
+  }
+  const OrientationFrame orientation_frame = ParseOrientationFrame(
+      output.GetChoice("orientation_frame", "north_west_up", {"north_west_up", "east_north_up"}),
+      output.Where("orientation_frame"));
   output.Accept("report");  // also when --report overrides it
   std::string report_path = request.report_path.value_or("");
   if (!request.report_path && output.Has("report")) {
@@ -223,6 +232,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     CheckWritable(calibrated_csv);
     CheckNotAnInput(calibrated_csv, "the calibrated log",
                     {data_path, request.config_path, output_path});
+  }
+  if (!orientation_csv.empty()) {
+    CheckWritable(orientation_csv);
+    CheckNotAnInput(orientation_csv, "the orientation",
+                    {data_path, request.config_path, output_path, calibrated_csv});
   }
   if (!report_path.empty()) {
     CheckWritable(report_path);
@@ -490,9 +504,19 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const ConfigNode written = ConfigNode::LoadString(out.result_yaml, output_path);
   const std::string report_html =
       report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, *out.log);
+  std::string orientation_text;
+  if (!orientation_csv.empty()) {
+    std::vector<AttitudeSample> attitude;
+    if (!out.problem->FilteredAttitude(out.theta, &attitude)) {
+      throw Error(cfg.Section("output").Where("orientation_csv") + ": the model '" + model_name +
+                  "' gives no filtered attitude at its estimate");
+    }
+    orientation_text = OrientationCsv(attitude, orientation_frame);
+  }
   if (!calibrated_csv.empty()) {
     SaveSequence(plugin->Apply(written.Section("parameters"), *out.log), calibrated_csv);
   }
+  if (!orientation_csv.empty()) WriteFileAtomically(orientation_csv, orientation_text);
   WriteFileAtomically(output_path, out.result_yaml);
   if (log) *log << "result written to " << output_path << "\n";
   if (!report_path.empty()) {
@@ -515,6 +539,35 @@ int CalibrationExitStatus(const CalibrationOutcome& out) {
       break;
   }
   return kExitNumericalFailure;
+}
+
+OrientationFrame ParseOrientationFrame(const std::string& text, const std::string& where) {
+  if (text == "north_west_up") return OrientationFrame::kNorthWestUp;
+  if (text == "east_north_up") return OrientationFrame::kEastNorthUp;
+  throw Error(where + ": '" + text + "'; expected north_west_up or east_north_up");
+}
+
+std::string OrientationCsv(const std::vector<AttitudeSample>& attitude, OrientationFrame frame) {
+  // East-north-up from north-west-up: a turn of +90 deg about z
+  // (east = -west, north = north, up = up).
+  const Eigen::Quaterniond to_frame =
+      frame == OrientationFrame::kEastNorthUp
+          ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()))
+          : Eigen::Quaterniond::Identity();
+  const Eigen::Matrix3d C = to_frame.toRotationMatrix();
+  std::string out = "t,qw,qx,qy,qz,sd_x_deg,sd_y_deg,sd_z_deg\n";
+  out.reserve(out.size() + attitude.size() * 96);
+  char line[256];
+  for (const AttitudeSample& a : attitude) {
+    Eigen::Quaterniond q = to_frame * a.q;
+    if (q.w() < 0) q.coeffs() = -q.coeffs();  // one of the two signs, w >= 0
+    const Eigen::Vector3d sd =
+        (C * a.covariance * C.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt() * 180.0 / M_PI;
+    std::snprintf(line, sizeof line, "%.6f,%.9f,%.9f,%.9f,%.9f,%.6g,%.6g,%.6g\n", a.t, q.w(),
+                  q.x(), q.y(), q.z(), sd.x(), sd.y(), sd.z());
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace pemcal

@@ -89,6 +89,16 @@ void ApplyCommand(const ApplyRequest& request);
 /// key otherwise.
 std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result);
 
+/// The navigation frame of an orientation CSV: the model's own
+/// (north-west-up: x along the horizontal field, z up) or east-north-up.
+enum class OrientationFrame { kNorthWestUp, kEastNorthUp };
+/// `output.orientation_frame` / `--frame`: north_west_up | east_north_up.
+OrientationFrame ParseOrientationFrame(const std::string& text, const std::string& where);
+/// The CSV of a filtered attitude: t,qw,qx,qy,qz (q_nb, Hamilton, n the
+/// chosen frame) and sd_x_deg,sd_y_deg,sd_z_deg (standard deviations of the
+/// attitude error about the frame's axes, degrees).
+std::string OrientationCsv(const std::vector<AttitudeSample>& attitude, OrientationFrame frame);
+
 /// `pemcal report`: the HTML report of a result (apps/pemcal/report.cc).
 /// The filter is run again at the result's estimate (its `reproduce`
 /// section: the configuration, the free blocks and the full parameter

@@ -12,6 +12,7 @@
 #include "framework/prediction_error_problem.h"
 #include "framework/robust_weight_sink.h"
 #include "models/accgyro/accgyro_simulator.h"
+#include "models/imu/attitude_trace.h"
 #include "models/imu/imu_apply.h"
 #include "models/imu/imu_export.h"
 #include "models/imu/imu_report.h"
@@ -57,6 +58,69 @@ Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
 
 std::string Fmt(double v) { return imu::FormatNumber(v); }
 
+}  // namespace
+
+std::string AccGyroAdvice(const std::vector<std::string>& entries) {
+  auto any = [&](const char* prefix) {
+    for (const auto& e : entries) {
+      if (e.rfind(prefix, 0) == 0) return true;
+    }
+    return false;
+  };
+  std::vector<std::string> advice;
+  if (any("accelerometer.gain") || any("accelerometer.bias")) {
+    advice.push_back(
+        "rotate about an axis not parallel to gravity: turn 360 deg about at least two body "
+        "axes, each started with that axis horizontal, so that gravity is seen along +-x, +-y "
+        "and +-z");
+  }
+  if (any("gyroscope.gain")) {
+    advice.push_back("turn about each of the three body axes at a rate of at least 1 rad/s");
+  }
+  if (any("gyroscope.bias")) advice.push_back("rest longer, and turn about all three axes");
+  if (any("accelerometer.noise") || any("gyroscope.noise")) {
+    advice.push_back("record a longer rest");
+  }
+  if (any("initial_tilt")) advice.push_back("start the log at rest");
+  if (any("accelerometer.motion_noise")) {
+    advice.push_back("turn for longer between the rests (the motion noise is seen in the turns)");
+  }
+  if (any("accelerometer.lever_arm")) {
+    advice.push_back(
+        "turn about at least two different body axes, briskly (the lever arm along the only "
+        "turn axis, or on slow turns, is not seen)");
+  }
+  std::string out;
+  for (const auto& a : advice) out += (out.empty() ? "" : "; ") + a;
+  return out.empty() ? "record a longer log with more varied motion" : out;
+}
+
+std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f, const ParameterLayout& layout,
+                                   const Eigen::VectorXd& theta) {
+  const auto system = f.MakeSystem(theta.data());
+  Quat<double> q0 = Quat<double>::Identity();
+  Mat3<double> P0;
+  f.InitialState(0, system, &q0, &P0);
+  std::vector<NamedValue> out = {
+      {kBlockGain, 3, 3, theta.segment<9>(kGainOffset)},
+      {kBlockAccBias, 3, 1, theta.segment<3>(kAccBiasOffset)},
+      {"accelerometer.noise_covariance", 3, 3, RowMajor(system.acc_noise_cov)},
+      {kBlockGyroBias, 3, 1, theta.segment<3>(kGyroBiasOffset)},
+      {"gyroscope.noise_covariance", 3, 3, RowMajor(system.gyro_noise_cov)}};
+  if (layout.Find(kBlockGyroGain)->free) {
+    out.push_back({kBlockGyroGain, 3, 3, theta.segment<9>(kGyroGainOffset)});
+  }
+  if (f.lever_arm_active) out.push_back({kBlockLeverArm, 3, 1, theta.segment<3>(kLeverArmOffset)});
+  if (f.motion_noise_active) {
+    out.push_back({"accelerometer.motion_noise_sd", 1, 1,
+                   Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset]))});
+  }
+  out.push_back({"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())});
+  return out;
+}
+
+namespace {
+
 class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
  public:
   AccGyroProblem(AccGyroSetup setup, const AccGyroConfig& config)
@@ -84,38 +148,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   }
 
   std::string Advice(const std::vector<std::string>& entries) const override {
-    auto any = [&](const char* prefix) {
-      for (const auto& e : entries) {
-        if (e.rfind(prefix, 0) == 0) return true;
-      }
-      return false;
-    };
-    std::vector<std::string> advice;
-    if (any("accelerometer.gain") || any("accelerometer.bias")) {
-      advice.push_back(
-          "rotate about an axis not parallel to gravity: turn 360 deg about at least two body "
-          "axes, each started with that axis horizontal, so that gravity is seen along +-x, +-y "
-          "and +-z");
-    }
-    if (any("gyroscope.gain")) {
-      advice.push_back("turn about each of the three body axes at a rate of at least 1 rad/s");
-    }
-    if (any("gyroscope.bias")) advice.push_back("rest longer, and turn about all three axes");
-    if (any("accelerometer.noise") || any("gyroscope.noise")) {
-      advice.push_back("record a longer rest");
-    }
-    if (any("initial_tilt")) advice.push_back("start the log at rest");
-    if (any("accelerometer.motion_noise")) {
-      advice.push_back("turn for longer between the rests (the motion noise is seen in the turns)");
-    }
-    if (any("accelerometer.lever_arm")) {
-      advice.push_back(
-          "turn about at least two different body axes, briskly (the lever arm along the only "
-          "turn axis, or on slow turns, is not seen)");
-    }
-    std::string out;
-    for (const auto& a : advice) out += (out.empty() ? "" : "; ") + a;
-    return out.empty() ? "record a longer log with more varied motion" : out;
+    return AccGyroAdvice(entries);
   }
 
   std::string MisfitAdvice() const override {
@@ -139,27 +172,12 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   }
 
   std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
-    const AccGyroFilter& f = *setup_.filter;
-    const auto system = f.MakeSystem(theta.data());
-    Quat<double> q0 = Quat<double>::Identity();
-    Mat3<double> P0;
-    f.InitialState(0, system, &q0, &P0);
-    std::vector<NamedValue> out = {
-        {kBlockGain, 3, 3, theta.segment<9>(kGainOffset)},
-        {kBlockAccBias, 3, 1, theta.segment<3>(kAccBiasOffset)},
-        {"accelerometer.noise_covariance", 3, 3, RowMajor(system.acc_noise_cov)},
-        {kBlockGyroBias, 3, 1, theta.segment<3>(kGyroBiasOffset)},
-        {"gyroscope.noise_covariance", 3, 3, RowMajor(system.gyro_noise_cov)}};
-    if (layout().Find(kBlockGyroGain)->free) {
-      out.push_back({kBlockGyroGain, 3, 3, theta.segment<9>(kGyroGainOffset)});
-    }
-    if (f.lever_arm_active) out.push_back({kBlockLeverArm, 3, 1, theta.segment<3>(kLeverArmOffset)});
-    if (f.motion_noise_active) {
-      out.push_back({"accelerometer.motion_noise_sd", 1, 1,
-                     Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset]))});
-    }
-    out.push_back({"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())});
-    return out;
+    return ReportAccGyro(*setup_.filter, layout(), theta);
+  }
+
+  bool FilteredAttitude(const Eigen::VectorXd& theta,
+                        std::vector<AttitudeSample>* out) const override {
+    return imu::FilteredAttitudes(cost(), theta, setup_.filter->log->t, out);
   }
 
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
@@ -244,23 +262,7 @@ class AccGyroPlugin : public ModelPlugin {
   }
 
   Sequence Apply(const ConfigNode& parameters, const Sequence& log) const override {
-    const ConfigNode acc = parameters.Section("accelerometer");
-    const ConfigNode gyro = parameters.Section("gyroscope");
-    const Eigen::Matrix3d D = imu::ReadMatrix(acc, "gain_misalignment");
-    const Eigen::Vector3d b_a = imu::ReadVector(acc, "bias");
-    const Eigen::Vector3d b_g = imu::ReadVector(gyro, "bias");
-    const Eigen::Matrix3d G = gyro.Has("gain_misalignment")
-                                  ? gyro.GetMatrix3("gain_misalignment", Eigen::Matrix3d::Identity())
-                                  : Eigen::Matrix3d::Identity();
-    parameters.ThrowIfErrors();  // missing keys; other quantities in the file are ignored
-    const Eigen::Matrix3d D_inv =
-        imu::InverseOrThrow(D, parameters.Where("accelerometer.gain_misalignment"));
-    const Eigen::Matrix3d G_inv =
-        imu::InverseOrThrow(G, parameters.Where("gyroscope.gain_misalignment"));
-    Sequence out = log;
-    imu::ApplyInverseAffine(D_inv, b_a, &out.acc);
-    imu::ApplyInverseAffine(G_inv, b_g, &out.gyro);
-    return out;
+    return ApplyAccGyro(parameters, log);
   }
 
   std::vector<std::string> BlockNames() const override {
@@ -320,6 +322,26 @@ class AccGyroPlugin : public ModelPlugin {
 
 }  // namespace
 
+Sequence ApplyAccGyro(const ConfigNode& parameters, const Sequence& log) {
+  const ConfigNode acc = parameters.Section("accelerometer");
+  const ConfigNode gyro = parameters.Section("gyroscope");
+  const Eigen::Matrix3d D = imu::ReadMatrix(acc, "gain_misalignment");
+  const Eigen::Vector3d b_a = imu::ReadVector(acc, "bias");
+  const Eigen::Vector3d b_g = imu::ReadVector(gyro, "bias");
+  const Eigen::Matrix3d G = gyro.Has("gain_misalignment")
+                                ? gyro.GetMatrix3("gain_misalignment", Eigen::Matrix3d::Identity())
+                                : Eigen::Matrix3d::Identity();
+  parameters.ThrowIfErrors();  // missing keys; other quantities in the file are ignored
+  const Eigen::Matrix3d D_inv =
+      imu::InverseOrThrow(D, parameters.Where("accelerometer.gain_misalignment"));
+  const Eigen::Matrix3d G_inv =
+      imu::InverseOrThrow(G, parameters.Where("gyroscope.gain_misalignment"));
+  Sequence out = log;
+  imu::ApplyInverseAffine(D_inv, b_a, &out.acc);
+  imu::ApplyInverseAffine(G_inv, b_g, &out.gyro);
+  return out;
+}
+
 // The order in which `free: auto` tries blocks: the gyroscope bias first (it
 // drives the attitude drift that leaks into D), then the initial tilt (two
 // numbers the first rest sets only to its noise), then the lever arm (the
@@ -359,13 +381,14 @@ Eigen::VectorXd ToUpperTriangularGauge(const Eigen::VectorXd& theta) {
   return out;
 }
 
-AccGyroConfig ParseAccGyroConfig(const ConfigNode& model) {
+AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* blocks) {
+  const BlockTable& table = blocks ? *blocks : kTable;
   AccGyroConfig c;
   model.Accept("name");
   c.gravity = model.GetDouble("gravity", c.gravity, 1.0, 30.0);
   if (model.Has("free")) c.free = model.GetStringList("free");
-  const std::string known = kTable.NameList();
-  auto is_block = [](const std::string& name) { return kTable.Find(name) != nullptr; };
+  const std::string known = table.NameList();
+  auto is_block = [&](const std::string& name) { return table.Find(name) != nullptr; };
   if (c.free.size() == 1 && c.free[0] == "auto") {
     c.select = true;
     c.free = {kBlockGain, kBlockAccBias};

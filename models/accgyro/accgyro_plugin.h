@@ -34,6 +34,7 @@
 
 #include <memory>
 
+#include "framework/block_table.h"
 #include "framework/ekf.h"
 #include "framework/model_plugin.h"
 #include "framework/robust.h"
@@ -98,7 +99,9 @@ std::vector<std::string> DefaultSelectionCandidates();
 Eigen::VectorXd ToUpperTriangularGauge(const Eigen::VectorXd& theta);
 
 /// Reads and validates the `model` section (errors go to the ConfigNode).
-AccGyroConfig ParseAccGyroConfig(const ConfigNode& model);
+/// `blocks`: the table whose names `free` may list (default: accgyro's; a
+/// model that extends accgyro passes its own, and reads its own keys).
+AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* blocks = nullptr);
 
 /// The filter definition and the initial parameters for a log: detects the
 /// first rest, estimates b_g, Sigma_g, Sigma_a and the initial tilt from it.
@@ -130,6 +133,17 @@ std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& f
 /// be run at theta (the robust weights are then left as they were).
 double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
                        AccGyroFilter* filter);
+
+/// The result's quantities of the accgyro blocks at theta (the covariances,
+/// not their Cholesky parameters; G, r, s_m when used; the initial
+/// orientation of the first part).
+std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& filter, const ParameterLayout& layout,
+                                      const Eigen::VectorXd& theta);
+/// What to record to determine a weak direction of these free entries.
+std::string AccGyroAdvice(const std::vector<std::string>& entries);
+/// Calibrated accelerometer and gyroscope samples from a result's
+/// `parameters` section: D^-1 (y_a - b_a), G^-1 (y_g - b_g).
+Sequence ApplyAccGyro(const ConfigNode& parameters, const Sequence& log);
 
 /// Registers "accgyro".
 void RegisterAccGyro(ModelRegistry* registry);

@@ -126,11 +126,30 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
     }
     seq.acc.push_back(truth.gain * f_b + truth.acc_bias + na);
     seq.gyro.push_back(truth.gyro_gain * omega[k] + truth.gyro_bias + ng);
+    truth.orientation.push_back(q);
     q = (q * ExpQuat<double>(omega[k] * dt_k)).normalized();
   }
   seq.parts = {{0, seq.size()}};
   if (truth_out) *truth_out = truth;
   return seq;
+}
+
+std::vector<NamedValue> TruthValues(const SimulationOptions& o, const SimulatedTruth& truth) {
+  auto mat = [](const Eigen::Matrix3d& m) {
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
+    return Eigen::VectorXd(Eigen::Map<Eigen::VectorXd>(r.data(), 9));
+  };
+  const Eigen::Quaterniond& q = truth.initial_orientation;
+  return {{"accelerometer.gain_misalignment", 3, 3, mat(truth.gain)},
+          {"accelerometer.bias", 3, 1, truth.acc_bias},
+          {"accelerometer.noise_covariance", 3, 3,
+           mat(Eigen::Matrix3d::Identity() * o.acc_sigma * o.acc_sigma)},
+          {"gyroscope.bias", 3, 1, truth.gyro_bias},
+          {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
+          {"gyroscope.noise_covariance", 3, 3,
+           mat(Eigen::Matrix3d::Identity() * o.gyro_sigma * o.gyro_sigma)},
+          {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())},
+          {"accelerometer.lever_arm", 3, 1, o.lever_arm}};
 }
 
 namespace {
@@ -141,24 +160,7 @@ class AccGyroSimulator : public Simulator {
   Sequence Run(std::uint64_t seed, std::vector<NamedValue>* truth_values) const override {
     SimulatedTruth truth;
     Sequence seq = Simulate(o_, seed, &truth);
-    if (truth_values) {
-      auto mat = [](const Eigen::Matrix3d& m) {
-        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
-        return Eigen::VectorXd(Eigen::Map<Eigen::VectorXd>(r.data(), 9));
-      };
-      const Eigen::Quaterniond& q = truth.initial_orientation;
-      *truth_values = {
-          {"accelerometer.gain_misalignment", 3, 3, mat(truth.gain)},
-          {"accelerometer.bias", 3, 1, truth.acc_bias},
-          {"accelerometer.noise_covariance", 3, 3,
-           mat(Eigen::Matrix3d::Identity() * o_.acc_sigma * o_.acc_sigma)},
-          {"gyroscope.bias", 3, 1, truth.gyro_bias},
-          {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
-          {"gyroscope.noise_covariance", 3, 3,
-           mat(Eigen::Matrix3d::Identity() * o_.gyro_sigma * o_.gyro_sigma)},
-          {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())},
-          {"accelerometer.lever_arm", 3, 1, o_.lever_arm}};
-    }
+    if (truth_values) *truth_values = TruthValues(o_, truth);
     return seq;
   }
 

@@ -80,10 +80,16 @@ struct SimulatedTruth {
   Eigen::Vector3d acc_bias, gyro_bias;
   Eigen::Matrix3d gyro_gain;
   Eigen::Quaterniond initial_orientation;
+  /// q_nb at every sample (what a sensor in the navigation frame sees there,
+  /// e.g. a magnetometer channel added to the log).
+  std::vector<Eigen::Quaterniond> orientation;
 };
 
 /// Simulates one log. Deterministic for a given seed.
 Sequence Simulate(const SimulationOptions& options, std::uint64_t seed, SimulatedTruth* truth);
+
+/// The truth of a run as the result names it (Simulator::Run's `truth`).
+std::vector<NamedValue> TruthValues(const SimulationOptions& options, const SimulatedTruth& truth);
 
 std::unique_ptr<Simulator> MakeSimulator(const SimulationOptions& options);
 
