@@ -2,7 +2,8 @@
 #   cmake --install build [--prefix DIR]   the program, the backends, the
 #       libraries and headers, the Python module and a CMake package:
 #       find_package(pemcal CONFIG) gives pemcal::framework, pemcal::imu,
-#       pemcal::accgyro, pemcal::models, pemcal::optimizers and pemcal::app;
+#       pemcal::accgyro, pemcal::magnetometer, pemcal::models, pemcal::optimizers
+#       and pemcal::app;
 #   (cd build && cpack -G DEB)             a .deb for Debian 12 (prefix /usr).
 # Layout under the prefix: bin/pemcal; lib/pemcal/libpemcal_{nlopt,ceres}.so,
 # where the program looks for them (bin/../lib/pemcal, optimizers/
@@ -14,7 +15,7 @@ include(CMakePackageConfigHelpers)
 
 set(pemcal_include_dir ${CMAKE_INSTALL_INCLUDEDIR}/pemcal)
 set(pemcal_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/pemcal)
-set(pemcal_libraries framework imu accgyro models optimizers app)
+set(pemcal_libraries framework imu accgyro magnetometer models optimizers app)
 foreach(name ${pemcal_libraries})
   target_include_directories(pemcal_${name} PUBLIC $<INSTALL_INTERFACE:${pemcal_include_dir}>)
   set_target_properties(pemcal_${name} PROPERTIES EXPORT_NAME ${name})
