@@ -63,6 +63,17 @@ Vec3<T> Cross3(const Vec3<T>& a, const Vec3<T>& b) {
   return Vec3<T>(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
 }
 
+/// [v]x A for a 3x3 A: v crossed with every column.
+template <typename T>
+Mat3<T> SkewTimes(const Vec3<T>& v, const Mat3<T>& A) {
+  Mat3<T> out;
+  for (int j = 0; j < 3; ++j) {
+    const Vec3<T> c = A.col(j);
+    out.col(j) = Cross3(v, c);
+  }
+  return out;
+}
+
 /// Cholesky factor L (lower triangular, S = L L^T) of a symmetric M x M
 /// matrix. Returns false when S is not numerically positive definite; only
 /// the lower triangle of S is read.

@@ -284,17 +284,6 @@ struct AccGyroFilter {
     return M;
   }
 
-  /// [r]x A for a 3x3 A.
-  template <typename T>
-  static Mat3<T> SkewTimes(const Vec3<T>& r, const Mat3<T>& A) {
-    Mat3<T> out;
-    for (int j = 0; j < 3; ++j) {
-      const Vec3<T> c = A.col(j);
-      out.col(j) = Cross3(r, c);
-    }
-    return out;
-  }
-
   /// The rest likelihood (see the file comment); each rest sample is passed
   /// to the sink's Auxiliary() as an innovation with S = Sigma_g.
   template <typename T, class Sink>

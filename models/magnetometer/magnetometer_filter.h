@@ -50,7 +50,7 @@ class FieldMeasurement {
     const Mat3<T> R = RotationMatrix<T>(q_nb);
     const Vec3<T> m_b = R.transpose() * field_n_;
     // R^T [m_n]x = [R^T m_n]x R^T = [m_b]x R^T.
-    const Mat3<T> J = SkewTimes(m_b, Mat3<T>(R.transpose()));
+    const Mat3<T> J = SkewTimes<T>(m_b, Mat3<T>(R.transpose()));
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) (*H)(i, j) = Dot3(gain_.row(i), J.col(j));
     }
@@ -60,14 +60,6 @@ class FieldMeasurement {
   }
 
  private:
-  static Mat3<T> SkewTimes(const Vec3<T>& v, const Mat3<T>& A) {
-    Mat3<T> out;
-    for (int j = 0; j < 3; ++j) {
-      const Vec3<T> c = A.col(j);
-      out.col(j) = Cross3(v, c);
-    }
-    return out;
-  }
   Mat3<T> gain_;
   Vec3<T> bias_;
   Vec3<T> field_n_;
