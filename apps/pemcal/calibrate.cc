@@ -213,9 +213,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     orientation_csv =
         ResolveConfigPath(request.config_path, output.GetString("orientation_csv", ""));
   }
-  const OrientationFrame orientation_frame = ParseOrientationFrame(
-      output.GetChoice("orientation_frame", "north_west_up", {"north_west_up", "east_north_up"}),
-      output.Where("orientation_frame"));
+  const OrientationFrame orientation_frame =
+      output.GetChoice("orientation_frame", "north_west_up",
+                       {"north_west_up", "east_north_up"}) == "east_north_up"
+          ? OrientationFrame::kEastNorthUp
+          : OrientationFrame::kNorthWestUp;
   output.Accept("report");  // also when --report overrides it
   std::string report_path = request.report_path.value_or("");
   if (!request.report_path && output.Has("report")) {
@@ -503,7 +505,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   // Every output is made before any is written.
   const ConfigNode written = ConfigNode::LoadString(out.result_yaml, output_path);
   const std::string report_html =
-      report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, *out.log);
+      report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics, *out.log);
   std::string orientation_text;
   if (!orientation_csv.empty()) {
     std::vector<AttitudeSample> attitude;
@@ -539,12 +541,6 @@ int CalibrationExitStatus(const CalibrationOutcome& out) {
       break;
   }
   return kExitNumericalFailure;
-}
-
-OrientationFrame ParseOrientationFrame(const std::string& text, const std::string& where) {
-  if (text == "north_west_up") return OrientationFrame::kNorthWestUp;
-  if (text == "east_north_up") return OrientationFrame::kEastNorthUp;
-  throw Error(where + ": '" + text + "'; expected north_west_up or east_north_up");
 }
 
 std::string OrientationCsv(const std::vector<AttitudeSample>& attitude, OrientationFrame frame) {

@@ -90,10 +90,9 @@ void ApplyCommand(const ApplyRequest& request);
 std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result);
 
 /// The navigation frame of an orientation CSV: the model's own
-/// (north-west-up: x along the horizontal field, z up) or east-north-up.
+/// (north-west-up: x along the horizontal field, z up) or east-north-up
+/// (`output.orientation_frame`: north_west_up | east_north_up).
 enum class OrientationFrame { kNorthWestUp, kEastNorthUp };
-/// `output.orientation_frame` / `--frame`: north_west_up | east_north_up.
-OrientationFrame ParseOrientationFrame(const std::string& text, const std::string& where);
 /// The CSV of a filtered attitude: t,qw,qx,qy,qz (q_nb, Hamilton, n the
 /// chosen frame) and sd_x_deg,sd_y_deg,sd_z_deg (standard deviations of the
 /// attitude error about the frame's axes, degrees).
@@ -115,9 +114,11 @@ void ReportCommand(const ReportRequest& request, std::ostream* log);
 
 /// The report's HTML: the result file's figures and tables (its root node
 /// `result`) and those that need the filter: `problem` (the one calibrated,
-/// on `log`) evaluated at `theta` (full vector).
+/// on `log`) evaluated at `theta` (full vector), whose diagnostics there
+/// are `diagnostics` (problem.Diagnose(theta), computed once by the caller).
 std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& problem,
-                            const Eigen::VectorXd& theta, const Sequence& log);
+                            const Eigen::VectorXd& theta, const Diagnostics& diagnostics,
+                            const Sequence& log);
 
 struct ExportRequest {
   std::string result_path, format, output_path;

@@ -379,14 +379,15 @@ bool UncertaintyFigures(const ConfigNode& result, HtmlReport* page) {
 }
 
 std::string BuildPage(const ConfigNode& result, const CalibrationProblem& problem,
-                      const Eigen::VectorXd& theta, const Sequence& log);
+                      const Eigen::VectorXd& theta, const Diagnostics& d, const Sequence& log);
 
 }  // namespace
 
 std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& problem,
-                            const Eigen::VectorXd& theta, const Sequence& log) {
+                            const Eigen::VectorXd& theta, const Diagnostics& diagnostics,
+                            const Sequence& log) {
   try {
-    return BuildPage(result, problem, theta, log);
+    return BuildPage(result, problem, theta, diagnostics, log);
   } catch (const YAML::Exception& e) {
     // A result file edited into something else (a map key that is not a
     // name, a list where a number belongs).
@@ -397,7 +398,7 @@ std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& 
 namespace {
 
 std::string BuildPage(const ConfigNode& result, const CalibrationProblem& problem,
-                      const Eigen::VectorXd& theta, const Sequence& log) {
+                      const Eigen::VectorXd& theta, const Diagnostics& d, const Sequence& log) {
   HtmlReport page("pemcal calibration report: " + result.GetString("model", "?") + " model, " +
                   result.GetString("status", "?"));
   page.Paragraph("Log: " + result.GetString("data", "-") + " (" + std::to_string(log.size()) +
@@ -419,7 +420,6 @@ std::string BuildPage(const ConfigNode& result, const CalibrationProblem& proble
   for (const ReportFigure& fig : problem.Figures(theta)) {
     page.Figure(fig, fig.panels.size() > 1 ? 376 : 1140, fig.panels.size() > 1 ? 376 : 300);
   }
-  const Diagnostics d = problem.Diagnose(theta);
   if (!d.nis.empty()) page.Figure(NisFigure(d, log), 1140, 300);
   ReportFigure cost;
   if (CostFigure(result, &cost)) page.Figure(cost, 1140, 280);
@@ -505,7 +505,8 @@ void ReportCommand(const ReportRequest& request, std::ostream* log) {
                 ": the log or the configuration (" + config_path +
                 ") is not the one calibrated; give them with --data and --config");
   }
-  const std::string html = BuildReportHtml(result, *problem, theta, *seq);
+  const std::string html =
+      BuildReportHtml(result, *problem, theta, problem->Diagnose(theta), *seq);
   WriteFileAtomically(request.output_path, html);
   if (log) {
     *log << "report written to " << request.output_path << " (" << html.size() / 1024

@@ -119,6 +119,20 @@ std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f, const ParameterLay
   return out;
 }
 
+std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
+                                         const Eigen::VectorXd& theta) {
+  const Sequence& log = *setup.filter->log;
+  // The rests of every part, as the set-up detected them.
+  std::vector<SampleRange> rests = setup.detection.segments;
+  for (std::size_t p = 1; p < log.parts.size(); ++p) {
+    if (log.parts[p].size() < 2) continue;
+    const StationaryResult det = DetectStationary(log, log.parts[p], config.stationary);
+    rests.insert(rests.end(), det.segments.begin(), det.segments.end());
+  }
+  return imu::AccelerometerFigures(log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
+                                   config.gravity, rests);
+}
+
 namespace {
 
 class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
@@ -131,14 +145,11 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     // Frozen weights: the robust weights of the accelerometer innovations
     // and the calibrated motion mask (not smooth in theta: held by the
     // sandwich's refreeze).
-    if (config_.robust.loss != RobustLoss::kGaussian ||
-        (config_.calibrated_motion_detector && config_.motion_accel_sigma > 0.0)) {
+    if (HasFrozenWeights(config_)) {
       SetFrozenWeights(
           {config_.robust.max_outer_iterations, config_.robust.weight_tolerance,
            [this](const Eigen::VectorXd& theta, bool smooth_only) {
-             AccGyroConfig c = config_;
-             if (smooth_only) c.calibrated_motion_detector = false;  // the mask stays as it is
-             return RefreezeAccGyro(c, theta, setup_.filter.get());
+             return RefreezeAccGyro(config_, theta, setup_.filter.get(), smooth_only);
            },
            [this] {
              setup_.filter->extra_acc_variance = initial_extra_acc_variance_;
@@ -181,16 +192,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   }
 
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
-    const Sequence& log = *setup_.filter->log;
-    // The rests of every part, as the set-up detected them.
-    std::vector<SampleRange> rests = setup_.detection.segments;
-    for (std::size_t p = 1; p < log.parts.size(); ++p) {
-      if (log.parts[p].size() < 2) continue;
-      const StationaryResult det = DetectStationary(log, log.parts[p], config_.stationary);
-      rests.insert(rests.end(), det.segments.begin(), det.segments.end());
-    }
-    return imu::AccelerometerFigures(log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
-                                     config_.gravity, rests);
+    return AccGyroFigures(setup_, config_, theta);
   }
 
   std::vector<NamedValue> Extras() const override {
@@ -443,8 +445,7 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* bloc
   c.pool_rests = model.GetBool("pool_rests", c.pool_rests);
   c.hold_attitude_at_rest = model.GetBool("hold_attitude_at_rest", c.hold_attitude_at_rest);
   c.stationary = ParseStationaryOptions(model.Section("stationary"));
-  if (c.select && (c.robust.loss != RobustLoss::kGaussian ||
-                   (c.calibrated_motion_detector && c.motion_accel_sigma > 0.0))) {
+  if (c.select && HasFrozenWeights(c)) {
     model.AddError("free",
                    "'auto' compares likelihoods at fixed data weights; it cannot be combined "
                    "with a robust loss or the calibrated motion detector (their weights change "
@@ -625,11 +626,16 @@ std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& f
   return mask;
 }
 
+bool HasFrozenWeights(const AccGyroConfig& config) {
+  return config.robust.loss != RobustLoss::kGaussian ||
+         (config.calibrated_motion_detector && config.motion_accel_sigma > 0.0);
+}
+
 double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
-                       AccGyroFilter* filter) {
+                       AccGyroFilter* filter, bool smooth_only) {
   double change = 0.0;
   const int n = filter->log->size();
-  if (config.calibrated_motion_detector && config.motion_accel_sigma > 0.0) {
+  if (!smooth_only && config.calibrated_motion_detector && config.motion_accel_sigma > 0.0) {
     const std::vector<char> mask = MotionMask(config, *filter, theta);
     const double motion_var = config.motion_accel_sigma * config.motion_accel_sigma;
     filter->extra_acc_variance.resize(n, 0.0);

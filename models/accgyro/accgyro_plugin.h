@@ -126,13 +126,19 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
 std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& filter,
                              const Eigen::VectorXd& theta);
 
+/// Whether the configuration has theta-dependent accelerometer weights: a
+/// robust loss, or the calibrated motion detector with a motion noise.
+bool HasFrozenWeights(const AccGyroConfig& config);
+
 /// Recomputes the frozen weights of `filter` at theta: the motion mask
-/// (calibrated detector only) and the robust weights of the accelerometer
-/// innovations. Returns the largest change of a weight w = 1 / noise_scale,
-/// or 1 when a sample's motion flag changed; +infinity when the filter cannot
-/// be run at theta (the robust weights are then left as they were).
+/// (calibrated detector only; held when smooth_only, since a flag that flips
+/// between nearby points would dominate a difference quotient) and the
+/// robust weights of the accelerometer innovations. Returns the largest
+/// change of a weight w = 1 / noise_scale, or 1 when a sample's motion flag
+/// changed; +infinity when the filter cannot be run at theta (the robust
+/// weights are then left as they were).
 double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
-                       AccGyroFilter* filter);
+                       AccGyroFilter* filter, bool smooth_only = false);
 
 /// The result's quantities of the accgyro blocks at theta (the covariances,
 /// not their Cholesky parameters; G, r, s_m when used; the initial
@@ -141,6 +147,10 @@ std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& filter, const Paramet
                                       const Eigen::VectorXd& theta);
 /// What to record to determine a weak direction of these free entries.
 std::string AccGyroAdvice(const std::vector<std::string>& entries);
+/// The report's accelerometer figures at theta (models/imu/imu_report.h),
+/// with the rests of every part of the set-up's log.
+std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
+                                         const Eigen::VectorXd& theta);
 /// Calibrated accelerometer and gyroscope samples from a result's
 /// `parameters` section: D^-1 (y_a - b_a), G^-1 (y_g - b_g).
 Sequence ApplyAccGyro(const ConfigNode& parameters, const Sequence& log);

@@ -38,8 +38,8 @@ Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
 std::string Fmt(double v) { return imu::FormatNumber(v); }
 
 // The magnetometer column must carry a signal: fresh samples, each axis
-// varying over more than a few values.
-void CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh) {
+// varying over more than a few values. Returns the number of fresh samples.
+int CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh) {
   int fresh_count = 0, finite = 0;
   for (std::size_t k = 0; k < log.mag.size(); ++k) {
     fresh_count += fresh[k] != 0;
@@ -67,6 +67,7 @@ void CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh
     throw Error(log.source + ": mx,my,mz: only " + std::to_string(fresh_count) +
                 " fresh samples; the magnetometer model needs at least 50");
   }
+  return fresh_count;
 }
 
 // Mean of the fresh magnetometer samples of a range, and their count.
@@ -94,14 +95,12 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     // (robust loss, calibrated motion mask), computed by the accelerometer
     // and gyroscope filter at the current estimate.
     const accgyro::AccGyroConfig& c = config_.inertial;
-    if (c.robust.loss != RobustLoss::kGaussian ||
-        (c.calibrated_motion_detector && c.motion_accel_sigma > 0.0)) {
+    if (accgyro::HasFrozenWeights(c)) {
       SetFrozenWeights(
           {c.robust.max_outer_iterations, c.robust.weight_tolerance,
            [this](const Eigen::VectorXd& theta, bool smooth_only) {
-             accgyro::AccGyroConfig cc = config_.inertial;
-             if (smooth_only) cc.calibrated_motion_detector = false;
-             return accgyro::RefreezeAccGyro(cc, theta, setup_.filter->inertial.get());
+             return accgyro::RefreezeAccGyro(config_.inertial, theta,
+                                             setup_.filter->inertial.get(), smooth_only);
            },
            [this] {
              setup_.filter->inertial->extra_acc_variance = initial_extra_acc_variance_;
@@ -164,11 +163,7 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   }
 
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
-    const Sequence& log = setup_.filter->log();
-    std::vector<ReportFigure> out = imu::AccelerometerFigures(
-        log, accgyro::GainOf(theta), theta.segment<3>(accgyro::kAccBiasOffset),
-        config_.inertial.gravity, setup_.inertial.detection.segments);
-    return out;
+    return accgyro::AccGyroFigures(setup_.inertial, config_.inertial, theta);
   }
 
   std::string Preamble() const override {
@@ -336,8 +331,7 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
   AvailabilityOptions availability;
   availability.repeats_are_held = config.repeats_are_held;
   filter->fresh = FreshSamples(seq.mag, availability);
-  CheckMagnetometerColumn(seq, filter->fresh);
-  for (char f : filter->fresh) out.fresh_samples += f != 0;
+  out.fresh_samples = CheckMagnetometerColumn(seq, filter->fresh);
 
   // Steps 1-3 (file comment of the header), unless the start is given.
   const Eigen::VectorXd inertial_theta = out.inertial.layout.values();
