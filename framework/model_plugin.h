@@ -62,6 +62,8 @@ struct AttitudeSample {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();     ///< of its error, navigation frame, rad^2
 };
 
+enum class AttitudeEstimate { kFiltered, kSmoothed };
+
 enum class DerivativeMethod { kAutoDiff, kNumeric };
 
 /// Opaque, validated model options (phase 1 result).
@@ -93,11 +95,12 @@ class CalibrationProblem {
   /// the order shown, before the figures every model gets (NIS over time,
   /// cost per iteration, correlations, identifiability).
   virtual std::vector<ReportFigure> Figures(const Eigen::VectorXd& /*theta*/) const { return {}; }
-  /// The filtered attitude of every sample at theta (full vector), in the
-  /// model's navigation frame (z up); false when the model has none or the
-  /// filter cannot be run there.
-  virtual bool FilteredAttitude(const Eigen::VectorXd& /*theta*/,
-                                std::vector<AttitudeSample>* /*out*/) const {
+  /// The attitude of every sample at theta (full vector), in the model's
+  /// navigation frame (z up): filtered (causal, from the samples up to each
+  /// one) or RTS-smoothed (from the whole log); false when the model has
+  /// none or the filter cannot be run there.
+  virtual bool Attitude(const Eigen::VectorXd& /*theta*/, AttitudeEstimate /*estimate*/,
+                        std::vector<AttitudeSample>* /*out*/) const {
     return false;
   }
   /// What to try when the fitted model does not describe the log
@@ -129,6 +132,10 @@ class CalibrationProblem {
   /// refrozen estimate (the sandwich's bread) use it, since a flag that flips
   /// between two nearby points would dominate a difference quotient.
   virtual double RefreezeSmooth(const Eigen::VectorXd& theta) { return Refreeze(theta); }
+  /// Whether some frozen weights vary smoothly with theta (robust weights),
+  /// so that the estimate's covariance needs their derivative (the
+  /// sandwich); false when the only ones are discrete (a mask, a gate).
+  virtual bool HasSmoothWeights() const { return MaxOuterIterations() > 0; }
 };
 
 /// Automatic model selection (optimizers/model_selection.h): the blocks

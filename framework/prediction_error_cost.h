@@ -71,7 +71,10 @@
 // Auxiliary(k, Innovation) for the auxiliary terms. A sink with
 // State(k, state, P) also sees the filtered state of every sample after its
 // updates (the attitude output); it should not take held batches
-// (HeldScatter): the samples of a batch are not seen one by one.
+// (HeldScatter): the samples of a batch are not seen one by one. A sink
+// with Predicted(k, state, P) also sees the state of sample k predicted from
+// sample k - 1, before k's updates (the smoother's input); not called for
+// the first sample of a part.
 #ifndef PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 #define PEMCAL_FRAMEWORK_PREDICTION_ERROR_COST_H_
 
@@ -120,6 +123,14 @@ template <class Sink, class State, class Cov>
 struct TakesState<Sink, State, Cov,
                   std::void_t<decltype(std::declval<Sink&>().State(
                       0, std::declval<const State&>(), std::declval<const Cov&>()))>>
+    : std::true_type {};
+
+template <class Sink, class State, class Cov, class = void>
+struct TakesPredicted : std::false_type {};
+template <class Sink, class State, class Cov>
+struct TakesPredicted<Sink, State, Cov,
+                      std::void_t<decltype(std::declval<Sink&>().Predicted(
+                          0, std::declval<const State&>(), std::declval<const Cov&>()))>>
     : std::true_type {};
 
 template <class Sink, class Inn, class = void>
@@ -252,7 +263,13 @@ class PredictionErrorCost {
         if constexpr (internal::TakesState<Sink, typename Ekf::State, typename Ekf::Cov>::value) {
           sink.State(k, ekf.state(), ekf.covariance());  // filtered: after every update of k
         }
-        if (k + 1 < r.end) ekf.Predict(def_->Input(k), def_->Period(k));
+        if (k + 1 < r.end) {
+          ekf.Predict(def_->Input(k), def_->Period(k));
+          if constexpr (internal::TakesPredicted<Sink, typename Ekf::State,
+                                                 typename Ekf::Cov>::value) {
+            sink.Predicted(k + 1, ekf.state(), ekf.covariance());
+          }
+        }
         ++k;
       }
     }

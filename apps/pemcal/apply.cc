@@ -27,7 +27,32 @@ void ApplyCommand(const ApplyRequest& request) {
   LoadOptions load;  // the log is read in SI units, as `calibrate` reads it by default
   const Sequence log = LoadSequence(request.data_path, load);
   const Sequence calibrated = plugin->Apply(parameters, log);
+  // The attitudes, before anything is written.
+  const OrientationFrame frame = request.orientation_frame == "east_north_up"
+                                     ? OrientationFrame::kEastNorthUp
+                                     : OrientationFrame::kNorthWestUp;
+  std::vector<std::pair<std::string, std::string>> attitude_files;
+  for (const auto& [path, estimate] :
+       {std::pair{request.orientation_path, AttitudeEstimate::kFiltered},
+        std::pair{request.smoothed_orientation_path, AttitudeEstimate::kSmoothed}}) {
+    if (path.empty()) continue;
+    RebuiltProblem rebuilt = RebuildProblem(result, request.config_path, request.data_path, path,
+                                            "the orientation");
+    CheckNotAnInput(path, "the orientation", {request.output_path});
+    // The tilt correction belongs to the calibration log's first rest: on
+    // another log the attitude starts from that log's own rest.
+    if (const ParameterBlock* tilt = rebuilt.problem->layout().Find("initial_tilt")) {
+      rebuilt.theta.segment(tilt->offset, tilt->size()).setZero();
+    }
+    std::vector<AttitudeSample> attitude;
+    if (!rebuilt.problem->Attitude(rebuilt.theta, estimate, &attitude)) {
+      throw Error(request.result_path + ": the model '" + result.GetString("model", "") +
+                  "' gives no attitude on " + request.data_path);
+    }
+    attitude_files.emplace_back(path, OrientationCsv(attitude, frame));
+  }
   SaveSequence(calibrated, request.output_path);
+  for (const auto& [path, text] : attitude_files) WriteFileAtomically(path, text);
 }
 
 std::string ListText() {

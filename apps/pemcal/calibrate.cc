@@ -208,10 +208,15 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   if (output.Has("calibrated_csv")) {
     calibrated_csv = ResolveConfigPath(request.config_path, output.GetString("calibrated_csv", ""));
   }
-  std::string orientation_csv;
+  // The attitude outputs: filtered (causal) and RTS-smoothed.
+  std::string orientation_csv, smoothed_csv;
   if (output.Has("orientation_csv")) {
     orientation_csv =
         ResolveConfigPath(request.config_path, output.GetString("orientation_csv", ""));
+  }
+  if (output.Has("smoothed_orientation_csv")) {
+    smoothed_csv =
+        ResolveConfigPath(request.config_path, output.GetString("smoothed_orientation_csv", ""));
   }
   const OrientationFrame orientation_frame =
       output.GetChoice("orientation_frame", "north_west_up",
@@ -239,6 +244,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     CheckWritable(orientation_csv);
     CheckNotAnInput(orientation_csv, "the orientation",
                     {data_path, request.config_path, output_path, calibrated_csv});
+  }
+  if (!smoothed_csv.empty()) {
+    CheckWritable(smoothed_csv);
+    CheckNotAnInput(smoothed_csv, "the smoothed orientation",
+                    {data_path, request.config_path, output_path, calibrated_csv, orientation_csv});
   }
   if (!report_path.empty()) {
     CheckWritable(report_path);
@@ -327,7 +337,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   // when the weights depend on theta, else the Fisher information.
   Eigen::MatrixXd sandwich;
   std::string sandwich_bread;
-  const bool refrozen = out.problem->MaxOuterIterations() > 0;
+  const bool refrozen = out.problem->HasSmoothWeights();
   if (out.fisher_invertible && (refrozen || want_sandwich)) {
     Eigen::MatrixXd J, bread;
     if (exact.ScoreOuterProduct(x, &J)) {
@@ -506,19 +516,25 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const ConfigNode written = ConfigNode::LoadString(out.result_yaml, output_path);
   const std::string report_html =
       report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics, *out.log);
-  std::string orientation_text;
-  if (!orientation_csv.empty()) {
+  const auto attitude_text = [&](const std::string& path, AttitudeEstimate estimate,
+                                 const char* key) {
+    if (path.empty()) return std::string();
     std::vector<AttitudeSample> attitude;
-    if (!out.problem->FilteredAttitude(out.theta, &attitude)) {
-      throw Error(cfg.Section("output").Where("orientation_csv") + ": the model '" + model_name +
-                  "' gives no filtered attitude at its estimate");
+    if (!out.problem->Attitude(out.theta, estimate, &attitude)) {
+      throw Error(cfg.Section("output").Where(key) + ": the model '" + model_name +
+                  "' gives no attitude at its estimate");
     }
-    orientation_text = OrientationCsv(attitude, orientation_frame);
-  }
+    return OrientationCsv(attitude, orientation_frame);
+  };
+  const std::string orientation_text =
+      attitude_text(orientation_csv, AttitudeEstimate::kFiltered, "orientation_csv");
+  const std::string smoothed_text =
+      attitude_text(smoothed_csv, AttitudeEstimate::kSmoothed, "smoothed_orientation_csv");
   if (!calibrated_csv.empty()) {
     SaveSequence(plugin->Apply(written.Section("parameters"), *out.log), calibrated_csv);
   }
   if (!orientation_csv.empty()) WriteFileAtomically(orientation_csv, orientation_text);
+  if (!smoothed_csv.empty()) WriteFileAtomically(smoothed_csv, smoothed_text);
   WriteFileAtomically(output_path, out.result_yaml);
   if (log) *log << "result written to " << output_path << "\n";
   if (!report_path.empty()) {

@@ -81,8 +81,32 @@ void SimulateCommand(const SimulateRequest& request, std::ostream* log);
 
 struct ApplyRequest {
   std::string result_path, data_path, output_path;
+  /// The attitude of the log at the result's estimate (filtered, and
+  /// RTS-smoothed), as `calibrate` writes output.orientation_csv; empty:
+  /// not written. The problem is rebuilt from the result's `reproduce`
+  /// section with the configuration it names (or config_path).
+  std::string orientation_path, smoothed_orientation_path;
+  std::string orientation_frame = "north_west_up";
+  std::optional<std::string> config_path;
 };
 void ApplyCommand(const ApplyRequest& request);
+
+/// A result's problem rebuilt on a log (`report`, `apply --orientation`):
+/// the configuration of its `reproduce` section (or config_arg), the log of
+/// data_path read as that configuration says, the result's free blocks and
+/// theta, and the frozen data weights recomputed there. Checks before any
+/// work that output_path (described as output_role) is writable and none
+/// of the inputs.
+struct RebuiltProblem {
+  std::string config_path;
+  std::shared_ptr<const Sequence> log;
+  std::unique_ptr<CalibrationProblem> problem;
+  Eigen::VectorXd theta;
+  bool refrozen = false;  ///< data weights recomputed at theta
+};
+RebuiltProblem RebuildProblem(const ConfigNode& result, const std::optional<std::string>& config_arg,
+                              const std::string& data_path, const std::string& output_path,
+                              const char* output_role);
 
 /// The model plugin of a result file (its root): checks `pemcal_result: 1`,
 /// a known `model` and a `parameters` section, throwing Error naming the

@@ -58,6 +58,17 @@ int main(int argc, char** argv) {
       ->required();
   apply_cmd->add_option("--data", apply.data_path, "log CSV (SI units)")->required();
   apply_cmd->add_option("--output", apply.output_path, "calibrated CSV to write")->required();
+  apply_cmd->add_option("--orientation", apply.orientation_path,
+                        "also write the filtered attitude (t,qw,qx,qy,qz,sd_x_deg,...) to this CSV");
+  apply_cmd->add_option("--smoothed-orientation", apply.smoothed_orientation_path,
+                        "also write the RTS-smoothed attitude to this CSV");
+  apply_cmd
+      ->add_option("--orientation-frame", apply.orientation_frame,
+                   "north_west_up (default) | east_north_up")
+      ->check(CLI::IsMember({"north_west_up", "east_north_up"}));
+  std::string apply_config;
+  CLI::Option* apply_config_opt = apply_cmd->add_option(
+      "--config", apply_config, "the configuration calibrated with (default: the result's)");
 
   ExportRequest exp;
   CLI::App* export_cmd = app.add_subcommand(
@@ -118,6 +129,7 @@ int main(int argc, char** argv) {
       if (seed_opt->count() > 0) sim.seed = sim_seed;
       SimulateCommand(sim, &std::cerr);
     } else if (apply_cmd->parsed()) {
+      if (apply_config_opt->count() > 0) apply.config_path = apply_config;
       ApplyCommand(apply);
     } else if (report_cmd->parsed()) {
       if (!rep_data.empty()) rep.data_path = rep_data;

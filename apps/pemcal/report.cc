@@ -436,34 +436,32 @@ std::string BuildPage(const ConfigNode& result, const CalibrationProblem& proble
 
 }  // namespace
 
-void ReportCommand(const ReportRequest& request, std::ostream* log) {
-  const ConfigNode result = ConfigNode::LoadFile(request.result_path);
-  const std::unique_ptr<ModelPlugin> result_plugin = ResultModel(result);
+RebuiltProblem RebuildProblem(const ConfigNode& result, const std::optional<std::string>& config_arg,
+                              const std::string& data_path, const std::string& output_path,
+                              const char* output_role) {
   const ConfigNode reproduce = result.Section("reproduce");
   if (!reproduce.IsDefined()) {
     throw Error(result.Where("reproduce") +
                 ": missing (the result predates reports); calibrate again, or use "
                 "`pemcal calibrate CONFIG --report FILE`");
   }
-  const std::string config_path =
-      request.config_path.value_or(reproduce.GetString("config", ""));
+  RebuiltProblem out;
+  out.config_path = config_arg.value_or(reproduce.GetString("config", ""));
   const std::vector<std::string> free = reproduce.GetStringList("free_blocks");
   if (!reproduce.Has("theta")) reproduce.AddError("theta", "missing");
   const std::vector<double> theta_values =
       reproduce.Has("theta") ? Numbers(reproduce.Raw("theta"), reproduce.Where("theta"))
                              : std::vector<double>();
-  const std::string data_path = request.data_path.value_or(result.GetString("data", ""));
   if (data_path.empty()) result.AddError("data", "missing; give the log with --data FILE");
-  const double expected_cost = result.GetDouble("cost", kNaN, -HUGE_VAL, HUGE_VAL);
   result.ThrowIfErrors();
-  if (config_path.empty() || !std::filesystem::exists(config_path)) {
-    throw Error((request.config_path ? std::string("--config") : reproduce.Where("config")) +
-                ": '" + config_path +
+  if (out.config_path.empty() || !std::filesystem::exists(out.config_path)) {
+    throw Error((config_arg ? std::string("--config") : reproduce.Where("config")) + ": '" +
+                out.config_path +
                 "' not found; give the configuration the result was calibrated with by --config "
                 "FILE");
   }
 
-  const ConfigNode cfg = ConfigNode::LoadFile(config_path);
+  const ConfigNode cfg = ConfigNode::LoadFile(out.config_path);
   const LoadOptions load = ParseDataOptions(cfg.Section("data"));
   const ModelChoice model = ParseModelSection(cfg.Section("model"));
   for (const char* key : {"optimizer", "output", "simulation", "compare"}) cfg.Accept(key);
@@ -472,33 +470,48 @@ void ReportCommand(const ReportRequest& request, std::ostream* log) {
     throw Error(cfg.Section("model").Where("name") + ": model '" + model.name +
                 "', but the result is of model '" + result.GetString("model", "") + "'");
   }
-  CheckWritable(request.output_path);
-  CheckNotAnInput(request.output_path, "the report",
-                  {request.result_path, data_path, config_path});
+  CheckWritable(output_path);
+  CheckNotAnInput(output_path, output_role, {result.source(), data_path, out.config_path});
 
-  auto seq = std::make_shared<const Sequence>(LoadSequence(data_path, load));
+  out.log = std::make_shared<const Sequence>(LoadSequence(data_path, load));
   const std::unique_ptr<ModelConfig> with_free =
       model.plugin->WithFreeBlocks(*model.config, free, nullptr, nullptr);
-  const std::unique_ptr<CalibrationProblem> problem = CreateCalibrationProblem(
-      *model.plugin, with_free ? *with_free : *model.config, seq, cfg);
-  const ParameterLayout& layout = problem->layout();
+  out.problem = CreateCalibrationProblem(*model.plugin, with_free ? *with_free : *model.config,
+                                         out.log, cfg);
+  const ParameterLayout& layout = out.problem->layout();
   if (static_cast<int>(theta_values.size()) != layout.size()) {
     throw Error(reproduce.Where("theta") + ": " + std::to_string(theta_values.size()) +
-                " values; the model of " + config_path + " has " + std::to_string(layout.size()) +
-                " parameters");
+                " values; the model of " + out.config_path + " has " +
+                std::to_string(layout.size()) + " parameters");
   }
-  const Eigen::VectorXd theta =
-      Eigen::Map<const Eigen::VectorXd>(theta_values.data(), theta_values.size());
+  out.theta = Eigen::Map<const Eigen::VectorXd>(theta_values.data(), theta_values.size());
   // Data weights that depend on theta (robust losses, a calibrated motion
-  // mask) are recomputed at the estimate; the fit ended with weights within
-  // its weight_tolerance of these, so its cost is matched more loosely.
-  const bool refrozen = problem->MaxOuterIterations() > 0;
-  if (refrozen) problem->Refreeze(theta);
+  // mask, the magnetometer's disturbance gate) are recomputed at the estimate.
+  out.refrozen = out.problem->MaxOuterIterations() > 0;
+  if (out.refrozen) out.problem->Refreeze(out.theta);
+  return out;
+}
+
+void ReportCommand(const ReportRequest& request, std::ostream* log) {
+  const ConfigNode result = ConfigNode::LoadFile(request.result_path);
+  const std::unique_ptr<ModelPlugin> result_plugin = ResultModel(result);
+  const std::string data_path = request.data_path.value_or(result.GetString("data", ""));
+  const double expected_cost = result.GetDouble("cost", kNaN, -HUGE_VAL, HUGE_VAL);
+  RebuiltProblem rebuilt =
+      RebuildProblem(result, request.config_path, data_path, request.output_path, "the report");
+  const CalibrationProblem* problem = rebuilt.problem.get();
+  const Eigen::VectorXd& theta = rebuilt.theta;
+  const std::string& config_path = rebuilt.config_path;
+  const Sequence* seq = rebuilt.log.get();
+  // The fit ended with weights within its weight_tolerance of the
+  // recomputed ones, so its cost is matched more loosely then.
   const std::unique_ptr<Objective> objective = problem->MakeObjective(DerivativeMethod::kAutoDiff);
   objective->SetThreads(request.threads.value_or(0));
   double cost = kNaN;
-  const bool ok = objective->Evaluate(layout.FreeValues(theta), &cost, nullptr, nullptr);
-  const double tolerance = (refrozen ? 1e-4 : 1e-9) * std::max(1.0, std::abs(expected_cost));
+  const bool ok =
+      objective->Evaluate(problem->layout().FreeValues(theta), &cost, nullptr, nullptr);
+  const double tolerance =
+      (rebuilt.refrozen ? 1e-4 : 1e-9) * std::max(1.0, std::abs(expected_cost));
   if (!ok || !(std::abs(cost - expected_cost) <= tolerance)) {
     throw Error(request.result_path + ": the cost at the result's estimate on " + data_path +
                 " is " + Fmt(cost, 12) + ", the result says " + Fmt(expected_cost, 12) +

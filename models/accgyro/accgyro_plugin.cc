@@ -186,9 +186,9 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     return ReportAccGyro(*setup_.filter, layout(), theta);
   }
 
-  bool FilteredAttitude(const Eigen::VectorXd& theta,
-                        std::vector<AttitudeSample>* out) const override {
-    return imu::FilteredAttitudes(cost(), theta, setup_.filter->log->t, out);
+  bool Attitude(const Eigen::VectorXd& theta, AttitudeEstimate estimate,
+                std::vector<AttitudeSample>* out) const override {
+    return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log->t, out);
   }
 
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {

@@ -5,11 +5,23 @@
 // (framework/prediction_error_cost.h). The navigation frame is the model's:
 // z up; x along the horizontal field with a magnetometer, else the yaw gauge
 // of the first sample.
+//
+// SmoothedAttitudes: the same pass, then the Rauch-Tung-Striebel backward
+// pass over each part. The process has F = I on the left deviation
+// (models/imu/gyro_integration.h), so with the filtered (q_f, P_f) and
+// predicted (q_p, P_p) attitudes of each sample:
+//   C_k   = P_f,k P_p,k+1^-1
+//   d     = Log(q_s,k+1 (.) q_p,k+1^-1)        (a navigation-frame rotation)
+//   q_s,k = Exp(C_k d) (.) q_f,k
+//   P_s,k = P_f,k + C_k (P_s,k+1 - P_p,k+1) C_k^T
+// from q_s = q_f, P_s = P_f at the part's last sample. The smoothed
+// attitude uses the whole log (not causal); the filtered one is causal.
 #ifndef PEMCAL_MODELS_IMU_ATTITUDE_TRACE_H_
 #define PEMCAL_MODELS_IMU_ATTITUDE_TRACE_H_
 
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "framework/ekf.h"
@@ -19,9 +31,14 @@
 namespace pemcal {
 namespace imu {
 
-namespace internal {
+namespace trace_internal {
 struct AttitudeSink {
   std::vector<AttitudeSample>* out;
+  /// The predicted attitude of each sample, when the smoother needs it
+  /// (nullptr: not recorded); has_predicted[k]: sample k was predicted
+  /// from k - 1 (false at the start of a part).
+  std::vector<AttitudeSample>* predicted = nullptr;
+  std::vector<char>* has_predicted = nullptr;
   template <int M>
   void operator()(int, const Innovation<double, M>&) {}
   template <int M>
@@ -30,8 +47,18 @@ struct AttitudeSink {
     (*out)[k].q = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
     (*out)[k].covariance = P;
   }
+  void Predicted(int k, const Quat<double>& q, const Mat3<double>& P) {
+    if (predicted == nullptr) return;
+    (*predicted)[k].q = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+    (*predicted)[k].covariance = P;
+    (*has_predicted)[k] = 1;
+  }
 };
-}  // namespace internal
+
+/// The backward pass of the file comment, in place on the filtered *out.
+void SmoothAttitudes(const std::vector<AttitudeSample>& predicted,
+                     const std::vector<char>& has_predicted, std::vector<AttitudeSample>* out);
+}  // namespace trace_internal
 
 /// One entry per sample of the log (`samples`, times `t`); entries of
 /// samples no part covers stay the identity with zero covariance. False
@@ -41,9 +68,33 @@ bool FilteredAttitudes(const Cost& cost, const Eigen::VectorXd& theta, const std
                        std::vector<AttitudeSample>* out) {
   out->assign(t.size(), AttitudeSample{});
   for (std::size_t k = 0; k < t.size(); ++k) (*out)[k].t = t[k];
-  internal::AttitudeSink sink{out};
+  trace_internal::AttitudeSink sink{out};
   double v = 0.0;
   return cost.Evaluate(theta.data(), &v, sink);
+}
+
+/// The RTS-smoothed attitude (file comment), one entry per sample as
+/// FilteredAttitudes. False when the filter cannot be run at theta.
+template <class Cost>
+bool SmoothedAttitudes(const Cost& cost, const Eigen::VectorXd& theta, const std::vector<double>& t,
+                       std::vector<AttitudeSample>* out) {
+  out->assign(t.size(), AttitudeSample{});
+  for (std::size_t k = 0; k < t.size(); ++k) (*out)[k].t = t[k];
+  std::vector<AttitudeSample> predicted(t.size());
+  std::vector<char> has_predicted(t.size(), 0);
+  trace_internal::AttitudeSink sink{out, &predicted, &has_predicted};
+  double v = 0.0;
+  if (!cost.Evaluate(theta.data(), &v, sink)) return false;
+  trace_internal::SmoothAttitudes(predicted, has_predicted, out);
+  return true;
+}
+
+/// FilteredAttitudes or SmoothedAttitudes.
+template <class Cost>
+bool AttitudeTrace(const Cost& cost, const Eigen::VectorXd& theta, AttitudeEstimate estimate,
+                   const std::vector<double>& t, std::vector<AttitudeSample>* out) {
+  return estimate == AttitudeEstimate::kSmoothed ? SmoothedAttitudes(cost, theta, t, out)
+                                                 : FilteredAttitudes(cost, theta, t, out);
 }
 
 }  // namespace imu

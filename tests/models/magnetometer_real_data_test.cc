@@ -55,7 +55,7 @@ TEST(MagnetometerRealData, FilteredAttitudeOfBroadTrial01IsBelowMadgwicksError) 
   const CalibrationOutcome out = Calibrate(request, nullptr);
   ASSERT_EQ(out.summary.termination, TerminationType::kConverged) << out.summary.BriefReport();
   std::vector<AttitudeSample> attitude;
-  ASSERT_TRUE(out.problem->FilteredAttitude(out.theta, &attitude));
+  ASSERT_TRUE(out.problem->Attitude(out.theta, AttitudeEstimate::kFiltered, &attitude));
   const Reference ref = ReadReference("data/broad/01_undisturbed_slow_rotation_A_reference.csv");
   ASSERT_EQ(ref.q.size(), attitude.size());
   // North-west-up (the model's frame) to the reference's east-north-up.
