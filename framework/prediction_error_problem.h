@@ -74,6 +74,9 @@ class PredictionErrorProblem : public CalibrationProblem {
   double RefreezeSmooth(const Eigen::VectorXd& theta) override {
     return weights_.refreeze ? weights_.refreeze(theta, true) : 0.0;
   }
+  bool HasSmoothWeights() const override {
+    return MaxOuterIterations() > 0 && weights_.smooth;
+  }
 
   /// Every parameter block at theta, as it is stored; a plugin overrides this
   /// to report derived quantities instead (a covariance for its Cholesky
@@ -97,6 +100,8 @@ class PredictionErrorProblem : public CalibrationProblem {
     double tolerance = 0.0;
     std::function<double(const Eigen::VectorXd&, bool)> refreeze;
     std::function<void()> reset;
+    /// Some weights vary smoothly with theta (CalibrationProblem::HasSmoothWeights).
+    bool smooth = true;
   };
   void SetFrozenWeights(FrozenWeights weights) { weights_ = std::move(weights); }
 

@@ -39,9 +39,39 @@ struct EllipsoidFit {
   /// Smallest over second-smallest eigenvalue of the design scatter: near 0
   /// when the samples fit one ellipsoid closely (noise-free: 0).
   double eigenvalue_ratio = 1.0;
+  /// FitEllipsoidRobust: per sample, whether its window was kept (empty
+  /// for FitEllipsoid: every sample), and how many windows were dropped.
+  std::vector<char> kept;
+  int dropped_windows = 0;
 };
 
 EllipsoidFit FitEllipsoid(const std::vector<Eigen::Vector3d>& samples);
+
+/// The fit when part of the log sees another field (a magnet near the
+/// sensor for a while, a steel desk): the samples are cut into windows of
+/// window_s by their times t, each window's design scatter weighs the same
+/// (a long rest is one direction, not thousands), and the window that fits
+/// worst is dropped and the rest refitted until every kept window's RMS
+/// norm residual is within the tolerance. Refused (the plain fit's result)
+/// when that would drop half of the windows or more; the residual is over
+/// the kept samples.
+struct RobustEllipsoidOptions {
+  double window_s = 5.0;
+  /// 5 % of the field: undisturbed real logs show 1.5-3 % RMS per window
+  /// (noise, field gradients of a room), a magnet near the sensor 20 % and
+  /// more. A sensor whose noise alone is near 5 % of the field needs more.
+  double tolerance = 0.05;
+};
+EllipsoidFit FitEllipsoidRobust(const std::vector<Eigen::Vector3d>& samples,
+                                const std::vector<double>& t,
+                                const RobustEllipsoidOptions& options = {});
+
+/// The start when the turns do not determine the ellipsoid (too few
+/// directions): the sphere |y - o| = r of the samples with keep[i] (all when
+/// empty) by linear least squares, D = r I; or D = (median |y|) I, o = 0
+/// when the sphere is not determined either. `why` says which ("sphere",
+/// "median norm"); not ok only without samples.
+EllipsoidFit FitSphereStart(const std::vector<Eigen::Vector3d>& samples, const std::vector<char>& keep);
 
 }  // namespace imu
 }  // namespace pemcal

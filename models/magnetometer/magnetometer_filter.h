@@ -16,7 +16,8 @@
 //
 // Availability: the magnetometer channel is updated only where its sample
 // is fresh (framework/availability.h): a sensor that holds its last value
-// between its own samples is not counted several times.
+// between its own samples is not counted several times; and not where the
+// disturbance gate (magnetometer_plugin.h) sets it aside.
 #ifndef PEMCAL_MODELS_MAGNETOMETER_MAGNETOMETER_FILTER_H_
 #define PEMCAL_MODELS_MAGNETOMETER_MAGNETOMETER_FILTER_H_
 
@@ -109,8 +110,11 @@ struct MagFilter {
   /// The accelerometer + gyroscope part, exactly as the accgyro model runs
   /// it (its parts, rests, lever arm, motion noise, weights).
   std::shared_ptr<accgyro::AccGyroFilter> inertial;
-  /// fresh[k]: sample k of the magnetometer is a measurement.
+  /// fresh[k]: sample k of the magnetometer is a new value.
   std::vector<char> fresh;
+  /// disturbed[k]: that value sees another field and is set aside (the
+  /// disturbance gate, frozen during a minimisation). Empty = none.
+  std::vector<char> disturbed;
   std::vector<MagPart> parts;  ///< one per inertial part
   /// Per-sample factor 1/w_k on Sigma_m (robust weights, frozen during a
   /// minimisation). Empty = all 1.
@@ -179,7 +183,7 @@ struct MagFilter {
 
 template <typename T>
 bool MagChannel<T>::Available(int k) const {
-  return filter_.fresh[k] != 0;
+  return filter_.fresh[k] != 0 && (filter_.disturbed.empty() || filter_.disturbed[k] == 0);
 }
 template <typename T>
 const Vec3<double>& MagChannel<T>::Measurement(int k) const {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <set>
 #include <sstream>
 
@@ -11,6 +13,7 @@
 #include "framework/availability.h"
 #include "framework/error.h"
 #include "framework/prediction_error_problem.h"
+#include "framework/robust_weight_sink.h"
 #include "framework/stationary.h"
 #include "models/imu/imu_apply.h"
 #include "models/imu/imu_export.h"
@@ -90,22 +93,40 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
       : PredictionErrorProblem(setup.filter, std::move(setup.layout)),
         setup_(std::move(setup)),
         config_(config),
-        initial_extra_acc_variance_(setup_.filter->inertial->extra_acc_variance) {
+        initial_extra_acc_variance_(setup_.filter->inertial->extra_acc_variance),
+        initial_disturbed_(setup_.filter->disturbed) {
     // The accelerometer's frozen weights, as the accgyro model has them
     // (robust loss, calibrated motion mask), computed by the accelerometer
     // and gyroscope filter at the current estimate.
+    // The magnetometer's weights come after the accelerometer's, from a run
+    // of the whole filter at the same theta.
     const accgyro::AccGyroConfig& c = config_.inertial;
-    if (accgyro::HasFrozenWeights(c)) {
+    const bool inertial_weights = accgyro::HasFrozenWeights(c);
+    const bool mag_weights = config_.robust.loss != RobustLoss::kGaussian;
+    const bool gate = config_.gate.norm_tolerance > 0.0;
+    if (inertial_weights || mag_weights || gate) {
+      const RobustOptions& outer = inertial_weights ? c.robust : config_.robust;
       SetFrozenWeights(
-          {c.robust.max_outer_iterations, c.robust.weight_tolerance,
-           [this](const Eigen::VectorXd& theta, bool smooth_only) {
-             return accgyro::RefreezeAccGyro(config_.inertial, theta,
-                                             setup_.filter->inertial.get(), smooth_only);
+          {outer.max_outer_iterations, outer.weight_tolerance,
+           [this, inertial_weights, mag_weights, gate](const Eigen::VectorXd& theta,
+                                                       bool smooth_only) {
+             double change = 0.0;
+             if (inertial_weights) {
+               change = accgyro::RefreezeAccGyro(config_.inertial, theta,
+                                                 setup_.filter->inertial.get(), smooth_only);
+             }
+             if (gate && !smooth_only) change = std::max(change, RegateDisturbances(theta));
+             if (mag_weights) change = std::max(change, RefreezeMagWeights(theta));
+             return change;
            },
            [this] {
              setup_.filter->inertial->extra_acc_variance = initial_extra_acc_variance_;
              setup_.filter->inertial->noise_scale.clear();
-           }});
+             setup_.filter->noise_scale.clear();
+             setup_.filter->disturbed = initial_disturbed_;
+           },
+           // The gate alone is a discrete data selection, like a mask.
+           inertial_weights || mag_weights});
     }
   }
 
@@ -132,7 +153,7 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
 
   std::vector<NamedValue> Extras() const override {
     const Sequence& log = setup_.filter->log();
-    return {{"stationary.start_s", 1, 1,
+    std::vector<NamedValue> out = {{"stationary.start_s", 1, 1,
              Eigen::VectorXd::Constant(1, log.t[setup_.inertial.rest.begin])},
             {"stationary.end_s", 1, 1,
              Eigen::VectorXd::Constant(1, log.t[setup_.inertial.rest.end - 1])},
@@ -140,6 +161,19 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
              Eigen::VectorXd::Constant(1, setup_.fresh_samples)},
             {"magnetometer_data.ellipsoid_rms_residual", 1, 1,
              Eigen::VectorXd::Constant(1, setup_.ellipsoid.rms_residual)}};
+    if (config_.gate.norm_tolerance > 0.0) {
+      long gated = 0;
+      for (char d : setup_.filter->disturbed) gated += d != 0;
+      out.push_back({"magnetometer_data.gated_samples", 1, 1, Eigen::VectorXd::Constant(1, gated)});
+    }
+    if (config_.robust.loss != RobustLoss::kGaussian) {
+      // Fresh samples whose final weight is below 1/2: the disturbed field.
+      long low = 0;
+      for (double v : setup_.filter->noise_scale) low += v > 2.0;
+      out.push_back({"magnetometer_data.downweighted_samples", 1, 1,
+                     Eigen::VectorXd::Constant(1, low)});
+    }
+    return out;
   }
 
   std::string Advice(const std::vector<std::string>& entries) const override {
@@ -157,9 +191,9 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     return out;
   }
 
-  bool FilteredAttitude(const Eigen::VectorXd& theta,
-                        std::vector<AttitudeSample>* out) const override {
-    return imu::FilteredAttitudes(cost(), theta, setup_.filter->log().t, out);
+  bool Attitude(const Eigen::VectorXd& theta, AttitudeEstimate estimate,
+                std::vector<AttitudeSample>* out) const override {
+    return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log().t, out);
   }
 
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
@@ -171,8 +205,13 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     std::ostringstream ss;
     ss << "rest detected: " << Fmt(log.t[setup_.inertial.rest.begin]) << " s to "
        << Fmt(log.t[setup_.inertial.rest.end - 1]) << " s\n  magnetometer: "
-       << setup_.fresh_samples << " fresh samples of " << log.size() << "; "
-       << setup_.start_note << "\n  free blocks:";
+       << setup_.fresh_samples << " fresh samples of " << log.size();
+    if (config_.gate.norm_tolerance > 0.0) {
+      ss << ", " << setup_.gated_samples << " set aside at the start (another field)";
+    }
+    ss << "; " << setup_.start_note;
+    if (!setup_.start_warning.empty()) ss << "\n  warning: " << setup_.start_warning;
+    ss << "\n  free blocks:";
     for (const auto& b : layout().blocks()) {
       if (b.free) ss << " " << b.name;
     }
@@ -180,9 +219,30 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   }
 
  private:
+  // The disturbance gate at theta's D_m, o_m; 1 when it changed, else 0.
+  double RegateDisturbances(const Eigen::VectorXd& theta) {
+    MagFilter& f = *setup_.filter;
+    std::vector<char> gated =
+        GateDisturbances(config_.gate, f.log(), f.fresh, BlockMatrix<3, 3>(theta.data(), kMagGainOffset),
+                         theta.segment<3>(kMagBiasOffset));
+    const bool changed = gated != f.disturbed;
+    f.disturbed = std::move(gated);
+    return changed ? 1.0 : 0.0;
+  }
+
+  // The weight step of the magnetometer channel (framework/robust_weight_sink.h).
+  double RefreezeMagWeights(const Eigen::VectorXd& theta) {
+    MagFilter& f = *setup_.filter;
+    const MagSystem<double> system = f.MakeSystem(theta.data());
+    return RefreezeRobustWeights<3>(
+        cost(), theta, 1, [&](int) { return system.mag_noise_cov; }, config_.robust,
+        f.log().size(), &f.noise_scale);
+  }
+
   MagSetup setup_;
   MagConfig config_;
   std::vector<double> initial_extra_acc_variance_;  ///< from the rest detector
+  std::vector<char> initial_disturbed_;             ///< the gate at the start
 };
 
 class MagPlugin : public ModelPlugin {
@@ -245,6 +305,11 @@ MagConfig ParseMagConfig(const ConfigNode& model) {
                    "estimate (`pemcal list` shows them)");
   }
   c.repeats_are_held = model.Section("magnetometer").GetBool("repeats_are_held", true);
+  c.robust = ParseRobustOptions(model.Section("magnetometer").Section("robust"));
+  const ConfigNode gate = model.Section("magnetometer").Section("disturbance_gate");
+  c.gate.norm_tolerance = gate.GetDouble("norm_tolerance", c.gate.norm_tolerance, 0.0, 10.0);
+  c.gate.window_s = gate.GetDouble("window_s", c.gate.window_s, 1e-3, 1e3);
+  c.gate.hold_s = gate.GetDouble("hold_s", c.gate.hold_s, 0.0, 1e4);
   const ConfigNode init = model.Section("initial").Section("magnetometer");
   if (init.IsDefined()) {
     for (const char* key : {"gain_misalignment", "bias", "dip_angle_deg"}) {
@@ -318,6 +383,33 @@ FieldAlignment AlignField(const std::vector<Eigen::Vector3d>& up,
   return out;
 }
 
+std::vector<char> GateDisturbances(const DisturbanceGate& gate, const Sequence& log,
+                                   const std::vector<char>& fresh, const Eigen::Matrix3d& D_m,
+                                   const Eigen::Vector3d& o_m) {
+  const int n = log.size();
+  std::vector<char> out(n, 0);
+  Eigen::Matrix3d D_inv;
+  bool invertible = false;
+  D_m.computeInverseWithCheck(D_inv, invertible);
+  if (!invertible || gate.norm_tolerance <= 0.0) return out;
+  // The fresh samples of the trailing window: (time, |norm - 1|).
+  std::vector<std::pair<double, double>> window;
+  std::size_t head = 0;
+  double sum = 0.0;
+  double last_violation = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    if (!fresh[k]) continue;
+    const double dev = std::abs((D_inv * (log.mag[k] - o_m)).norm() - 1.0);
+    window.emplace_back(log.t[k], dev);
+    sum += dev;
+    while (window[head].first <= log.t[k] - gate.window_s) sum -= window[head++].second;
+    const double mean = sum / static_cast<double>(window.size() - head);
+    if (mean > gate.norm_tolerance) last_violation = log.t[k];
+    out[k] = log.t[k] - last_violation <= gate.hold_s;
+  }
+  return out;
+}
+
 MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequence> log) {
   const Sequence& seq = *log;
   if (!seq.has_magnetometer()) {
@@ -339,15 +431,33 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
   Eigen::Vector3d o_m = config.initial_bias;
   double dip = config.initial_dip;
   std::vector<Eigen::Vector3d> samples;
+  std::vector<double> times;
   for (int k = 0; k < seq.size(); ++k) {
-    if (filter->fresh[k]) samples.push_back(seq.mag[k]);
+    if (filter->fresh[k]) samples.push_back(seq.mag[k]), times.push_back(seq.t[k]);
   }
-  out.ellipsoid = imu::FitEllipsoid(samples);
-  if (!config.initial_given) {
-    if (!out.ellipsoid.ok) {
-      throw Error(seq.source + ": mx,my,mz: the magnetometer's start cannot be found: " +
-                  out.ellipsoid.why + " (or give model.initial.magnetometer)");
+  // Windows of another field (a magnet near the sensor for a while) are
+  // left out of the start; without an ellipsoid (too few directions) the
+  // sphere, whose blocks the identifiability verdict then flags.
+  out.ellipsoid = imu::FitEllipsoidRobust(samples, times);
+  std::string fit_note;
+  if (out.ellipsoid.ok) {
+    fit_note = "ellipsoid fit (rms norm residual " + Fmt(out.ellipsoid.rms_residual) + ")";
+    if (out.ellipsoid.dropped_windows > 0) {
+      fit_note += ", " + std::to_string(out.ellipsoid.dropped_windows) +
+                  " window(s) of 5 s seeing another field left out";
     }
+  } else {
+    const std::string why = out.ellipsoid.why;
+    out.ellipsoid = imu::FitSphereStart(samples, {});
+    out.start_warning = "the magnetometer's ellipsoid is not determined by this log (" + why +
+                        "); started from " +
+                        (out.ellipsoid.why == "sphere" ? "a sphere fit"
+                                                       : "the median field norm") +
+                        ": see the identifiability verdict of the magnetometer blocks";
+    fit_note = out.ellipsoid.why == "sphere" ? "sphere fit (no ellipsoid: " + why + ")"
+                                             : "median norm (no ellipsoid: " + why + ")";
+  }
+  if (!config.initial_given) {
     const accgyro::AccGyroCost inertial_cost(out.inertial.filter);
     std::vector<AttitudeSample> attitude;
     if (!imu::FilteredAttitudes(inertial_cost, inertial_theta, seq.t, &attitude)) {
@@ -355,8 +465,12 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
     }
     const Eigen::Matrix3d D_inv = out.ellipsoid.D.inverse();
     std::vector<Eigen::Vector3d> up, h;
+    int i = 0;
     for (int k = 0; k < seq.size(); ++k) {
       if (!filter->fresh[k]) continue;
+      const bool kept = out.ellipsoid.kept.empty() || out.ellipsoid.kept[i];
+      ++i;
+      if (!kept) continue;
       up.push_back(attitude[k].q.toRotationMatrix().row(2).transpose());  // R^T e_z
       h.push_back(D_inv * (seq.mag[k] - out.ellipsoid.o));
     }
@@ -364,13 +478,18 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
     D_m = out.ellipsoid.D * out.alignment.U;
     o_m = out.ellipsoid.o;
     dip = out.alignment.dip;
-    out.start_note = "start: ellipsoid fit (rms norm residual " +
-                     Fmt(out.ellipsoid.rms_residual) + "), " +
+    out.start_note = "start: " + fit_note + ", " +
                      (out.alignment.ok ? std::string("misalignment and dip from the vertical")
                                        : "no misalignment (" + out.alignment.why + ")") +
                      ", dip " + Fmt(dip * 180.0 / M_PI) + " deg";
   } else {
     out.start_note = "start: model.initial.magnetometer";
+  }
+
+  if (config.gate.norm_tolerance > 0.0) {
+    filter->disturbed = GateDisturbances(config.gate, seq, filter->fresh, D_m, o_m);
+    out.gated_samples = static_cast<int>(
+        std::count(filter->disturbed.begin(), filter->disturbed.end(), char{1}));
   }
 
   // Sigma_m from the fresh samples of the first rest; else from the fit.
@@ -413,6 +532,20 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
   }
 
   // The layout: accgyro's start and free entries, then the magnetometer's.
+  // Without an ellipsoid the log does not determine D_m (nor o_m without
+  // a sphere): those blocks stay at the start, said in the warning.
+  std::vector<std::string> free = config.inertial.free;
+  if (!config.initial_given && !out.start_warning.empty()) {
+    std::vector<std::string> held;
+    for (const char* b : {kBlockMagGain, kBlockMagBias}) {
+      if (std::string(b) == kBlockMagBias && out.ellipsoid.why == "sphere") continue;
+      const auto it = std::find(free.begin(), free.end(), b);
+      if (it == free.end()) continue;
+      free.erase(it);
+      held.push_back(b);
+    }
+    for (const std::string& b : held) out.start_warning += "; " + b + " held at the start";
+  }
   Eigen::VectorXd theta0(kNumParameters);
   theta0.head(accgyro::kNumParameters) = inertial_theta;
   SetBlock(&theta0, kMagGainOffset, D_m);
@@ -421,7 +554,7 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
   const auto chol = CholeskyParameters<3>(Sigma_m);
   SetBlock(&theta0, kMagNoiseLogSdOffset, chol.head<3>());
   SetBlock(&theta0, kMagNoiseOffdiagOffset, chol.tail<3>());
-  out.layout = MagTable().Layout(theta0, config.inertial.free);
+  out.layout = MagTable().Layout(theta0, free);
   for (const ParameterBlock& b : out.inertial.layout.blocks()) {
     if (!b.entry_free.empty()) out.layout.SetEntryMask(b.name, b.entry_free);
   }

@@ -10,6 +10,11 @@
 //   magnetometer:
 //     repeats_are_held: true   # an exact repeat of the last fresh sample is the
 //                              # sensor holding its value, not a measurement
+//     robust: {loss: student_t, dof: 4}   # weights on the magnetometer's
+//                              # innovations (framework/robust.h), default gaussian
+//     disturbance_gate: {norm_tolerance: 0.1, window_s: 0.5, hold_s: 2.0}
+//                              # the samples of another field set aside
+//                              # (DisturbanceGate); norm_tolerance: 0 = off
 //   initial: {magnetometer: {gain_misalignment: [[..]], bias: [..], dip_angle_deg: -68}}
 //                              # instead of the start from the data (all three)
 // (`free: auto` is not offered yet: name the blocks.)
@@ -32,6 +37,7 @@
 #include <vector>
 
 #include "framework/model_plugin.h"
+#include "framework/robust.h"
 #include "models/accgyro/accgyro_plugin.h"
 #include "models/imu/attitude_trace.h"
 #include "models/imu/ellipsoid_fit.h"
@@ -40,6 +46,28 @@
 namespace pemcal {
 namespace magnetometer {
 
+/// A field that is not the Earth's (a magnet or steel near the sensor)
+/// shows as a calibrated norm |D_m^-1 (y_m - o_m)| away from 1. Causal: at
+/// sample k, the mean of |norm - 1| over the fresh samples of the last
+/// window_s; above norm_tolerance, the magnetometer is set aside from that
+/// sample until hold_s after the last such sample (during a disturbance the
+/// norm also passes through 1 while the direction is wrong). The gated
+/// samples are not measurements of the likelihood or the filter; the gate is
+/// recomputed at each estimate, like the robust weights.
+struct DisturbanceGate {
+  /// 10 % of the field: undisturbed real logs keep the 0.5 s mean within
+  /// 3-6 % (noise, field gradients of a room), a magnet or steel within
+  /// 10 cm moves it by 20 % and more.
+  double norm_tolerance = 0.1;
+  double window_s = 0.5;
+  double hold_s = 2.0;
+};
+
+/// fresh[k] && the gate of the comment above at sample k.
+std::vector<char> GateDisturbances(const DisturbanceGate& gate, const Sequence& log,
+                                   const std::vector<char>& fresh, const Eigen::Matrix3d& D_m,
+                                   const Eigen::Vector3d& o_m);
+
 struct MagConfig : public ModelConfig {
   accgyro::AccGyroConfig inertial;  ///< its `free` lists the blocks of both tables
   bool repeats_are_held = true;
@@ -47,6 +75,13 @@ struct MagConfig : public ModelConfig {
   Eigen::Matrix3d initial_gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d initial_bias = Eigen::Vector3d::Zero();
   double initial_dip = 0.0;  ///< rad
+  /// Robust weights on the magnetometer innovations (magnetometer.robust):
+  /// field disturbances (a magnet, steel nearby) are outliers of that
+  /// channel only; the accelerometer's are model.robust.
+  RobustOptions robust;
+  /// magnetometer.disturbance_gate: the samples where the calibrated field's
+  /// norm is off (GateDisturbances); norm_tolerance 0 turns it off.
+  DisturbanceGate gate;
 };
 
 MagConfig ParseMagConfig(const ConfigNode& model);
@@ -72,7 +107,9 @@ struct MagSetup {
   imu::EllipsoidFit ellipsoid;
   FieldAlignment alignment;
   int fresh_samples = 0;
+  int gated_samples = 0;  ///< at the start (GateDisturbances)
   std::string start_note;
+  std::string start_warning;  ///< non-empty: said on stderr (the start is a fallback)
 };
 /// Throws Error naming the log and column when the magnetometer is missing,
 /// constant, has too few distinct values or too few fresh samples, or its

@@ -11,6 +11,8 @@
 
 #include "framework/error.h"
 #include "framework/rotation.h"
+#include "framework/spd_parameters.h"
+#include "models/imu/attitude_trace.h"
 #include "models/imu/ellipsoid_fit.h"
 #include "models/magnetometer/magnetometer_plugin.h"
 #include "models/magnetometer/magnetometer_simulator.h"
@@ -92,6 +94,71 @@ TEST(EllipsoidFit, RefusedWhenTheDirectionsDoNotCoverTheSphere) {
   EXPECT_FALSE(imu::FitEllipsoid(std::vector<Eigen::Vector3d>(5, Eigen::Vector3d(1, 2, 3))).ok);
 }
 
+// A log whose middle third sees another field (a magnet fixed near the
+// sensor: a hard-iron offset of 40 % of the field and some soft iron) while
+// the sensor turns the same way as in the rest. The plain fit blends the two
+// ellipsoids; the windowed fit leaves the magnet's windows out and recovers
+// the sensor's own calibration from the others.
+TEST(EllipsoidFit, WindowsOfAnotherFieldAreLeftOut) {
+  const Eigen::Matrix3d D = SoftIron();
+  const Eigen::Vector3d o(3.0, -5.0, 2.0);
+  std::vector<Eigen::Vector3d> samples = FieldSamples(D, o, 0.27, false, 5);
+  std::vector<double> t(samples.size());
+  const int n = static_cast<int>(samples.size());
+  Eigen::Matrix3d magnet_iron = Eigen::Matrix3d::Identity();
+  magnet_iron(0, 1) = 0.1;
+  for (int i = 0; i < n; ++i) {
+    t[i] = 60.0 * i / n;  // a minute: 12 windows of 5 s
+    if (t[i] >= 20.0 && t[i] < 40.0) {
+      samples[i] = magnet_iron * (samples[i] - o) + o + Eigen::Vector3d(11.0, -4.0, 6.0);
+    }
+  }
+  const imu::EllipsoidFit plain = imu::FitEllipsoid(samples);
+  const imu::EllipsoidFit robust = imu::FitEllipsoidRobust(samples, t);
+  ASSERT_TRUE(robust.ok) << robust.why;
+  EXPECT_EQ(robust.dropped_windows, 4);
+  ASSERT_EQ(static_cast<int>(robust.kept.size()), n);
+  for (int i = 0; i < n; ++i) EXPECT_EQ(robust.kept[i] != 0, t[i] < 20.0 || t[i] >= 40.0) << t[i];
+  EXPECT_LT((robust.o - o).norm(), 0.15);
+  EXPECT_LT((robust.D * robust.D.transpose() - D * D.transpose()).norm(),
+            0.02 * (D * D.transpose()).norm());
+  EXPECT_NEAR(robust.rms_residual, 0.01, 0.003);
+  // The plain fit is pulled by metres of uT: what the windows are for.
+  EXPECT_GT(plain.ok ? (plain.o - o).norm() : 1e9, 2.0);
+  // Undisturbed: nothing is left out, and the fit is the plain one's.
+  const std::vector<Eigen::Vector3d> clean = FieldSamples(D, o, 0.27, false, 6);
+  const imu::EllipsoidFit same = imu::FitEllipsoidRobust(clean, t);
+  ASSERT_TRUE(same.ok);
+  EXPECT_EQ(same.dropped_windows, 0);
+  EXPECT_LT((same.o - imu::FitEllipsoid(clean).o).norm(), 0.05);
+}
+
+TEST(EllipsoidFit, SphereStartWhenTheEllipsoidIsNotDetermined) {
+  // Samples on a cone (turns about the vertical only): no ellipsoid, but the
+  // sphere of a scaled field offset by o is found from a wide enough cap.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Vector3d o(3.0, -5.0, 2.0);
+  std::vector<Eigen::Vector3d> cap;
+  for (int k = 0; k < 3000; ++k) {
+    Eigen::Vector3d x(n(rng), n(rng), n(rng) - 2.0);  // the lower part of the sphere
+    cap.push_back(27.0 * x.normalized() + o);
+  }
+  const imu::EllipsoidFit sphere = imu::FitSphereStart(cap, {});
+  ASSERT_TRUE(sphere.ok);
+  EXPECT_EQ(sphere.why, "sphere");
+  EXPECT_LT((sphere.o - o).norm(), 1e-9);
+  EXPECT_NEAR(sphere.D(0, 0), 27.0, 1e-9);
+  EXPECT_LT(sphere.rms_residual, 1e-12);
+  // One direction only: neither determined; the median norm, no offset.
+  const imu::EllipsoidFit flat =
+      imu::FitSphereStart(std::vector<Eigen::Vector3d>(50, Eigen::Vector3d(0, 3, 4)), {});
+  ASSERT_TRUE(flat.ok);
+  EXPECT_EQ(flat.why, "median norm");
+  EXPECT_NEAR(flat.D(1, 1), 5.0, 1e-12);
+  EXPECT_EQ(flat.o, Eigen::Vector3d::Zero());
+}
+
 TEST(AlignField, MisalignmentAndDipFromTheVertical) {
   // h = U R^T m_n for random attitudes R: the vertical component of U^T h
   // in the body's up direction R^T e_z is sin(delta).
@@ -151,6 +218,126 @@ TEST(MagnetometerSetUp, StartsFromTheDataAndCountsHeldSamplesOnce) {
   EXPECT_TRUE(setup.alignment.ok) << setup.alignment.why;
   EXPECT_NEAR(theta[kDipOffset], o.dip, 1e-6);
   EXPECT_LT((D_m - o.gain).norm(), 1e-5 * o.gain.norm());
+}
+
+// The filter and the RTS smoother at the true parameters of a noisy log:
+// the smoother uses the whole log, so it is closer to the true attitude
+// than the causal filter (by about 1/sqrt(2) when both directions carry the
+// same information), never less certain, and equal to it at the last
+// sample. A smoother that applied its correction with the wrong sign or
+// the wrong gain would be farther from the truth than the filter.
+TEST(AttitudeTrace, SmoothedIsCloserToTheTruthThanFiltered) {
+  MagSimulationOptions o = TurnsEverywhere(1);
+  o.inertial.acc_sigma = 0.05;
+  o.inertial.gyro_sigma = 0.005;
+  o.sigma = 0.2;
+  double sq_filtered = 0.0, sq_smoothed = 0.0, var_filtered = 0.0, var_smoothed = 0.0;
+  long count = 0;
+  // Eight logs: a held rest is one draw of the error for all its samples,
+  // so one log has few independent errors.
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    accgyro::SimulatedTruth truth;
+    MagTruth mag_truth;
+    auto log =
+        std::make_shared<const Sequence>(SimulateMagnetometer(o, seed, &truth, &mag_truth));
+    const ConfigNode model = ConfigNode::LoadString("name: magnetometer\n", "test");
+    const MagSetup setup = SetUpMagnetometer(ParseMagConfig(model), log);
+    Eigen::VectorXd theta = setup.layout.values();
+    theta.head(accgyro::kNumParameters) = accgyro::PackTheta(
+        truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.05 * 0.05,
+        Eigen::Matrix3d::Identity() * 0.005 * 0.005, truth.gyro_gain);
+    SetBlock(&theta, kMagGainOffset, mag_truth.gain);
+    SetBlock(&theta, kMagBiasOffset, mag_truth.bias);
+    theta[kDipOffset] = o.dip;
+    const auto chol = CholeskyParameters<3>(Eigen::Matrix3d(Eigen::Matrix3d::Identity() * 0.04));
+    SetBlock(&theta, kMagNoiseLogSdOffset, chol.head<3>());
+    SetBlock(&theta, kMagNoiseOffdiagOffset, chol.tail<3>());
+
+    const MagCost cost(setup.filter);
+    std::vector<AttitudeSample> filtered, smoothed;
+    ASSERT_TRUE(imu::FilteredAttitudes(cost, theta, log->t, &filtered));
+    ASSERT_TRUE(imu::SmoothedAttitudes(cost, theta, log->t, &smoothed));
+    ASSERT_EQ(filtered.size(), smoothed.size());
+    const std::size_t n = filtered.size();
+    EXPECT_LT(filtered[n - 1].q.angularDistance(smoothed[n - 1].q), 1e-12);
+    EXPECT_LT((filtered[n - 1].covariance - smoothed[n - 1].covariance).norm(), 1e-15);
+    for (std::size_t k = 0; k < n; ++k) {
+      sq_filtered += std::pow(filtered[k].q.angularDistance(truth.orientation[k]), 2);
+      sq_smoothed += std::pow(smoothed[k].q.angularDistance(truth.orientation[k]), 2);
+      var_filtered += filtered[k].covariance.trace();
+      var_smoothed += smoothed[k].covariance.trace();
+      ASSERT_LE(smoothed[k].covariance.trace(), filtered[k].covariance.trace() * (1 + 1e-9)) << k;
+    }
+    count += n;
+  }
+  const double rms_filtered = std::sqrt(sq_filtered / count);
+  const double rms_smoothed = std::sqrt(sq_smoothed / count);
+  // Each error is about what its covariance says (a quarter either way:
+  // 8 logs of a few dozen independent errors each), and the smoother's
+  // mean square error is at most 3/4 of the filter's (its covariance says
+  // about 1/2).
+  EXPECT_NEAR(rms_filtered / std::sqrt(var_filtered / count), 1.0, 0.25);
+  EXPECT_NEAR(rms_smoothed / std::sqrt(var_smoothed / count), 1.0, 0.25);
+  EXPECT_LT(sq_smoothed, 0.75 * sq_filtered) << rms_smoothed << " vs " << rms_filtered;
+}
+
+// The disturbance gate on a simulated log with another field from 8 s to
+// 12 s: every fresh sample there is set aside, and for hold_s
+// after; nothing before it (the gate is causal: it cannot see the magnet
+// coming) nor after the window and the hold.
+TEST(DisturbanceGate, SetsAsideTheDisturbedSamplesAndTheHold) {
+  MagSimulationOptions o = TurnsEverywhere(1);
+  o.sigma = 0.2;
+  Sequence log = SimulateMagnetometer(o, 2, nullptr, nullptr);
+  const std::vector<char> fresh(log.size(), 1);
+  const double start = 8.0, end = 12.0;
+  for (int k = 0; k < log.size(); ++k) {
+    // A field 30 % stronger (steel that concentrates it): the calibrated
+    // norm is 1.3 in every direction. (An offset perpendicular to the
+    // field moves the norm only to second order: a gate on the norm does
+    // not see it; the robust weights on the innovations do.)
+    if (log.t[k] >= start && log.t[k] < end) log.mag[k] = o.bias + 1.3 * (log.mag[k] - o.bias);
+  }
+  DisturbanceGate gate;
+  const std::vector<char> gated = GateDisturbances(gate, log, fresh, o.gain, o.bias);
+  int inside = 0, inside_gated = 0;
+  for (int k = 0; k < log.size(); ++k) {
+    const double t = log.t[k];
+    // After the field returns the trailing window still holds it for up to
+    // window_s, then the hold.
+    if (t < start || t > end + gate.window_s + gate.hold_s + 0.02) {
+      EXPECT_EQ(gated[k], 0) << t;
+    } else if (t >= start + gate.window_s && t < end + gate.hold_s - 0.02) {
+      ++inside;
+      inside_gated += gated[k] != 0;
+    }
+  }
+  // Inside (after the first window, while the trailing mean rises): all.
+  EXPECT_GT(inside, 500);
+  EXPECT_EQ(inside_gated, inside);
+  // Off: nothing gated; and a clean log gates nothing.
+  gate.norm_tolerance = 0.0;
+  const std::vector<char> off = GateDisturbances(gate, log, fresh, o.gain, o.bias);
+  EXPECT_EQ(std::count(off.begin(), off.end(), char{1}), 0);
+  const Sequence clean = SimulateMagnetometer(o, 2, nullptr, nullptr);
+  const std::vector<char> none = GateDisturbances(DisturbanceGate{}, clean, fresh, o.gain, o.bias);
+  EXPECT_EQ(std::count(none.begin(), none.end(), char{1}), 0);
+}
+
+// Turns about the vertical only: the start falls back to the sphere (here
+// the median norm) and holds D_m (and o_m) instead of failing, and says so.
+TEST(MagnetometerSetUp, WithoutAnEllipsoidTheFieldBlocksAreHeld) {
+  MagSimulationOptions o = TurnsEverywhere(1);
+  o.inertial.profile = {{2.0, -1, 0}, {8.0, 2, 4 * M_PI}, {1.0, -1, 0}};
+  o.inertial.initial_rpy_deg = Eigen::Vector3d(0, 0, 0);
+  o.sigma = 0.1;
+  auto log = std::make_shared<const Sequence>(SimulateMagnetometer(o, 1, nullptr, nullptr));
+  const ConfigNode model = ConfigNode::LoadString("name: magnetometer\n", "test");
+  const MagSetup setup = SetUpMagnetometer(ParseMagConfig(model), log);
+  EXPECT_NE(setup.start_warning.find("not determined"), std::string::npos) << setup.start_warning;
+  EXPECT_FALSE(setup.layout.Find(kBlockMagGain)->free);
+  EXPECT_TRUE(setup.layout.Find(kBlockDip)->free);
+  EXPECT_NE(setup.start_warning.find("magnetometer.gain_misalignment held"), std::string::npos);
 }
 
 TEST(MagnetometerSetUp, ColumnsWithoutASignalAreNamed) {
