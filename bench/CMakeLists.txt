@@ -24,3 +24,10 @@ endforeach()
 pemcal_add_benchmark(backend_benchmark
   SOURCES backend_benchmark.cc
   LIBS pemcal_test_utils pemcal_app)
+
+#   build/bench/magnetometer_benchmark  the magnetometer model: --study RUNS huang|handheld
+#                                       (Monte Carlo against the Fisher bound) and a
+#                                       batch of 30 simulated sensors
+pemcal_add_benchmark(magnetometer_benchmark
+  SOURCES magnetometer_benchmark.cc
+  LIBS pemcal_test_utils pemcal_app)

@@ -1,5 +1,6 @@
 #include "models/accgyro/accgyro_simulator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -29,14 +30,18 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
     if (seg.Has("rest")) {
       s.duration_s = seg.GetDouble("rest", 1.0, 1e-3, 1e6);
     } else {
-      const std::string axis = seg.GetChoice("turn", "x", {"x", "y", "z"});
-      s.axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+      const std::vector<std::string> names = {"x", "y", "z", "xy", "xz", "yz"};
+      const std::string axis = seg.GetChoice("turn", "x", names);
+      s.axis = static_cast<int>(std::find(names.begin(), names.end(), axis) - names.begin());
       s.angle_rad = seg.GetDouble("angle_deg", 360.0, -1e5, 1e5) * M_PI / 180.0;
       s.duration_s = seg.GetDouble("duration", 4.0, 1e-3, 1e6);
-      if (!seg.Has("turn")) seg.AddError("", "expected either 'rest: SECONDS' or 'turn: x|y|z'");
+      if (!seg.Has("turn")) {
+        seg.AddError("", "expected either 'rest: SECONDS' or 'turn: x|y|z|xy|xz|yz'");
+      }
     }
     o.profile.push_back(s);
   }
+  o.rate_perturbation = sim.GetDouble("rate_perturbation_sigma", 0.0, 0.0, 100.0);
   const ConfigNode noise = sim.Section("noise");
   o.acc_sigma = noise.GetDouble("accelerometer_sigma", o.acc_sigma, 0.0, 100.0);
   o.gyro_sigma = noise.GetDouble("gyroscope_sigma", o.gyro_sigma, 0.0, 100.0);
@@ -57,6 +62,18 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
   o.outlier_sigma = outliers.GetDouble("sigma", o.outlier_sigma, 0.0, 1000.0);
   o.timing_jitter = sim.GetDouble("timing_jitter", 0.0, 0.0, 0.9);
   return o;
+}
+
+Eigen::Vector3d TurnAxis(int axis) {
+  static const double h = std::sqrt(0.5);
+  switch (axis) {
+    case 0: return Eigen::Vector3d::UnitX();
+    case 1: return Eigen::Vector3d::UnitY();
+    case 2: return Eigen::Vector3d::UnitZ();
+    case 3: return Eigen::Vector3d(h, h, 0.0);
+    case 4: return Eigen::Vector3d(h, 0.0, h);
+    default: return Eigen::Vector3d(0.0, h, h);
+  }
 }
 
 Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth* truth_out) {
@@ -80,16 +97,32 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   // Smooth turns: omega(t) = (A/T)(1 - cos(2 pi t/T)); its samples at
   // t = s dt sum to A/dt exactly, so a turn still ends at angle A.
   std::vector<Eigen::Vector3d> omega, alpha;
+  // The rate perturbation: its own stream (the other samples of a seed do
+  // not change with it); stationary s.d. rate_perturbation.
+  std::mt19937_64 perturbation_rng(seed ^ 0x94d049bb133111ebULL);
+  std::normal_distribution<double> perturbation_normal(0.0, 1.0);
+  const double decay = std::exp(-dt / 1.0);
+  const double drive = o.rate_perturbation * std::sqrt(1.0 - decay * decay);
+  Eigen::Vector3d perturbation = Eigen::Vector3d::Zero();
   for (int r = 0; r < o.repeat; ++r) {
     for (const auto& seg : o.profile) {
       const int steps = std::max(1, static_cast<int>(std::lround(seg.duration_s / dt)));
       const double mean_rate = seg.axis >= 0 ? seg.angle_rad / (steps * dt) : 0.0;
       const double w0 = 2.0 * M_PI / (steps * dt);
+      const Eigen::Vector3d u = seg.axis >= 0 ? TurnAxis(seg.axis) : Eigen::Vector3d::Zero();
       for (int s = 0; s < steps; ++s) {
         Eigen::Vector3d w = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
         if (seg.axis >= 0) {
-          w[seg.axis] = o.smooth_turns ? mean_rate * (1.0 - std::cos(w0 * s * dt)) : mean_rate;
-          a[seg.axis] = o.smooth_turns ? mean_rate * w0 * std::sin(w0 * s * dt) : 0.0;
+          w = u * (o.smooth_turns ? mean_rate * (1.0 - std::cos(w0 * s * dt)) : mean_rate);
+          a = u * (o.smooth_turns ? mean_rate * w0 * std::sin(w0 * s * dt) : 0.0);
+          if (o.rate_perturbation > 0.0) {
+            const Eigen::Vector3d before = perturbation;
+            for (int i = 0; i < 3; ++i) {
+              perturbation[i] = decay * perturbation[i] + drive * perturbation_normal(perturbation_rng);
+            }
+            w += perturbation;
+            a += (perturbation - before) / dt;
+          }
         }
         omega.push_back(w);
         alpha.push_back(a);

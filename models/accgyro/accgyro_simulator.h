@@ -17,7 +17,8 @@
 //   initial_orientation_deg: [roll, pitch, yaw]       # ZYX, default level
 //   profile:                                          # in order
 //     - {rest: 1.0}                                   # seconds
-//     - {turn: x, angle_deg: 360, duration: 4.0}      # body axis x|y|z
+//     - {turn: x, angle_deg: 360, duration: 4.0}      # body axis x|y|z|xy|xz|yz
+//                                                     # (xy: the diagonal x+y)
 //   repeat: 1                                         # profile repetitions
 //   noise: {accelerometer_sigma: 0.3, gyroscope_sigma: 0.1}  # per axis; m/s^2, rad/s
 //   truth: {accelerometer: {gain_misalignment: [[..]], bias: [..]},
@@ -25,6 +26,7 @@
 //   random_truth: {gain_sigma: 0, acc_bias_sigma: 0, gyro_bias_sigma: 0}
 //     # per-run Gaussian spread added to `truth` (seeded)
 //   turn_shape: constant                              # constant | smooth
+//   rate_perturbation_sigma: 0                        # rad/s, random rate during turns
 //   lever_arm_m: [0, 0, 0]                            # body frame, m
 //   outliers: {fraction: 0, sigma: 5.0}               # share of samples; m/s^2
 //   timing_jitter: 0                                  # each step lasts dt (1 + u),
@@ -45,7 +47,9 @@ namespace accgyro {
 
 struct ProfileSegment {
   double duration_s = 1.0;
-  int axis = -1;             ///< -1: rest; 0, 1, 2: turn about body x, y, z
+  /// -1: rest; 0, 1, 2: turn about body x, y, z; 3, 4, 5: about the
+  /// diagonals x+y, x+z, y+z (TurnAxis).
+  int axis = -1;
   double angle_rad = 0.0;
 };
 
@@ -67,12 +71,19 @@ struct SimulationOptions {
   double outlier_fraction = 0.0;
   double outlier_sigma = 5.0;  ///< m/s^2 per axis
   double timing_jitter = 0.0;  ///< irregular sampling: relative spread of the step
+  /// A random body rate added during turns (rad/s, s.d. per axis): a
+  /// first-order Gauss-Markov process of time constant 1 s, from its own
+  /// random stream (a hand that does not turn about one axis exactly).
+  double rate_perturbation = 0.0;
 
   /// The poster protocol: rest 1 s, x/y/z turns of 4 s with 1 s rests.
   static std::vector<ProfileSegment> PosterProfile();
 };
 
 SimulationOptions ParseSimulationOptions(const ConfigNode& simulation, double gravity);
+
+/// The unit body axis of a turn (ProfileSegment::axis >= 0).
+Eigen::Vector3d TurnAxis(int axis);
 
 /// Truth of one run: options' truth plus the seeded random spread.
 struct SimulatedTruth {

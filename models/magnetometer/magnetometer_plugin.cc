@@ -41,8 +41,10 @@ Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
 std::string Fmt(double v) { return imu::FormatNumber(v); }
 
 // The magnetometer column must carry a signal: fresh samples, each axis
-// varying over more than a few values. Returns the number of fresh samples.
-int CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh) {
+// varying over more than a few values. Returns the number of fresh samples;
+// *warning says so when some samples (fewer than half) are empty.
+int CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh,
+                            std::string* warning) {
   int fresh_count = 0, finite = 0;
   for (std::size_t k = 0; k < log.mag.size(); ++k) {
     fresh_count += fresh[k] != 0;
@@ -65,6 +67,11 @@ int CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh)
                   " distinct value(s) over the log (a missing, stuck or saturated sensor?); the "
                   "magnetometer model needs its field to change as the sensor turns");
     }
+  }
+  if (finite < static_cast<int>(log.mag.size())) {
+    *warning = "mx,my,mz: " + std::to_string(log.mag.size() - finite) + " of " +
+               std::to_string(log.mag.size()) +
+               " samples are empty; the magnetometer is used where it has values";
   }
   if (fresh_count < 50) {
     throw Error(log.source + ": mx,my,mz: only " + std::to_string(fresh_count) +
@@ -423,7 +430,8 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
   AvailabilityOptions availability;
   availability.repeats_are_held = config.repeats_are_held;
   filter->fresh = FreshSamples(seq.mag, availability);
-  out.fresh_samples = CheckMagnetometerColumn(seq, filter->fresh);
+  std::string column_warning;
+  out.fresh_samples = CheckMagnetometerColumn(seq, filter->fresh, &column_warning);
 
   // Steps 1-3 (file comment of the header), unless the start is given.
   const Eigen::VectorXd inertial_theta = out.inertial.layout.values();
@@ -535,7 +543,8 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
   // Without an ellipsoid the log does not determine D_m (nor o_m without
   // a sphere): those blocks stay at the start, said in the warning.
   std::vector<std::string> free = config.inertial.free;
-  if (!config.initial_given && !out.start_warning.empty()) {
+  const bool fallback_start = !out.start_warning.empty();
+  if (!config.initial_given && fallback_start) {
     std::vector<std::string> held;
     for (const char* b : {kBlockMagGain, kBlockMagBias}) {
       if (std::string(b) == kBlockMagBias && out.ellipsoid.why == "sphere") continue;
@@ -545,6 +554,9 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
       held.push_back(b);
     }
     for (const std::string& b : held) out.start_warning += "; " + b + " held at the start";
+  }
+  if (!column_warning.empty()) {
+    out.start_warning = column_warning + (out.start_warning.empty() ? "" : "; " + out.start_warning);
   }
   Eigen::VectorXd theta0(kNumParameters);
   theta0.head(accgyro::kNumParameters) = inertial_theta;

@@ -61,6 +61,7 @@ Eigen::VectorXd ReadBlock(const ConfigNode& section, const std::string& dotted, 
 struct Run {
   bool converged = false;
   Eigen::VectorXd error, predicted_variance;
+  Eigen::VectorXd scale;  ///< max(1, largest |truth| of its block) of each compared entry
 };
 
 Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std::uint64_t seed) {
@@ -72,7 +73,7 @@ Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std:
   const ConfigNode truth = ConfigNode::LoadFile(e.truth).Section("parameters");
   const ParameterLayout& layout = out.problem->layout();
   const std::vector<int> free = layout.FreeIndices();
-  std::vector<double> error, variance;
+  std::vector<double> error, variance, scale;
   for (const std::string& name : c.compared_blocks) {
     const ParameterBlock* b = layout.Find(name);
     EXPECT_TRUE(b && b->free) << name << " is not a free block of " << c.name;
@@ -83,11 +84,13 @@ Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std:
       const int index = b->offset + i;
       const int row = static_cast<int>(std::find(free.begin(), free.end(), index) - free.begin());
       error.push_back(out.theta[index] - t[i]);
+      scale.push_back(std::max(1.0, t.cwiseAbs().maxCoeff()));
       variance.push_back(out.fisher_invertible ? out.covariance(row, row) : NAN);
     }
   }
   run.error = Eigen::Map<const Eigen::VectorXd>(error.data(), error.size());
   run.predicted_variance = Eigen::Map<const Eigen::VectorXd>(variance.data(), variance.size());
+  run.scale = Eigen::Map<const Eigen::VectorXd>(scale.data(), scale.size());
   std::filesystem::remove_all(e.dir);
   return run;
 }
@@ -112,7 +115,8 @@ void ExpectNoiseFreeRecovery(const ConformanceCase& c) {
   const Run run = SimulateAndCalibrate(c, c.noise_free_yaml, 1);
   EXPECT_TRUE(run.converged);
   ASSERT_GT(run.error.size(), 0);
-  EXPECT_LT(run.error.cwiseAbs().maxCoeff(), c.noise_free_tolerance) << run.error.transpose();
+  EXPECT_LT(run.error.cwiseAbs().cwiseQuotient(run.scale).maxCoeff(), c.noise_free_tolerance)
+      << run.error.transpose();
 }
 
 void ExpectSpreadMatchesFisher(const ConformanceCase& c, double slack) {

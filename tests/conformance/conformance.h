@@ -30,7 +30,9 @@ struct ConformanceCase {
   /// Parameter blocks compared with the simulated truth (their Report()
   /// values are the block's own entries; every one of them free).
   std::vector<std::string> compared_blocks;
-  /// Largest |estimate - truth| on the noise-free log.
+  /// Largest |estimate - truth| on the noise-free log, each entry over
+  /// max(1, the largest |truth| of its block) (a matrix of 27 uT is held
+  /// to 27e-8 uT at 1e-8).
   double noise_free_tolerance = 1e-6;
   /// Monte Carlo runs (seeds 1..runs) for check 3.
   int monte_carlo_runs = 40;

@@ -61,7 +61,10 @@ ConformanceCase MagnetometerCase() {
   ConformanceCase c;
   c.name = "magnetometer";
   c.experiment_yaml = Experiment(0.05, 0.002, 0.2);
+  // Every entry to 1e-8 of its block's scale (measured: D_m, 28 uT, within
+  // 6.5e-8 uT, 2.3e-9 of it; the accelerometer's blocks within 6e-12).
   c.noise_free_yaml = Experiment(0.0, 0.0, 0.0);
+  c.noise_free_tolerance = 1e-8;
   c.compared_blocks = {"accelerometer.gain_misalignment", "accelerometer.bias",
                        "magnetometer.gain_misalignment", "magnetometer.bias",
                        "magnetometer.dip_angle"};

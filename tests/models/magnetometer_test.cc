@@ -364,6 +364,15 @@ TEST(MagnetometerSetUp, ColumnsWithoutASignalAreNamed) {
   Sequence none = base;
   none.mag.clear();
   expect_error(none, "no magnetometer columns");
+  // A tenth empty: used where it has values, and said (no error).
+  Sequence gaps = base;
+  for (std::size_t k = 0; k < gaps.mag.size(); k += 10) gaps.mag[k] = Eigen::Vector3d::Constant(NAN);
+  const MagSetup setup = SetUpMagnetometer(config, std::make_shared<const Sequence>(gaps));
+  EXPECT_NE(setup.start_warning.find("mx,my,mz: " + std::to_string((gaps.mag.size() + 9) / 10) +
+                                     " of " + std::to_string(gaps.mag.size()) + " samples are empty"),
+            std::string::npos)
+      << setup.start_warning;
+  EXPECT_TRUE(SetUpMagnetometer(config, std::make_shared<const Sequence>(base)).start_warning.empty());
 }
 
 }  // namespace
