@@ -21,12 +21,7 @@
 namespace pemcal {
 namespace {
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::ReadFile;
 
 struct Row {
   double t;
@@ -144,15 +139,15 @@ TEST_F(OrientationTest, ApplyWritesTheAttitudeOfCalibrate) {
   ApplyCommand(apply);
   // No tilt correction is estimated here, so the rebuilt problem is the
   // calibration's: the same rows, byte for byte.
-  EXPECT_EQ(Read(d + "/apply_filtered.csv"), Read(d + "/filtered.csv"));
-  EXPECT_EQ(Read(d + "/apply_smoothed.csv"), Read(d + "/smoothed.csv"));
+  EXPECT_EQ(ReadFile(d + "/apply_filtered.csv"), ReadFile(d + "/filtered.csv"));
+  EXPECT_EQ(ReadFile(d + "/apply_smoothed.csv"), ReadFile(d + "/smoothed.csv"));
 
   // An orientation file that is an input: refused, nothing written.
   std::filesystem::remove(d + "/calibrated.csv");
   apply.orientation_path = d + "/sim.csv";
-  const std::string log_before = Read(d + "/sim.csv");
+  const std::string log_before = ReadFile(d + "/sim.csv");
   EXPECT_THROW(ApplyCommand(apply), Error);
-  EXPECT_EQ(Read(d + "/sim.csv"), log_before);
+  EXPECT_EQ(ReadFile(d + "/sim.csv"), log_before);
   EXPECT_FALSE(std::filesystem::exists(d + "/calibrated.csv"));
 }
 

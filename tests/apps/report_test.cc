@@ -21,12 +21,7 @@
 namespace pemcal {
 namespace {
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::ReadFile;
 
 std::string Config(const std::string& data, int seed) {
   return "data: {path: " + data + "}\n"
@@ -101,7 +96,7 @@ TEST_F(ReportTest, CostPerIterationIsTheOptimizersLog) {
 }
 
 TEST_F(ReportTest, PageHoldsEveryFigureAndNothingExternal) {
-  const std::string html = Read(dir_ + "/report.html");
+  const std::string html = ReadFile(dir_ + "/report.html");
   for (const char* id : {"id=\"summary\"", "id=\"selection\"", "<figure class=\"figure\" id=\"sphere\"",
                          "<figure class=\"figure\" id=\"norm\"", "<figure class=\"figure\" id=\"nis\"",
                          "<figure class=\"figure\" id=\"cost\"", "id=\"parameters\"",
@@ -132,7 +127,7 @@ TEST_F(ReportTest, ReportCommandGivesTheCalibrationsPage) {
   r.result_path = dir_ + "/result.yaml";
   r.output_path = dir_ + "/again.html";
   ReportCommand(r, nullptr);
-  EXPECT_EQ(Read(dir_ + "/again.html"), Read(dir_ + "/report.html"));
+  EXPECT_EQ(ReadFile(dir_ + "/again.html"), ReadFile(dir_ + "/report.html"));
 }
 
 TEST_F(ReportTest, AnotherLogOrConfigurationIsRefusedAndNothingWritten) {
@@ -157,7 +152,7 @@ TEST_F(ReportTest, AnotherLogOrConfigurationIsRefusedAndNothingWritten) {
         << e.what();
     EXPECT_NE(std::string(e.what()).find("sim2.csv"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(Read(kept), "existing");
+  EXPECT_EQ(ReadFile(kept), "existing");
 
   // A configuration with another local gravity describes another problem.
   const std::string changed = dir_ + "/changed.yaml";
@@ -167,7 +162,7 @@ TEST_F(ReportTest, AnotherLogOrConfigurationIsRefusedAndNothingWritten) {
   r.data_path.reset();
   r.config_path = changed;
   EXPECT_THROW(ReportCommand(r, nullptr), Error);
-  EXPECT_EQ(Read(kept), "existing");
+  EXPECT_EQ(ReadFile(kept), "existing");
 
   r.config_path = dir_ + "/missing.yaml";
   try {
@@ -189,7 +184,7 @@ TEST_F(ReportTest, AnotherLogOrConfigurationIsRefusedAndNothingWritten) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("reproduce"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(Read(kept), "existing");
+  EXPECT_EQ(ReadFile(kept), "existing");
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -137,6 +139,13 @@ Eigen::MatrixXd FisherAtTruth(const SimulatedProblem& p) {
   Eigen::MatrixXd F;
   EXPECT_TRUE(AutoDiff(p)->Evaluate(p.setup.layout.FreeValues(p.theta_true), &V, &g, &F));
   return F;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 std::string MakeTempDir(const std::string& tag) {

@@ -71,6 +71,9 @@ Eigen::MatrixXd FisherAtTruth(const SimulatedProblem& p);
 /// A fresh empty folder under the system temp dir (removed by the caller).
 std::string MakeTempDir(const std::string& tag);
 
+/// The whole content of a file ("" when it cannot be read).
+std::string ReadFile(const std::string& path);
+
 /// Path of a file of the source tree (tests run from the repository root).
 std::string SourcePath(const std::string& relative);
 
