@@ -32,24 +32,32 @@ void ApplyCommand(const ApplyRequest& request) {
                                      ? OrientationFrame::kEastNorthUp
                                      : OrientationFrame::kNorthWestUp;
   std::vector<std::pair<std::string, std::string>> attitude_files;
-  for (const auto& [path, estimate] :
-       {std::pair{request.orientation_path, AttitudeEstimate::kFiltered},
-        std::pair{request.smoothed_orientation_path, AttitudeEstimate::kSmoothed}}) {
-    if (path.empty()) continue;
-    RebuiltProblem rebuilt = RebuildProblem(result, request.config_path, request.data_path, path,
-                                            "the orientation");
-    CheckNotAnInput(path, "the orientation", {request.output_path});
+  if (!request.orientation_path.empty() || !request.smoothed_orientation_path.empty()) {
+    // One rebuilt problem for both attitudes.
+    const std::string& first = request.orientation_path.empty() ? request.smoothed_orientation_path
+                                                                : request.orientation_path;
+    RebuiltProblem rebuilt =
+        RebuildProblem(result, request.config_path, request.data_path, first, "the orientation");
     // The tilt correction belongs to the calibration log's first rest: on
     // another log the attitude starts from that log's own rest.
     if (const ParameterBlock* tilt = rebuilt.problem->layout().Find("initial_tilt")) {
       rebuilt.theta.segment(tilt->offset, tilt->size()).setZero();
     }
-    std::vector<AttitudeSample> attitude;
-    if (!rebuilt.problem->Attitude(rebuilt.theta, estimate, &attitude)) {
-      throw Error(request.result_path + ": the model '" + result.GetString("model", "") +
-                  "' gives no attitude on " + request.data_path);
+    for (const auto& [path, estimate] :
+         {std::pair{request.orientation_path, AttitudeEstimate::kFiltered},
+          std::pair{request.smoothed_orientation_path, AttitudeEstimate::kSmoothed}}) {
+      if (path.empty()) continue;
+      CheckWritable(path);
+      CheckNotAnInput(path, "the orientation",
+                      {request.result_path, request.data_path, rebuilt.config_path,
+                       request.output_path});
+      std::vector<AttitudeSample> attitude;
+      if (!rebuilt.problem->Attitude(rebuilt.theta, estimate, &attitude)) {
+        throw Error(request.result_path + ": the model '" + result.GetString("model", "") +
+                    "' gives no attitude on " + request.data_path);
+      }
+      attitude_files.emplace_back(path, OrientationCsv(attitude, frame));
     }
-    attitude_files.emplace_back(path, OrientationCsv(attitude, frame));
   }
   SaveSequence(calibrated, request.output_path);
   for (const auto& [path, text] : attitude_files) WriteFileAtomically(path, text);
