@@ -14,6 +14,9 @@
 //   build/bench/magnetometer_benchmark --study RUNS huang|handheld
 //     prints, per block, the RMSE over runs and entries against the root
 //     mean Fisher bound, and the heading error of the filtered attitude
+//   build/bench/magnetometer_benchmark --dump SEED
+//     prints the experiment YAML of one sensor of the study (simulate and
+//     calibrate it with the pemcal program to look at one run)
 //   build/bench/magnetometer_benchmark [Google Benchmark flags]
 //     BM_MagnetometerBatch: 30 simulated sensors calibrated one after another
 #include <benchmark/benchmark.h>
@@ -21,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -227,6 +231,10 @@ BENCHMARK(BM_MagnetometerBatch)->Arg(30)->Unit(benchmark::kSecond)->UseRealTime(
 }  // namespace pemcal
 
 int main(int argc, char** argv) {
+  if (argc >= 3 && std::strcmp(argv[1], "--dump") == 0) {
+    std::printf("%s", pemcal::Experiment(std::atoi(argv[2]), false).c_str());
+    return 0;
+  }
   if (argc >= 2 && std::strcmp(argv[1], "--study") == 0) {
     const int runs = argc >= 3 ? std::atoi(argv[2]) : 200;
     const bool handheld = argc >= 4 && std::strcmp(argv[3], "handheld") == 0;

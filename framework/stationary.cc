@@ -36,6 +36,67 @@ std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v, const 
   return out;
 }
 
+// The windowed test above accepts a window whose spread is within 3x the
+// quietest one and whose mean rate is within that threshold of the rest
+// rate: loose enough for a slow turn (0.1 rad/s starting from zero, with a
+// random rate of 0.05 rad/s, as in the Huang-Hendeby-Skog simulation) to
+// leave "rests" of 0.5-1 s where the sensor still turns at 0.01-0.02 rad/s.
+// Pooled, they made Sigma_g 3-4 times too large and moved the start of
+// b_g; held, they put a false zero rotation into the filter. A true rest is
+// the same sensor at the same rate as the reference rest (the one holding
+// the quietest window), so on each gyroscope axis a segment's mean rate must
+// lie within 4 s.d. of a difference of two means, plus a creep allowance of
+// 0.5 deg/s (a 1 s rest held at that rate is off by 0.5 deg). The allowance
+// is set by the bundled real logs, whose rests differ from their reference
+// by up to 0.34 deg/s beyond the noise (bias drift: Xsens 0.15, imucal
+// 0.34, MPU-9150 at most 0.05 deg/s); every one of their rests is kept. The
+// spread is not tested: a real gyroscope's spread at rest changes with the
+// pose by up to 3.5x the chi-square 0.999 bound (MPU-9150).
+constexpr double kCreepRadps = 0.5 * M_PI / 180.0;
+
+void DropInconsistentRests(const Sequence& seq, const SampleRange& part, int quietest,
+                           const StationaryOptions& options, StationaryResult* result) {
+  std::vector<SampleRange>& segments = result->segments;
+  if (segments.size() < 2) return;
+  const int q = part.begin + quietest;
+  // The segment holding the quietest window, or else the longest one.
+  std::size_t ref = 0;
+  for (std::size_t s = 1; s < segments.size(); ++s) {
+    if (segments[s].size() > segments[ref].size()) ref = s;
+  }
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    if (segments[s].begin <= q && q < segments[s].end) ref = s;
+  }
+  Eigen::Vector3d mean_ref;
+  Eigen::Matrix3d cov_ref;
+  MeanAndCovariance(seq.gyro, segments[ref], &mean_ref, &cov_ref);
+  const int n_ref = segments[ref].size();
+  // A quarter of the detector's floor for a quantised gyroscope (zero spread).
+  const Eigen::Vector3d sd_ref =
+      cov_ref.diagonal().cwiseSqrt().cwiseMax(options.gyro_floor_radps / 4);
+  std::vector<SampleRange> kept;
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    const SampleRange& r = segments[s];
+    bool ok = true;
+    if (s != ref) {
+      Eigen::Vector3d mean;
+      Eigen::Matrix3d unused;
+      MeanAndCovariance(seq.gyro, r, &mean, &unused);
+      const double mean_sd = std::sqrt(1.0 / r.size() + 1.0 / n_ref);
+      for (int i = 0; i < 3 && ok; ++i) {
+        ok = std::abs(mean[i] - mean_ref[i]) <= 4.0 * sd_ref[i] * mean_sd + kCreepRadps;
+      }
+    }
+    if (ok) {
+      kept.push_back(r);
+    } else {
+      std::fill(result->at_rest.begin() + (r.begin - part.begin),
+                result->at_rest.begin() + (r.end - part.begin), 0);
+    }
+  }
+  segments = std::move(kept);
+}
+
 }  // namespace
 
 StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
@@ -130,6 +191,7 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
     }
     i = j;
   }
+  if (options.consistency_check) DropInconsistentRests(seq, part, quietest, options, &result);
   return result;
 }
 
@@ -173,6 +235,7 @@ StationaryOptions ParseStationaryOptions(const ConfigNode& st) {
   o.window_s = st.GetDouble("window_s", o.window_s, 0.02, 60.0);
   o.threshold_factor = st.GetDouble("threshold_factor", o.threshold_factor, 1.0, 100.0);
   o.min_duration_s = st.GetDouble("min_duration_s", o.min_duration_s, 0.05, 3600.0);
+  o.consistency_check = st.GetBool("consistency_check", o.consistency_check);
   return o;
 }
 

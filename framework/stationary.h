@@ -12,7 +12,10 @@
 // run's own mean. The thresholds are never
 // below the absolute floors, which protect quantised sensors whose quietest
 // window has zero spread. Runs of rest shorter than `min_duration_s` are
-// dropped. This is the windowed-variance detector of Tedaldi et al. (ICRA
+// dropped, and so is every run whose mean rate is not that of the reference
+// rest (the run holding the quietest window): per axis, within 4 s.d. of a
+// difference of means plus 0.5 deg/s (a slow turn passes the windowed test
+// but not this one; `consistency_check: false` turns it off). This is the windowed-variance detector of Tedaldi et al. (ICRA
 // 2014) with the threshold set from the data instead of a user-given
 // initial rest duration.
 #ifndef PEMCAL_FRAMEWORK_STATIONARY_H_
@@ -30,6 +33,9 @@ struct StationaryOptions {
   double min_duration_s = 0.5;     ///< shortest rest kept (s)
   double gyro_floor_radps = 2e-3;  ///< smallest gyroscope threshold (rad/s)
   double acc_floor_mps2 = 1e-2;    ///< smallest accelerometer threshold (m/s^2)
+  /// Keep only the rests whose mean rate is the reference rest's (the one
+  /// with the quietest window), within the noise and 0.5 deg/s.
+  bool consistency_check = true;
 };
 
 class ConfigNode;

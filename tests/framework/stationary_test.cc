@@ -1,5 +1,8 @@
-// The rest detector finds the rests of a simulated poster-protocol log.
+// The rest detector finds the rests of a simulated poster-protocol log, and
+// leaves out the quiet stretches of a slow turn.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "framework/stationary.h"
 #include "models/accgyro/accgyro_simulator.h"
@@ -26,6 +29,54 @@ TEST(Stationary, FindsTheRestsOfThePosterProtocol) {
   }
   // No turn sample is flagged as rest.
   for (int k = 150; k < 450; ++k) EXPECT_FALSE(r.at_rest[k]) << k;
+}
+
+// The Huang-Hendeby-Skog motion (80 Hz, 0.1 rad/s turns with a random rate
+// of 0.05 rad/s, their noise levels) after a 5 s rest: the windowed test
+// alone takes quiet stretches of the turns for rests, in which the sensor
+// turns by degrees (the mirror below shows it on these seeds). With the
+// consistency check, a kept rest turns by at most what the check lets
+// through: on each axis the 0.5 deg/s creep allowance plus 4 s.d. of the
+// two means' difference, over the rest's length (sqrt(3) of it in all).
+TEST(Stationary, SlowTurnsLeaveNoRestThatTurns) {
+  accgyro::SimulationOptions sim;
+  sim.sample_rate_hz = 80.0;
+  sim.acc_sigma = 0.02 * std::sqrt(80.0);
+  sim.gyro_sigma = 8.7e-4 * std::sqrt(80.0);
+  sim.smooth_turns = true;
+  sim.rate_perturbation = 0.05;
+  sim.gyro_bias = Eigen::Vector3d(0.01, 0.012, 0.009);
+  sim.profile.push_back({5.0, -1, 0.0});
+  for (int axis = 0; axis < 6; ++axis) sim.profile.push_back({2 * M_PI / 0.1, axis, 2 * M_PI});
+  StationaryOptions loose;
+  loose.consistency_check = false;
+  auto turned_deg = [](const accgyro::SimulatedTruth& truth, const SampleRange& s) {
+    return truth.orientation[s.begin].angularDistance(truth.orientation[s.end - 1]) * 180.0 /
+           M_PI;
+  };
+  auto bound_deg = [&](const Sequence& seq, const SampleRange& s, int n_ref) {
+    const double mean_sd = sim.gyro_sigma * std::sqrt(1.0 / s.size() + 1.0 / n_ref);
+    return std::sqrt(3.0) * (0.5 + 4.0 * mean_sd * 180.0 / M_PI) *
+           (seq.t[s.end - 1] - seq.t[s.begin] + 1.0 / sim.sample_rate_hz);
+  };
+  int turning_rests_without_check = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    accgyro::SimulatedTruth truth;
+    const Sequence seq = accgyro::Simulate(sim, seed, &truth);
+    const StationaryResult r = DetectStationary(seq, seq.parts[0], StationaryOptions());
+    ASSERT_GE(r.segments.size(), 1u);
+    EXPECT_GE(r.segments.front().size(), 350);  // most of the 400 samples of the rest
+    const int n_ref = r.segments.front().size();
+    for (const SampleRange& s : r.segments) {
+      EXPECT_LE(turned_deg(truth, s), bound_deg(seq, s, n_ref))
+          << "seed " << seed << ": the rest at " << seq.t[s.begin] << "-" << seq.t[s.end - 1]
+          << " s turns";
+    }
+    for (const SampleRange& s : DetectStationary(seq, seq.parts[0], loose).segments) {
+      turning_rests_without_check += turned_deg(truth, s) > bound_deg(seq, s, n_ref);
+    }
+  }
+  EXPECT_GE(turning_rests_without_check, 4);
 }
 
 TEST(Stationary, MeanAndCovarianceOfARange) {
