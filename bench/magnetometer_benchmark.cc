@@ -18,9 +18,11 @@
 //     prints the experiment YAML of one sensor of the study (simulate and
 //     calibrate it with the pemcal program to look at one run)
 //   build/bench/magnetometer_benchmark [Google Benchmark flags]
-//     BM_MagnetometerBatch: 30 simulated sensors calibrated one after another
+//     BM_MagnetometerBatch: 30 simulated sensors, one after another (two
+//     threads each) or two at a time (one thread each)
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +34,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "apps/pemcal/commands.h"
@@ -204,11 +207,14 @@ int Study(int runs, bool handheld) {
   return 0;
 }
 
-// 30 sensors of the study, calibrated one after another (the simulation
-// outside the timing).
+// 30 sensors of the study (the simulation outside the timing), calibrated
+// one after another with two threads each (workers = 1), or two at a time
+// with one thread each (workers = 2: the sensors are independent, so the
+// second core is better spent on a second sensor than inside one).
 void BM_MagnetometerBatch(benchmark::State& state) {
   const std::string dir = testing::MakeTempDir("magnetometer_batch");
   const int sensors = static_cast<int>(state.range(0));
+  const int workers = static_cast<int>(state.range(1));
   std::vector<std::string> configs;
   for (int s = 1; s <= sensors; ++s) {
     const std::string d = dir + "/" + std::to_string(s);
@@ -218,14 +224,28 @@ void BM_MagnetometerBatch(benchmark::State& state) {
     SimulateCommand({configs.back(), d + "/log.csv", std::nullopt, std::nullopt}, nullptr);
   }
   for (auto _ : state) {
-    for (const std::string& c : configs) {
-      const CalibrationOutcome out = Calibrate({c, std::nullopt, std::nullopt, std::nullopt, std::nullopt}, nullptr);
-      benchmark::DoNotOptimize(out.theta.data());
-    }
+    std::atomic<int> next{0};
+    auto work = [&] {
+      for (int i = next++; i < sensors; i = next++) {
+        const CalibrationOutcome out = Calibrate(
+            {configs[i], std::nullopt, std::nullopt, workers == 1 ? 2 : 1, std::nullopt}, nullptr);
+        benchmark::DoNotOptimize(out.theta.data());
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
   }
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_MagnetometerBatch)->Arg(30)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_MagnetometerBatch)
+    ->Args({30, 1})
+    ->Args({30, 2})
+    ->ArgNames({"sensors", "workers"})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace pemcal

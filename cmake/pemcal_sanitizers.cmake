@@ -3,11 +3,15 @@
 #   PEMCAL_SANITIZE=ON       every project target is compiled and linked with
 #                            AddressSanitizer and UndefinedBehaviorSanitizer
 #                            (gcc or clang); any report ends the process.
-#   PEMCAL_BUILD_FUZZERS=ON  the same sanitizers plus libFuzzer coverage on
-#                            every project target, and the fuzz/ programs;
-#                            clang only.
+#   PEMCAL_BUILD_FUZZERS=ON  the same sanitizers and the fuzz/ programs
+#                            (clang only), in the same tree as the tests:
+#                            libFuzzer's coverage feedback is compiled into
+#                            each program's own copy of the readers it
+#                            fuzzes (fuzz/CMakeLists.txt), not into the
+#                            libraries, so the sanitized tests do not pay
+#                            for it and the libraries are built once.
 #
-# Use a build folder of its own for each: the flags apply to every target.
+# Use a build folder of its own: the flags apply to every target.
 # The optimisation level is the build type's (e.g. RelWithDebInfo with
 # -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1", as .ci/run does).
 
@@ -44,9 +48,4 @@ if(PEMCAL_SANITIZE OR PEMCAL_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-endif()
-
-if(PEMCAL_BUILD_FUZZERS)
-  # Coverage feedback in the libraries; the fuzz programs link libFuzzer itself.
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
