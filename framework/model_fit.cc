@@ -23,4 +23,16 @@ ModelFit AssessModelFit(const Diagnostics& d) {
   return fit;
 }
 
+ModelFit AssessModelFit(const std::vector<Diagnostics>& channels) {
+  if (channels.size() == 1) return AssessModelFit(channels.front());
+  ModelFit fit;
+  for (const Diagnostics& d : channels) {
+    const ModelFit one = AssessModelFit(d);
+    if (!one.poor) continue;
+    fit.poor = true;
+    fit.reason += (fit.reason.empty() ? "" : "; ") + d.channel + ": " + one.reason;
+  }
+  return fit;
+}
+
 }  // namespace pemcal

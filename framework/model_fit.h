@@ -1,6 +1,7 @@
 // The misfit gate: does the fitted model describe the recording? Read from
 // the filter's innovations at the estimate (Diagnostics, model_plugin.h).
 //
+// Each measurement model (channel) is assessed on its own innovations.
 // A correct model gives a mean NIS near the measurement dimension m and
 // whitened innovations that are white. Real sensors never quite are: their
 // noise is coloured and quantised, and a hand moves the sensor a little
@@ -17,6 +18,7 @@
 #define PEMCAL_FRAMEWORK_MODEL_FIT_H_
 
 #include <string>
+#include <vector>
 
 #include "framework/model_plugin.h"
 
@@ -31,6 +33,9 @@ struct ModelFit {
 };
 
 ModelFit AssessModelFit(const Diagnostics& d);
+/// Every measurement model's (channel 0 first): poor when any is; with more
+/// than one, each reason is prefixed by its channel's name.
+ModelFit AssessModelFit(const std::vector<Diagnostics>& channels);
 
 }  // namespace pemcal
 

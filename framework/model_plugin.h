@@ -38,8 +38,10 @@ struct NamedValue {
   Eigen::VectorXd values;
 };
 
-/// Filter-consistency figures of a fit (docs/theory.md section 6.6).
+/// Filter-consistency figures of a fit (docs/theory.md section 6.6), of one
+/// measurement model (channel) of the filter.
 struct Diagnostics {
+  std::string channel;  ///< the measurement model's name ("accelerometer", "magnetometer")
   int measurement_dim = 0;
   long samples = 0;
   double mean_nis = 0.0;           ///< mean of e^T S^-1 e; expect measurement_dim
@@ -78,7 +80,12 @@ class CalibrationProblem {
   /// Full parameter layout with initial values and free flags.
   virtual const ParameterLayout& layout() const = 0;
   virtual std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const = 0;
+  /// The diagnostics of channel 0 (the first measurement model) at theta.
   virtual Diagnostics Diagnose(const Eigen::VectorXd& theta) const = 0;
+  /// The diagnostics of every measurement model at theta, channel 0 first.
+  virtual std::vector<Diagnostics> DiagnoseChannels(const Eigen::VectorXd& theta) const {
+    return {Diagnose(theta)};
+  }
   /// Every quantity of the result's `parameters:` section at theta.
   virtual std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const = 0;
   /// Extra top-level result fields (e.g. the stationary segment), as YAML text

@@ -14,6 +14,8 @@
 
 #include <functional>
 #include <memory>
+#include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -45,17 +47,19 @@ class PredictionErrorProblem : public CalibrationProblem {
     return std::make_unique<AutoDiffObjective<Cost>>(cost_, layout_);
   }
 
-  /// NIS and whiteness of the filter's innovations at theta (NisSink); only
-  /// measurement_dim is set when the filter cannot be run there.
+  /// NIS and whiteness of the filter's innovations at theta (NisSink), of
+  /// channel 0 / of every channel (one value-only pass each); only
+  /// measurement_dim is set when the filter cannot be run there. Channel j
+  /// is named ChannelName(j).
   Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
-    NisSink<Cost::kMeasurementDim> sink;
-    double v;
-    if (!cost_->Evaluate(theta.data(), &v, sink)) {
-      Diagnostics d;
-      d.measurement_dim = Cost::kMeasurementDim;
-      return d;
-    }
-    return sink.Summary();
+    return DiagnoseChannel<0>(theta);
+  }
+  std::vector<Diagnostics> DiagnoseChannels(const Eigen::VectorXd& theta) const override {
+    return DiagnoseAll(theta, std::make_index_sequence<Cost::kNumChannels>());
+  }
+  /// The name of channel j in the result and on stderr.
+  virtual std::string ChannelName(int j) const {
+    return j == 0 ? "accelerometer" : "channel " + std::to_string(j);
   }
 
   // --- Frozen weights (framework/robust.h, optimizers/frozen_weights.h) ---
@@ -109,6 +113,26 @@ class PredictionErrorProblem : public CalibrationProblem {
   const Cost& cost() const { return *cost_; }
 
  private:
+  template <std::size_t J>
+  Diagnostics DiagnoseChannel(const Eigen::VectorXd& theta) const {
+    constexpr int M = std::tuple_element_t<J, internal::ChannelTuple<Definition>>::kMeasDim;
+    NisSink<M> sink(static_cast<int>(J));
+    double v;
+    Diagnostics d;
+    if (cost_->Evaluate(theta.data(), &v, sink)) {
+      d = sink.Summary();
+    } else {
+      d.measurement_dim = M;
+    }
+    d.channel = ChannelName(static_cast<int>(J));
+    return d;
+  }
+  template <std::size_t... J>
+  std::vector<Diagnostics> DiagnoseAll(const Eigen::VectorXd& theta,
+                                       std::index_sequence<J...>) const {
+    return {DiagnoseChannel<J>(theta)...};
+  }
+
   std::shared_ptr<Definition> definition_;
   std::shared_ptr<Cost> cost_;
   ParameterLayout layout_;

@@ -325,7 +325,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   if (!converged) out.identifiability.identifiable = false;
   out.fisher_invertible = converged && out.identifiability.identifiable;
   out.covariance = out.identifiability.covariance;
-  out.diagnostics = out.problem->Diagnose(out.theta);
+  out.channel_diagnostics = out.problem->DiagnoseChannels(out.theta);
+  out.diagnostics = out.channel_diagnostics.front();
   // Taken before the sandwich's bread, which refreezes the weights at nearby
   // points (and at the estimate again, to a tighter tolerance than the fit's).
   const std::vector<NamedValue> extras = out.problem->Extras();
@@ -432,12 +433,19 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   result.Set("uncertainty.fisher_information", NamedValue{"", n, n, flat(out.fisher)});
   if (!sandwich_bread.empty()) result.Set("uncertainty.sandwich_bread", sandwich_bread);
 
-  result.Set("diagnostics.mean_nis", out.diagnostics.mean_nis);
-  result.Set("diagnostics.expected_mean_nis", static_cast<double>(out.diagnostics.measurement_dim));
-  result.Set("diagnostics.fraction_nis_above_chi2_999", out.diagnostics.fraction_above_999);
-  result.Set("diagnostics.max_autocorrelation_lags_1_10", out.diagnostics.max_autocorrelation);
-  result.Set("diagnostics.autocorrelation_bound", out.diagnostics.autocorrelation_bound);
-  const ModelFit fit = AssessModelFit(out.diagnostics);
+  // Channel 0's figures directly under diagnostics (as for a one-model
+  // filter), every other channel's under diagnostics.<its name>.
+  for (std::size_t j = 0; j < out.channel_diagnostics.size(); ++j) {
+    const Diagnostics& d = out.channel_diagnostics[j];
+    const std::string key = j == 0 ? "diagnostics." : "diagnostics." + d.channel + ".";
+    if (j > 0) result.Set(key + "samples", static_cast<double>(d.samples));
+    result.Set(key + "mean_nis", d.mean_nis);
+    result.Set(key + "expected_mean_nis", static_cast<double>(d.measurement_dim));
+    result.Set(key + "fraction_nis_above_chi2_999", d.fraction_above_999);
+    result.Set(key + "max_autocorrelation_lags_1_10", d.max_autocorrelation);
+    result.Set(key + "autocorrelation_bound", d.autocorrelation_bound);
+  }
+  const ModelFit fit = AssessModelFit(out.channel_diagnostics);
   result.Set("diagnostics.model_fit.verdict", fit.poor ? "poor" : "good");
   if (fit.poor) {
     result.Set("diagnostics.model_fit.reason", fit.reason);

@@ -183,6 +183,38 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     return out;
   }
 
+  std::string ChannelName(int j) const override {
+    return j == 0 ? "accelerometer" : "magnetometer";
+  }
+
+  // Which channel misfits is in the reason (AssessModelFit names it); the
+  // advice covers both.
+  std::string MisfitAdvice() const override {
+    std::vector<std::string> tries;
+    const auto free = [&](const char* b) { return layout().Find(b)->free; };
+    if (!free(kBlockMagNoiseSd)) {
+      tries.push_back("for the magnetometer, free magnetometer.noise_log_sd and "
+                      "magnetometer.noise_cholesky_offdiag (its rest spread may understate the "
+                      "turns')");
+    }
+    if (config_.robust.loss == RobustLoss::kGaussian) {
+      tries.push_back("model.magnetometer.robust: {loss: student_t} when iron or a magnet near "
+                      "the sensor disturbs the field at times");
+    }
+    if (config_.gate.norm_tolerance == 0.0 || config_.gate.norm_tolerance > 0.05) {
+      tries.push_back("a tighter model.magnetometer.disturbance_gate.norm_tolerance (e.g. 0.05)");
+    }
+    tries.push_back(std::string("for the accelerometer, ") +
+                    (free(accgyro::kBlockGyroBias) ? "" : "free gyroscope.bias; ") +
+                    "model.motion_accel_sigma: 1.0 when the hand also moved the sensor along a "
+                    "path (the turns then carry the attitude only), or a robust loss "
+                    "(model.robust.loss: student_t)");
+    tries.push_back("check data.units and the time column");
+    std::string out;
+    for (const auto& t : tries) out += (out.empty() ? "" : "; ") + t;
+    return out;
+  }
+
   std::string Advice(const std::vector<std::string>& entries) const override {
     std::vector<std::string> inertial, mag;
     for (const std::string& e : entries) {

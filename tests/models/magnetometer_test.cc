@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "apps/pemcal/commands.h"
 #include "framework/error.h"
+#include "framework/model_fit.h"
 #include "framework/rotation.h"
 #include "framework/spd_parameters.h"
 #include "models/imu/attitude_trace.h"
@@ -279,6 +281,59 @@ TEST(AttitudeTrace, SmoothedIsCloserToTheTruthThanFiltered) {
   EXPECT_NEAR(rms_filtered / std::sqrt(var_filtered / count), 1.0, 0.25);
   EXPECT_NEAR(rms_smoothed / std::sqrt(var_smoothed / count), 1.0, 0.25);
   EXPECT_LT(sq_smoothed, 0.75 * sq_filtered) << rms_smoothed << " vs " << rms_filtered;
+}
+
+// Each measurement model is assessed on its own innovations (the misfit
+// gate, framework/model_fit.h). At the true parameters of a noisy log both
+// channels' mean NIS are near their dimension 3; with the magnetometer's
+// noise s.d. held at a quarter of the truth its NIS grows about 16 times and
+// the gate names the magnetometer. A gate that read channel 0 only (the
+// accelerometer) would not see it.
+TEST(ModelFit, EachChannelIsAssessedOnItsOwnInnovations) {
+  MagSimulationOptions o = TurnsEverywhere(2);
+  o.inertial.acc_sigma = 0.05;
+  o.inertial.gyro_sigma = 0.005;
+  o.sigma = 0.2;
+  accgyro::SimulatedTruth truth;
+  MagTruth mag_truth;
+  auto log = std::make_shared<const Sequence>(SimulateMagnetometer(o, 3, &truth, &mag_truth));
+  const ConfigNode model = ConfigNode::LoadString("name: magnetometer\n", "test");
+  const auto plugin = Models().Create("magnetometer");
+  const auto config = plugin->ParseCalibration(model);
+  const auto problem = plugin->CreateProblem(*config, log);
+  Eigen::VectorXd theta = problem->layout().values();
+  theta.head(accgyro::kNumParameters) = accgyro::PackTheta(
+      truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.05 * 0.05,
+      Eigen::Matrix3d::Identity() * 0.005 * 0.005, truth.gyro_gain);
+  SetBlock(&theta, kMagGainOffset, mag_truth.gain);
+  SetBlock(&theta, kMagBiasOffset, mag_truth.bias);
+  theta[kDipOffset] = o.dip;
+  auto set_mag_sd = [&](double sd) {
+    const auto chol = CholeskyParameters<3>(Eigen::Matrix3d(Eigen::Matrix3d::Identity() * sd * sd));
+    SetBlock(&theta, kMagNoiseLogSdOffset, chol.head<3>());
+    SetBlock(&theta, kMagNoiseOffdiagOffset, chol.tail<3>());
+  };
+  set_mag_sd(o.sigma);
+  const std::vector<Diagnostics> good = problem->DiagnoseChannels(theta);
+  ASSERT_EQ(good.size(), 2u);
+  EXPECT_EQ(good[0].channel, "accelerometer");
+  EXPECT_EQ(good[1].channel, "magnetometer");
+  EXPECT_EQ(good[0].samples, log->size());
+  EXPECT_EQ(good[1].samples, (log->size() + 1) / 2);  // every other sample is held
+  // Means of 2,450 and 1,225 chi-square(3) values (s.d. 0.05 and 0.07), correlated
+  // within the rests: 0.5 either way.
+  EXPECT_NEAR(good[0].mean_nis, 3.0, 0.5);
+  EXPECT_NEAR(good[1].mean_nis, 3.0, 0.5);
+  EXPECT_FALSE(AssessModelFit(good).poor) << AssessModelFit(good).reason;
+
+  set_mag_sd(o.sigma / 4);
+  const std::vector<Diagnostics> bad = problem->DiagnoseChannels(theta);
+  ASSERT_EQ(bad.size(), 2u);
+  EXPECT_GT(bad[1].mean_nis, 8.0 * good[1].mean_nis);
+  const ModelFit fit = AssessModelFit(bad);
+  EXPECT_TRUE(fit.poor);
+  EXPECT_EQ(fit.reason.rfind("magnetometer: the mean NIS", 0), 0u) << fit.reason;
+  EXPECT_FALSE(AssessModelFit(bad[0]).poor) << AssessModelFit(bad[0]).reason;
 }
 
 // The disturbance gate on a simulated log with another field from 8 s to
