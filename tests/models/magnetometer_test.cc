@@ -222,6 +222,22 @@ TEST(MagnetometerSetUp, StartsFromTheDataAndCountsHeldSamplesOnce) {
   EXPECT_LT((D_m - o.gain).norm(), 1e-5 * o.gain.norm());
 }
 
+// The true parameters of a simulated log (noise s.d. acc 0.05, gyro 0.005,
+// as the tests below simulate), with the magnetometer noise s.d. mag_sd.
+void SetTrueParameters(const MagSimulationOptions& o, const accgyro::SimulatedTruth& truth,
+                       const MagTruth& mag_truth, double mag_sd, Eigen::VectorXd* theta) {
+  theta->head(accgyro::kNumParameters) = accgyro::PackTheta(
+      truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.05 * 0.05,
+      Eigen::Matrix3d::Identity() * 0.005 * 0.005, truth.gyro_gain);
+  SetBlock(theta, kMagGainOffset, mag_truth.gain);
+  SetBlock(theta, kMagBiasOffset, mag_truth.bias);
+  (*theta)[kDipOffset] = o.dip;
+  const auto chol =
+      CholeskyParameters<3>(Eigen::Matrix3d(Eigen::Matrix3d::Identity() * mag_sd * mag_sd));
+  SetBlock(theta, kMagNoiseLogSdOffset, chol.head<3>());
+  SetBlock(theta, kMagNoiseOffdiagOffset, chol.tail<3>());
+}
+
 // The filter and the RTS smoother at the true parameters of a noisy log:
 // the smoother uses the whole log, so it is closer to the true attitude
 // than the causal filter (by about 1/sqrt(2) when both directions carry the
@@ -245,15 +261,7 @@ TEST(AttitudeTrace, SmoothedIsCloserToTheTruthThanFiltered) {
     const ConfigNode model = ConfigNode::LoadString("name: magnetometer\n", "test");
     const MagSetup setup = SetUpMagnetometer(ParseMagConfig(model), log);
     Eigen::VectorXd theta = setup.layout.values();
-    theta.head(accgyro::kNumParameters) = accgyro::PackTheta(
-        truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.05 * 0.05,
-        Eigen::Matrix3d::Identity() * 0.005 * 0.005, truth.gyro_gain);
-    SetBlock(&theta, kMagGainOffset, mag_truth.gain);
-    SetBlock(&theta, kMagBiasOffset, mag_truth.bias);
-    theta[kDipOffset] = o.dip;
-    const auto chol = CholeskyParameters<3>(Eigen::Matrix3d(Eigen::Matrix3d::Identity() * 0.04));
-    SetBlock(&theta, kMagNoiseLogSdOffset, chol.head<3>());
-    SetBlock(&theta, kMagNoiseOffdiagOffset, chol.tail<3>());
+    SetTrueParameters(o, truth, mag_truth, o.sigma, &theta);
 
     const MagCost cost(setup.filter);
     std::vector<AttitudeSample> filtered, smoothed;
@@ -302,18 +310,7 @@ TEST(ModelFit, EachChannelIsAssessedOnItsOwnInnovations) {
   const auto config = plugin->ParseCalibration(model);
   const auto problem = plugin->CreateProblem(*config, log);
   Eigen::VectorXd theta = problem->layout().values();
-  theta.head(accgyro::kNumParameters) = accgyro::PackTheta(
-      truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.05 * 0.05,
-      Eigen::Matrix3d::Identity() * 0.005 * 0.005, truth.gyro_gain);
-  SetBlock(&theta, kMagGainOffset, mag_truth.gain);
-  SetBlock(&theta, kMagBiasOffset, mag_truth.bias);
-  theta[kDipOffset] = o.dip;
-  auto set_mag_sd = [&](double sd) {
-    const auto chol = CholeskyParameters<3>(Eigen::Matrix3d(Eigen::Matrix3d::Identity() * sd * sd));
-    SetBlock(&theta, kMagNoiseLogSdOffset, chol.head<3>());
-    SetBlock(&theta, kMagNoiseOffdiagOffset, chol.tail<3>());
-  };
-  set_mag_sd(o.sigma);
+  SetTrueParameters(o, truth, mag_truth, o.sigma, &theta);
   const std::vector<Diagnostics> good = problem->DiagnoseChannels(theta);
   ASSERT_EQ(good.size(), 2u);
   EXPECT_EQ(good[0].channel, "accelerometer");
@@ -326,7 +323,7 @@ TEST(ModelFit, EachChannelIsAssessedOnItsOwnInnovations) {
   EXPECT_NEAR(good[1].mean_nis, 3.0, 0.5);
   EXPECT_FALSE(AssessModelFit(good).poor) << AssessModelFit(good).reason;
 
-  set_mag_sd(o.sigma / 4);
+  SetTrueParameters(o, truth, mag_truth, o.sigma / 4, &theta);
   const std::vector<Diagnostics> bad = problem->DiagnoseChannels(theta);
   ASSERT_EQ(bad.size(), 2u);
   EXPECT_GT(bad[1].mean_nis, 8.0 * good[1].mean_nis);
