@@ -325,8 +325,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   if (!converged) out.identifiability.identifiable = false;
   out.fisher_invertible = converged && out.identifiability.identifiable;
   out.covariance = out.identifiability.covariance;
-  out.channel_diagnostics = out.problem->DiagnoseChannels(out.theta);
-  out.diagnostics = out.channel_diagnostics.front();
+  out.diagnostics = out.problem->DiagnoseChannels(out.theta);
   // Taken before the sandwich's bread, which refreezes the weights at nearby
   // points (and at the estimate again, to a tighter tolerance than the fit's).
   const std::vector<NamedValue> extras = out.problem->Extras();
@@ -435,8 +434,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
 
   // Channel 0's figures directly under diagnostics (as for a one-model
   // filter), every other channel's under diagnostics.<its name>.
-  for (std::size_t j = 0; j < out.channel_diagnostics.size(); ++j) {
-    const Diagnostics& d = out.channel_diagnostics[j];
+  for (std::size_t j = 0; j < out.diagnostics.size(); ++j) {
+    const Diagnostics& d = out.diagnostics[j];
     const std::string key = j == 0 ? "diagnostics." : "diagnostics." + d.channel + ".";
     if (j > 0) result.Set(key + "samples", static_cast<double>(d.samples));
     result.Set(key + "mean_nis", d.mean_nis);
@@ -445,7 +444,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     result.Set(key + "max_autocorrelation_lags_1_10", d.max_autocorrelation);
     result.Set(key + "autocorrelation_bound", d.autocorrelation_bound);
   }
-  const ModelFit fit = AssessModelFit(out.channel_diagnostics);
+  const ModelFit fit = AssessModelFit(out.diagnostics);
   result.Set("diagnostics.model_fit.verdict", fit.poor ? "poor" : "good");
   if (fit.poor) {
     result.Set("diagnostics.model_fit.reason", fit.reason);
@@ -523,7 +522,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   // Every output is made before any is written.
   const ConfigNode written = ConfigNode::LoadString(out.result_yaml, output_path);
   const std::string report_html =
-      report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics, *out.log);
+      report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics.front(), *out.log);
   const auto attitude_text = [&](const std::string& path, AttitudeEstimate estimate,
                                  const char* key) {
     if (path.empty()) return std::string();

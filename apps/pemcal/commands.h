@@ -51,8 +51,7 @@ struct CalibrationOutcome {
   Eigen::MatrixXd covariance;       ///< inverse Fisher (free x free)
   bool fisher_invertible = false;   ///< identifiable: covariance is meaningful
   IdentifiabilityReport identifiability;
-  Diagnostics diagnostics;  ///< of channel 0 (the first measurement model)
-  std::vector<Diagnostics> channel_diagnostics;  ///< of every measurement model, channel 0 first
+  std::vector<Diagnostics> diagnostics;  ///< of every measurement model, channel 0 first
   std::string model_name, output_path, result_yaml;
   SelectionResult selection;        ///< model.free: auto only
   double selection_level = 0.0;

@@ -55,7 +55,7 @@ class ReportTest : public ::testing::Test {
 };
 
 TEST_F(ReportTest, NisTraceIsEveryInnovationOfTheDiagnostics) {
-  const Diagnostics& d = out_.diagnostics;
+  const Diagnostics& d = out_.diagnostics.front();
   ASSERT_EQ(d.nis.size(), d.nis_sample.size());
   EXPECT_EQ(static_cast<long>(d.nis.size()), d.samples);
   // One accelerometer innovation per sample of the log, in filter order.

@@ -130,9 +130,9 @@ TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
   for (const auto& b : out.selection.free) chosen += (chosen.empty() ? "" : ", ") + b;
   std::printf("%s: %zu rests; norm spread %.4f m/s^2, static fit %.4f (%.2fx); mean NIS %.2f, "
               "max autocorrelation %.2f (%s); model: %s\n",
-              c.name, means.size(), ours, fit, ours / fit, out.diagnostics.mean_nis,
-              out.diagnostics.max_autocorrelation,
-              AssessModelFit(out.diagnostics).poor ? "poor fit" : "good fit", chosen.c_str());
+              c.name, means.size(), ours, fit, ours / fit, out.diagnostics.front().mean_nis,
+              out.diagnostics.front().max_autocorrelation,
+              AssessModelFit(out.diagnostics.front()).poor ? "poor fit" : "good fit", chosen.c_str());
   EXPECT_LT(ours, c.bound * fit);
 }
 
