@@ -7,6 +7,18 @@ function(pemcal_target_defaults target)
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 endfunction()
 
+# pemcal_dual_lane_sources(files...): the translation units of a directory
+# that instantiate the dual-number passes (PEMCAL_AUTODIFF_LANES). GCC turns
+# the lane-copy loops of Dual<N> into memcpy and expands it with 16-byte
+# moves; the AVX2 twins (framework/simd.h) then read those lanes with 32-byte
+# loads, which the CPU cannot forward from two smaller stores: a stall of
+# about a dozen cycles each, 2.4 times the time of a 24-lane pass
+# (bench/cost_benchmark). Without the pattern the copies stay vector loops.
+function(pemcal_dual_lane_sources)
+  set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES
+    COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>")
+endfunction()
+
 # pemcal_add_test(name SOURCES ... [LIBS ...]): one GoogleTest executable,
 # registered with CTest test by test.
 function(pemcal_add_test name)

@@ -13,6 +13,7 @@ add_library(pemcal_framework
   robust.cc
   ekf.cc
   lockstep_gram.cc
+  simd.cc
   availability.cc
   svg_plot.cc
   html_report.cc

@@ -9,14 +9,15 @@
 // gradient and, through FisherSink, the Fisher information; another with
 // ScoreSink gives the outer product of the per-sample scores.
 //
-// Lanes: the free parameters are split into chunks of at most 16 lanes
-// (PlanLanes, framework/lockstep_gram.h), one dual-number pass per chunk,
-// because a pass costs a constant plus a part linear in its lanes only up to
-// that width (beyond it, several times more per lane). The passes run side
+// Lanes: the free parameters are split into chunks of at most 36 lanes with
+// AVX2, 16 without (PlanLanes, framework/lockstep_gram.h; framework/simd.h),
+// one dual-number pass per chunk, because a pass costs a constant plus a
+// part linear in its lanes only up to that width (beyond it, several times
+// more per lane). The passes run side
 // by side, on as many threads as SetThreads allows, and their lanes meet in
 // the Fisher and score sums sample by sample (framework/lockstep_gram.h).
 // Every output is the same bits for any split and thread count. The chunk
-// width is compile time, one of {6, 12, 16}.
+// width is compile time, one of {6, 12, 16, 24, 36}.
 #ifndef PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_
 
@@ -39,7 +40,7 @@
 namespace pemcal {
 
 /// Largest number of free parameters the autodiff objective takes: six
-/// passes of 16 lanes. The largest model configuration (accelerometer,
+/// passes of 16 lanes (without AVX2; three of 36 with it). The largest model configuration (accelerometer,
 /// gyroscope and magnetometer with every block free) has 52.
 inline constexpr int kMaxAutoDiffParameters = 96;
 
@@ -125,6 +126,8 @@ class AutoDiffObjective : public Objective {
       case 6: return f(std::integral_constant<int, 6>());
       case 12: return f(std::integral_constant<int, 12>());
       case 16: return f(std::integral_constant<int, 16>());
+      case 24: return f(std::integral_constant<int, 24>());
+      case 36: return f(std::integral_constant<int, 36>());
       default: return false;
     }
   }
@@ -220,7 +223,7 @@ bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, const Lan
 // at global scope, and the model's .cc files instantiate, one or more widths
 // each,
 //   PEMCAL_AUTODIFF_CLASS(MyCost)        // in exactly one of them
-//   PEMCAL_AUTODIFF_LANES(MyCost, 12, )  // every width of WithLaneWidth: 6, 12, 16
+//   PEMCAL_AUTODIFF_LANES(MyCost, 12, )  // every width of WithLaneWidth: 6, 12, 16, 24, 36
 #define PEMCAL_AUTODIFF_LANES(Cost, N, prefix)                                           \
   prefix template bool pemcal::AutoDiffObjective<Cost>::EvaluateLanes<N>(                \
       const Eigen::VectorXd&, const pemcal::LanePlan&, double*, Eigen::VectorXd*,        \
@@ -232,6 +235,8 @@ bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, const Lan
   extern template class pemcal::AutoDiffObjective<Cost>; \
   PEMCAL_AUTODIFF_LANES(Cost, 6, extern)                 \
   PEMCAL_AUTODIFF_LANES(Cost, 12, extern)                \
-  PEMCAL_AUTODIFF_LANES(Cost, 16, extern)
+  PEMCAL_AUTODIFF_LANES(Cost, 16, extern)                \
+  PEMCAL_AUTODIFF_LANES(Cost, 24, extern)                \
+  PEMCAL_AUTODIFF_LANES(Cost, 36, extern)
 
 #endif  // PEMCAL_FRAMEWORK_AUTODIFF_OBJECTIVE_H_

@@ -35,10 +35,11 @@
 // (docs/theory.md section 2): the gradient differentiates exactly this filter.
 // Innovations are formed from the *predicted* state, before the update.
 //
-// Speed: with T = ceres::Jet every scalar operation is a small vector loop;
+// Speed: with T = Dual<N> every scalar operation is a small vector loop;
 // Update and Predict are flattened (every call inlined into them) for the
-// narrow Jets that calibrations use, and P is kept exactly symmetric so that
-// only its lower triangle is computed.
+// widths that calibrations use, each with an AVX2 twin chosen at run time
+// (framework/simd.h: the same bits, half the instructions), and P is kept
+// exactly symmetric so that only its lower triangle is computed.
 #ifndef PEMCAL_FRAMEWORK_EKF_H_
 #define PEMCAL_FRAMEWORK_EKF_H_
 
@@ -47,6 +48,7 @@
 
 #include "framework/eigen_types.h"
 #include "framework/scalar.h"
+#include "framework/simd.h"
 #include "framework/small_linear_algebra.h"
 
 // Inlines every call made by the function it marks. Without it GCC leaves
@@ -120,10 +122,16 @@ struct JacobianColumns<Measurement, N, std::void_t<decltype(Measurement::kJacobi
   static constexpr int value = Measurement::kJacobianColumns;
 };
 
-// Flattening every Jet width would multiply compile time for widths no
-// calibration uses; the wide ones keep ordinary inlining.
+// Flattening every width would multiply compile time for widths no
+// calibration uses; the others keep ordinary inlining. The baseline code is
+// flattened up to the 16 lanes a pass carries without AVX2, the AVX2 twin up
+// to 36 (simd::MaxLanesPerPass); double (no lanes) has no twin: it has
+// nothing to vectorise.
 template <typename T>
 inline constexpr bool kFlatten = JetTraits<T>::kLanes <= 16;
+template <typename T>
+inline constexpr bool kFlattenAvx2 =
+    PEMCAL_HAVE_AVX2_TWIN && JetTraits<T>::kLanes >= 1 && JetTraits<T>::kLanes <= 36;
 
 }  // namespace ekf_internal
 
@@ -153,6 +161,9 @@ class ErrorStateEkf {
     if constexpr (ekf_internal::HoldsAtZeroPeriod<ProcessModel>::value) {
       if (dt == 0.0) return;
     }
+    if constexpr (ekf_internal::kFlattenAvx2<T>) {
+      if (simd::Avx2Enabled()) return PredictAvx2(u, dt);
+    }
     if constexpr (ekf_internal::kFlatten<T>) {
       PredictFlat(u, dt);
     } else {
@@ -166,6 +177,9 @@ class ErrorStateEkf {
   bool Update(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
               const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
               Innovation<T, MeasurementModel::kMeasDim>* out) {
+    if constexpr (ekf_internal::kFlattenAvx2<T>) {
+      if (simd::Avx2Enabled()) return UpdateAvx2(model, y, R, out);
+    }
     if constexpr (ekf_internal::kFlatten<T>) {
       return UpdateFlat(model, y, R, out);
     } else {
@@ -183,6 +197,18 @@ class ErrorStateEkf {
 
   template <class MeasurementModel>
   PEMCAL_FLATTEN bool UpdateFlat(
+      const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+      const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
+      Innovation<T, MeasurementModel::kMeasDim>* out) {
+    return UpdateImpl(model, y, R, out);
+  }
+
+  // The AVX2 twins: the same source, compiled for AVX2 (framework/simd.h).
+  PEMCAL_FLATTEN_AVX2 void PredictAvx2(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
+    PredictImpl(u, dt);
+  }
+  template <class MeasurementModel>
+  PEMCAL_FLATTEN_AVX2 bool UpdateAvx2(
       const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
       const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
       Innovation<T, MeasurementModel::kMeasDim>* out) {

@@ -7,11 +7,18 @@
 
 #include <Eigen/Core>
 
+#include "framework/simd.h"
+
 namespace pemcal {
 
 LanePlan PlanLanes(int num_parameters, int threads) {
+  return PlanLanes(num_parameters, threads, simd::MaxLanesPerPass());
+}
+
+LanePlan PlanLanes(int num_parameters, int threads, int max_lanes) {
   const int n = std::max(1, num_parameters);
-  int chunks = (n + 15) / 16;
+  const int widest = max_lanes >= 36 ? 36 : 16;
+  int chunks = (n + widest - 1) / widest;
   // With t threads, a multiple of t passes of at least 6 lanes each, so that
   // every thread has a pass of its own (bench/cost_benchmark,
   // BM_GradientFisherTwoThreads: 12 parameters, one pass of 12 lanes 13.8 ms
@@ -22,7 +29,7 @@ LanePlan PlanLanes(int num_parameters, int threads) {
   if (t >= 2) chunks = (chunks + t - 1) / t * t;
   const int per = (n + chunks - 1) / chunks;
   LanePlan plan;
-  plan.width = per <= 6 ? 6 : per <= 12 ? 12 : 16;
+  plan.width = per <= 6 ? 6 : per <= 12 ? 12 : per <= 16 ? 16 : per <= 24 ? 24 : 36;
   const int base = n / chunks, extra = n % chunks;
   int at = 0;
   for (int c = 0; c < chunks; ++c) {

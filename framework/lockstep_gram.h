@@ -2,11 +2,11 @@
 // product) when the derivative lanes of G_t come from several passes at once.
 //
 // Why: a dual-number pass costs a constant (its value part) plus a part
-// linear in its lanes only while the lanes fit the registers and the
-// compiler's inlining (16 lanes here, bench/cost_benchmark); wider passes
-// cost several times more per lane. So p free parameters are split into
-// chunks of at most 16 lanes, one pass (a worker) per chunk, and the passes
-// run side by side. Each worker writes the columns of its own parameters
+// linear in its lanes only while its flattened code stays compact: up to 16
+// lanes with SSE2, 36 with AVX2 (framework/simd.h, bench/cost_benchmark);
+// wider passes cost several times more per lane. So p free parameters are
+// split into chunks of at most that many lanes, one pass (a worker) per
+// chunk, and the passes run side by side. Each worker writes the columns of its own parameters
 // into the rows of a shared window; when every worker has closed a window
 // its rows are folded into the sum (sum += B^T B) and the buffer is reused.
 // The Fisher information needs every cross product of the lanes of the same
@@ -41,8 +41,8 @@
 namespace pemcal {
 
 /// How p free parameters are split into the lanes of several passes:
-/// `chunks` passes of `width` lanes (width in {6, 12, 16}), chunk c carries
-/// parameters [first[c], first[c] + count[c]).
+/// `chunks` passes of `width` lanes (width in {6, 12, 16, 24, 36}), chunk c
+/// carries parameters [first[c], first[c] + count[c]).
 struct LanePlan {
   int width = 0;
   std::vector<int> first, count;
@@ -50,10 +50,13 @@ struct LanePlan {
 };
 
 /// The split used for p parameters with `threads` threads: the fewest chunks
-/// of at most 16 lanes, rounded up to a multiple of t = min(threads, p / 6)
-/// when t >= 2, so that every thread has as many passes as the others.
-/// Parameters are spread evenly; the width is the smallest of {6, 12, 16}
-/// that holds a chunk.
+/// of at most max_lanes lanes (16, or 36 where the AVX2 twins run:
+/// simd::MaxLanesPerPass), rounded up to a multiple of
+/// t = min(threads, p / 6) when t >= 2, so that every thread has as many
+/// passes as the others. Parameters are spread evenly; the width is the
+/// smallest of {6, 12, 16, 24, 36} that holds a chunk.
+LanePlan PlanLanes(int num_parameters, int threads, int max_lanes);
+/// The same with max_lanes = simd::MaxLanesPerPass().
 LanePlan PlanLanes(int num_parameters, int threads);
 
 class LockstepGram {

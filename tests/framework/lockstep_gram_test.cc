@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -18,6 +19,7 @@
 #include "framework/autodiff_objective.h"
 #include "framework/fisher_sink.h"
 #include "framework/score_sink.h"
+#include "framework/simd.h"
 #include "models/accgyro/accgyro_filter.h"
 #include "models/accgyro/accgyro_plugin.h"
 #include "tests/test_utils/test_utils.h"
@@ -25,28 +27,37 @@
 namespace pemcal {
 namespace {
 
-TEST(PlanLanes, CoversEveryParameterOnceInChunksOfAtMostSixteen) {
-  for (int threads : {1, 2, 3}) {
-    for (int n = 1; n <= kMaxAutoDiffParameters; ++n) {
-      const LanePlan plan = PlanLanes(n, threads);
-      ASSERT_GE(plan.chunks(), 1);
-      EXPECT_TRUE(plan.width == 6 || plan.width == 12 || plan.width == 16) << n;
-      int at = 0, smallest = n, largest = 0;
-      for (int c = 0; c < plan.chunks(); ++c) {
-        EXPECT_EQ(plan.first[c], at) << n;
-        EXPECT_LE(plan.count[c], plan.width) << n;
-        at += plan.count[c];
-        smallest = std::min(smallest, plan.count[c]);
-        largest = std::max(largest, plan.count[c]);
+TEST(PlanLanes, CoversEveryParameterOnceInChunksOfAtMostTheWidestWidth) {
+  const std::vector<int> widths = {6, 12, 16, 24, 36};
+  for (int max_lanes : {16, 36}) {
+    for (int threads : {1, 2, 3}) {
+      for (int n = 1; n <= kMaxAutoDiffParameters; ++n) {
+        const LanePlan plan = PlanLanes(n, threads, max_lanes);
+        ASSERT_GE(plan.chunks(), 1);
+        EXPECT_LE(plan.width, max_lanes) << n;
+        const auto width_at = std::find(widths.begin(), widths.end(), plan.width);
+        ASSERT_TRUE(width_at != widths.end()) << n << " " << plan.width;
+        int at = 0, smallest = n, largest = 0;
+        for (int c = 0; c < plan.chunks(); ++c) {
+          EXPECT_EQ(plan.first[c], at) << n;
+          EXPECT_LE(plan.count[c], plan.width) << n;
+          at += plan.count[c];
+          smallest = std::min(smallest, plan.count[c]);
+          largest = std::max(largest, plan.count[c]);
+        }
+        EXPECT_EQ(at, n);
+        EXPECT_LE(largest - smallest, 1) << n;  // evenly spread
+        const int t = std::min(threads, n / 6);
+        const int fewest = (n + max_lanes - 1) / max_lanes;
+        EXPECT_EQ(plan.chunks(), t >= 2 ? (fewest + t - 1) / t * t : fewest) << n;
+        // The narrowest width that holds a chunk.
+        EXPECT_TRUE(width_at == widths.begin() || largest > *(width_at - 1)) << n;
       }
-      EXPECT_EQ(at, n);
-      EXPECT_LE(largest - smallest, 1) << n;  // evenly spread
-      const int t = std::min(threads, n / 6), fewest = (n + 15) / 16;
-      EXPECT_EQ(plan.chunks(), t >= 2 ? (fewest + t - 1) / t * t : fewest) << n;
-      // The narrowest width that holds a chunk.
-      EXPECT_TRUE(plan.width == 6 || largest > (plan.width == 12 ? 6 : 12)) << n;
     }
   }
+  // The default follows the vector instructions in use (framework/simd.h).
+  EXPECT_EQ(PlanLanes(33, 1).width, simd::Avx2Enabled() ? 36 : 12);
+  EXPECT_EQ(PlanLanes(33, 1).chunks(), simd::Avx2Enabled() ? 1 : 3);
 }
 
 // Row r of event i (K_i rows), column j: a value that differs everywhere.
@@ -188,8 +199,10 @@ TEST(LockstepGram, AutoDiffOutputsAreTheSameBitsForAnySplitAndThreadCount) {
     ASSERT_EQ(one.gradient.size(), blocks);
     ASSERT_GT(one.fisher.norm(), 0.0);
     EXPECT_TRUE(one.gradient_alone == one.gradient) << blocks;
-    // 12 and 15 lanes: one pass with one thread, two with more (widths 6
-    // and 12 against 12 and 16); 21 and 33: two and three passes.
+    // Without AVX2, 12 and 15 lanes: one pass with one thread, two with
+    // more (widths 6 and 12 against 12 and 16); 21 and 33: two and three
+    // passes. With AVX2 one pass of 12, 16, 24 or 36 lanes on one thread,
+    // two (widths 6 to 24) or three on more.
     for (int threads : {2, 3}) {
       const Outputs many = EvaluateWith(p, threads);
       EXPECT_EQ(many.cost, one.cost) << blocks << " " << threads;
@@ -198,8 +211,10 @@ TEST(LockstepGram, AutoDiffOutputsAreTheSameBitsForAnySplitAndThreadCount) {
       EXPECT_TRUE(many.scores == one.scores) << blocks << " " << threads;
     }
     if (blocks == 21) {
-      // One 24-lane pass is compiled without the flattening of the narrow
-      // widths (framework/ekf.h) and rounds differently in the last bits.
+      // One 24-lane pass: with AVX2 the same bits (it is the default plan's
+      // width there); without, it is compiled without the flattening of the
+      // narrow widths (framework/ekf.h) and may round differently in the
+      // last bits.
       const Outputs whole = OnePassOfEveryLane(p);
       EXPECT_EQ(whole.cost, one.cost);
       auto relative = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
