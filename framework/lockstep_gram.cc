@@ -44,8 +44,9 @@ LanePlan PlanLanes(int num_parameters, int threads, int max_lanes) {
 LockstepGram::LockstepGram(int num_parameters, int workers, int threads)
     : p_(num_parameters),
       workers_(std::max(1, workers)),
-      buffers_(kBuffers, Eigen::MatrixXd(kWindowRows, std::max(0, num_parameters))),
-      sum_(Eigen::MatrixXd::Zero(std::max(0, num_parameters), std::max(0, num_parameters))),
+      buffers_(kBuffers, std::vector<double>(static_cast<size_t>(kWindowRows) *
+                                             std::max(0, num_parameters))),
+      sum_(static_cast<size_t>(std::max(0, num_parameters)) * std::max(0, num_parameters), 0.0),
       free_permits_(std::max(1, threads)),
       closed_(kBuffers, 0),
       rows_(kBuffers, 0) {}
@@ -57,11 +58,12 @@ double* LockstepGram::Writer::Next(int rows) {
   if (!dead_ && row_ + rows > kWindowRows && !gram_->CloseWindow(this, false)) dead_ = true;
   if (dead_ || rows > kWindowRows) {
     dead_ = true;
-    scratch_.resize(static_cast<size_t>(kWindowRows) * std::max(1, count_));
+    // Laid out as a window (rows of p entries), so that callers index it alike.
+    scratch_.resize(static_cast<size_t>(std::max(rows, kWindowRows)) * std::max(1, gram_->p_));
     return scratch_.data();
   }
   double* at = gram_->buffers_[window_ % kBuffers].data() +
-               static_cast<std::ptrdiff_t>(first_) * kWindowRows + row_;
+               static_cast<std::ptrdiff_t>(row_) * gram_->p_ + first_;
   row_ += rows;
   return at;
 }
@@ -128,11 +130,55 @@ bool LockstepGram::CloseWindow(Writer* writer, bool last) {
   return !aborted_;
 }
 
+namespace {
+
+// C += B^T B on the entries (j, i >= j) of C (p x p, row-major), B rows x p
+// row-major. Every entry takes the rows one at a time, in order (four rows
+// per sweep, added in sequence), so the result is the same for any blocking
+// and any vector width; the loops along i vectorise.
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((always_inline))
+#endif
+inline void FoldRows(const double* __restrict B, int rows, int p, double* __restrict C) {
+  int r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    const double* b0 = B + static_cast<std::ptrdiff_t>(r) * p;
+    const double* b1 = b0 + p;
+    const double* b2 = b1 + p;
+    const double* b3 = b2 + p;
+    for (int j = 0; j < p; ++j) {
+      const double c0 = b0[j], c1 = b1[j], c2 = b2[j], c3 = b3[j];
+      double* Cj = C + static_cast<std::ptrdiff_t>(j) * p;
+      for (int i = j; i < p; ++i) {
+        Cj[i] = (((Cj[i] + b0[i] * c0) + b1[i] * c1) + b2[i] * c2) + b3[i] * c3;
+      }
+    }
+  }
+  for (; r < rows; ++r) {
+    const double* b0 = B + static_cast<std::ptrdiff_t>(r) * p;
+    for (int j = 0; j < p; ++j) {
+      const double c0 = b0[j];
+      double* Cj = C + static_cast<std::ptrdiff_t>(j) * p;
+      for (int i = j; i < p; ++i) Cj[i] = Cj[i] + b0[i] * c0;
+    }
+  }
+}
+
+void FoldRowsBaseline(const double* B, int rows, int p, double* C) { FoldRows(B, rows, p, C); }
+#if PEMCAL_HAVE_AVX2_TWIN
+__attribute__((target("avx2"))) void FoldRowsAvx2(const double* B, int rows, int p, double* C) {
+  FoldRows(B, rows, p, C);
+}
+#endif
+
+}  // namespace
+
 void LockstepGram::Fold(int buffer, int rows) {
   if (rows == 0 || p_ == 0) return;
-  // sum += B^T B on the lower triangle (a symmetric rank-k update; the
-  // same blocking for the same sizes, hence the same bits every time).
-  sum_.selfadjointView<Eigen::Lower>().rankUpdate(buffers_[buffer].topRows(rows).transpose());
+#if PEMCAL_HAVE_AVX2_TWIN
+  if (simd::Avx2Enabled()) return FoldRowsAvx2(buffers_[buffer].data(), rows, p_, sum_.data());
+#endif
+  FoldRowsBaseline(buffers_[buffer].data(), rows, p_, sum_.data());
 }
 
 bool LockstepGram::Run(const std::vector<int>& first, const std::vector<int>& count,
@@ -182,8 +228,10 @@ bool LockstepGram::Run(const std::vector<int>& first, const std::vector<int>& co
 }
 
 Eigen::MatrixXd LockstepGram::Sum() const {
-  Eigen::MatrixXd full = sum_;
-  full.triangularView<Eigen::StrictlyUpper>() = sum_.transpose();
+  Eigen::MatrixXd full(p_, p_);
+  for (int j = 0; j < p_; ++j) {
+    for (int i = j; i < p_; ++i) full(i, j) = full(j, i) = sum_[static_cast<size_t>(j) * p_ + i];
+  }
   return full;
 }
 

@@ -26,7 +26,7 @@
 // failed pass or an exception in a worker aborts the whole evaluation.
 //
 // Memory: kBuffers windows of kWindowRows rows x p columns (about 0.8 MB at
-// 33 parameters), whatever the length of the log.
+// 33 parameters), whatever the length of the log; the sum is p x p.
 #ifndef PEMCAL_FRAMEWORK_LOCKSTEP_GRAM_H_
 #define PEMCAL_FRAMEWORK_LOCKSTEP_GRAM_H_
 
@@ -72,13 +72,14 @@ class LockstepGram {
   /// One worker's columns [first, first + count) of the windows.
   class Writer {
    public:
-    /// The next `rows` rows of this worker's columns (column-major, leading
-    /// dimension kWindowRows), to be filled completely by the caller.
+    /// The next `rows` rows of this worker's columns, row-major: entry
+    /// (r, j) at [r * stride() + j], j < count(); to be filled completely by
+    /// the caller.
     /// Closes the current window first when they do not fit (which may wait
     /// for the other workers). After an abort, a scratch block.
     double* Next(int rows);
     int count() const { return count_; }
-    static constexpr int stride() { return kWindowRows; }
+    int stride() const { return gram_->p_; }
 
    private:
     friend class LockstepGram;
@@ -113,8 +114,8 @@ class LockstepGram {
 
   int p_, workers_;
   friend class Writer;
-  std::vector<Eigen::MatrixXd> buffers_;  // kWindowRows x p each
-  Eigen::MatrixXd sum_;                   // lower triangle
+  std::vector<std::vector<double>> buffers_;  // kWindowRows x p each, row-major
+  std::vector<double> sum_;  // p x p, row-major: entries (j, i >= j) of row j
   std::mutex mutex_;
   std::condition_variable changed_;
   int free_permits_;

@@ -38,7 +38,7 @@ class ScoreSink {
   void operator()(int /*k*/, const Innovation<Dual<N>, M>& inn) {
     const Eigen::Matrix<double, 1, N> s = 0.5 * (inn.mahalanobis2.v + inn.log_det_S.v).transpose();
     double* row = out_->Next(1);
-    for (int c = 0; c < out_->count(); ++c) row[c * LockstepGram::Writer::stride()] = s[c];
+    for (int c = 0; c < out_->count(); ++c) row[c] = s[c];
     score_sum_ += s;
   }
   /// Auxiliary likelihood terms (framework/prediction_error_cost.h) are terms

@@ -74,7 +74,7 @@ Eigen::MatrixXd GramOfWorkers(int threads, int disagreeing_worker = -1) {
       const int K = RowsOf(i) + (c == disagreeing_worker && i == 600 ? 1 : 0);
       double* block = out->Next(K);
       for (int j = 0; j < count[c]; ++j) {
-        for (int r = 0; r < K; ++r) block[j * out->stride() + r] = Entry(i, r, first[c] + j);
+        for (int r = 0; r < K; ++r) block[r * out->stride() + j] = Entry(i, r, first[c] + j);
       }
     }
     return true;
@@ -112,7 +112,7 @@ TEST(LockstepGram, WorkersThatDisagreeOrFailStopTheRunWithoutWaitingForever) {
       for (int i = 0; i < 3000; ++i) {
         if (c == 1 && i == 2500) return false;
         double* rows = out->Next(3);
-        rows[0] = rows[1] = rows[2] = 1.0;
+        for (int r = 0; r < 3; ++r) rows[r * out->stride()] = 1.0;
       }
       return true;
     }));
@@ -122,7 +122,7 @@ TEST(LockstepGram, WorkersThatDisagreeOrFailStopTheRunWithoutWaitingForever) {
                                 for (int i = 0; i < 3000; ++i) {
                                   if (c == 0 && i == 1700) throw std::runtime_error("worker");
                                   double* rows = out->Next(2);
-                                  rows[0] = rows[1] = 1.0;
+                                  for (int r = 0; r < 2; ++r) rows[r * out->stride()] = 1.0;
                                 }
                                 return true;
                               }),
