@@ -19,13 +19,16 @@ LanePlan PlanLanes(int num_parameters, int threads, int max_lanes) {
   const int n = std::max(1, num_parameters);
   const int widest = max_lanes >= 36 ? 36 : 16;
   int chunks = (n + widest - 1) / widest;
-  // With t threads, a multiple of t passes of at least 6 lanes each, so that
-  // every thread has a pass of its own (bench/cost_benchmark,
-  // BM_GradientFisherTwoThreads: 12 parameters, one pass of 12 lanes 13.8 ms
-  // per 10^4 samples, two of 6 on two threads 9.4 ms; at 33 parameters three
-  // or four passes on two threads measured the same within the machine's
-  // drift, 40-42 ms).
-  const int t = std::min(std::max(1, threads), n / 6);
+  // With t threads, a multiple of t passes of at least `fewest_lanes` lanes
+  // each, so that every thread has a pass of its own; below that a pass is
+  // mostly its value part, which every pass repeats, and a second thread
+  // does not pay (bench/cost_benchmark, BM_GradientFisherTwoThreads, per
+  // 10^4 samples). SSE2: 12 parameters, one pass of 12 lanes 13.8 ms, two
+  // of 6 on two threads 9.4 ms. AVX2: 12 parameters one pass 9.4 ms, two of
+  // 6 9.3-14.0 ms; 15 one pass 11.6-12.7 ms, two of 7-8 10.5 ms; 21 one pass
+  // 17.5 ms, two 12.0 ms; 33 one pass 25.7 ms, two 19.8-20.9 ms.
+  const int fewest_lanes = widest == 36 ? 7 : 6;
+  const int t = std::min(std::max(1, threads), n / fewest_lanes);
   if (t >= 2) chunks = (chunks + t - 1) / t * t;
   const int per = (n + chunks - 1) / chunks;
   LanePlan plan;

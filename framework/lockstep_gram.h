@@ -52,8 +52,8 @@ struct LanePlan {
 /// The split used for p parameters with `threads` threads: the fewest chunks
 /// of at most max_lanes lanes (16, or 36 where the AVX2 twins run:
 /// simd::MaxLanesPerPass), rounded up to a multiple of
-/// t = min(threads, p / 6) when t >= 2, so that every thread has as many
-/// passes as the others. Parameters are spread evenly; the width is the
+/// t = min(threads, p / f) when t >= 2 (f = 6 lanes with 16, 7 with 36), so
+/// that every thread has as many passes as the others. Parameters are spread evenly; the width is the
 /// smallest of {6, 12, 16, 24, 36} that holds a chunk.
 LanePlan PlanLanes(int num_parameters, int threads, int max_lanes);
 /// The same with max_lanes = simd::MaxLanesPerPass().

@@ -47,7 +47,7 @@ TEST(PlanLanes, CoversEveryParameterOnceInChunksOfAtMostTheWidestWidth) {
         }
         EXPECT_EQ(at, n);
         EXPECT_LE(largest - smallest, 1) << n;  // evenly spread
-        const int t = std::min(threads, n / 6);
+        const int t = std::min(threads, n / (max_lanes == 36 ? 7 : 6));
         const int fewest = (n + max_lanes - 1) / max_lanes;
         EXPECT_EQ(plan.chunks(), t >= 2 ? (fewest + t - 1) / t * t : fewest) << n;
         // The narrowest width that holds a chunk.
@@ -201,8 +201,9 @@ TEST(LockstepGram, AutoDiffOutputsAreTheSameBitsForAnySplitAndThreadCount) {
     EXPECT_TRUE(one.gradient_alone == one.gradient) << blocks;
     // Without AVX2, 12 and 15 lanes: one pass with one thread, two with
     // more (widths 6 and 12 against 12 and 16); 21 and 33: two and three
-    // passes. With AVX2 one pass of 12, 16, 24 or 36 lanes on one thread,
-    // two (widths 6 to 24) or three on more.
+    // passes. With AVX2 one pass of 12, 16, 24 or 36 lanes on one thread;
+    // on more, 12 parameters stay one pass and the others take two (widths
+    // 12 and 24) or three.
     for (int threads : {2, 3}) {
       const Outputs many = EvaluateWith(p, threads);
       EXPECT_EQ(many.cost, one.cost) << blocks << " " << threads;
