@@ -59,6 +59,14 @@
 #else
 #define PEMCAL_FLATTEN
 #endif
+// Keeps a call a call, also inside a flattened function: the measurement
+// inputs of a sample are flattened into their caller (prediction_error_cost.h)
+// without a third copy of the update.
+#if defined(__GNUC__) || defined(__clang__)
+#define PEMCAL_NOINLINE __attribute__((noinline))
+#else
+#define PEMCAL_NOINLINE
+#endif
 
 namespace pemcal {
 
@@ -157,7 +165,7 @@ class ErrorStateEkf {
   }
 
   /// Time update over dt seconds with input u (e.g. the gyroscope sample).
-  void Predict(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
+  PEMCAL_NOINLINE void Predict(const Vec<double, ProcessModel::kInputDim>& u, double dt) {
     if constexpr (ekf_internal::HoldsAtZeroPeriod<ProcessModel>::value) {
       if (dt == 0.0) return;
     }
@@ -174,7 +182,7 @@ class ErrorStateEkf {
   /// Measurement update with y and noise covariance R. Returns false (state
   /// untouched) when S is not positive definite or is not finite.
   template <class MeasurementModel>
-  bool Update(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+  PEMCAL_NOINLINE bool Update(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
               const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
               Innovation<T, MeasurementModel::kMeasDim>* out) {
     if constexpr (ekf_internal::kFlattenAvx2<T>) {

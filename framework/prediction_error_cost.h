@@ -88,6 +88,7 @@
 #include "framework/held_runs.h"
 #include "framework/scalar.h"
 #include "framework/sequence.h"
+#include "framework/simd.h"
 
 namespace pemcal {
 
@@ -290,13 +291,41 @@ class PredictionErrorCost {
     if (!channel.Available(k)) return true;
     constexpr int kM = Channel::kMeasDim;
     Innovation<T, kM> inn;
-    Vec<T, kM> storage;
-    if (!ekf->Update(channel.ModelAt(k, &storage), channel.Measurement(k), channel.Noise(k), &inn)) {
-      return false;
-    }
+    if (!UpdateWith(channel, k, ekf, &inn)) return false;
     *cost += T(0.5) * (inn.mahalanobis2 + inn.log_det_S);
     internal::Send(sink, k, j, inn);
     return true;
+  }
+
+  // The measurement model and noise of sample k (per-sample terms such as
+  // the lever arm's are dual-number work of their own) and the filter's
+  // update with them; flattened, with an AVX2 twin, like the update itself
+  // (framework/ekf.h, framework/simd.h).
+  template <class Channel, class Ekf, typename T, int kM>
+  static bool UpdateWith(const Channel& channel, int k, Ekf* ekf, Innovation<T, kM>* inn) {
+    if constexpr (ekf_internal::kFlattenAvx2<T>) {
+      if (simd::Avx2Enabled()) return UpdateWithAvx2(channel, k, ekf, inn);
+    }
+    if constexpr (ekf_internal::kFlatten<T>) {
+      return UpdateWithFlat(channel, k, ekf, inn);
+    } else {
+      return UpdateWithImpl(channel, k, ekf, inn);
+    }
+  }
+  template <class Channel, class Ekf, typename T, int kM>
+  PEMCAL_FLATTEN static bool UpdateWithFlat(const Channel& channel, int k, Ekf* ekf,
+                                            Innovation<T, kM>* inn) {
+    return UpdateWithImpl(channel, k, ekf, inn);
+  }
+  template <class Channel, class Ekf, typename T, int kM>
+  PEMCAL_FLATTEN_AVX2 static bool UpdateWithAvx2(const Channel& channel, int k, Ekf* ekf,
+                                                 Innovation<T, kM>* inn) {
+    return UpdateWithImpl(channel, k, ekf, inn);
+  }
+  template <class Channel, class Ekf, typename T, int kM>
+  static bool UpdateWithImpl(const Channel& channel, int k, Ekf* ekf, Innovation<T, kM>* inn) {
+    Vec<T, kM> storage;
+    return ekf->Update(channel.ModelAt(k, &storage), channel.Measurement(k), channel.Noise(k), inn);
   }
 
   // Whether passes with this scalar and sink enter held runs in batches.
