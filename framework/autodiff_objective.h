@@ -40,8 +40,9 @@
 namespace pemcal {
 
 /// Largest number of free parameters the autodiff objective takes: six
-/// passes of 16 lanes (without AVX2; three of 36 with it). The largest model configuration (accelerometer,
-/// gyroscope and magnetometer with every block free) has 52.
+/// passes of 16 lanes (without AVX2; three of 36 with it). The largest model
+/// configuration (accelerometer, gyroscope and magnetometer with every block
+/// free) has 52.
 inline constexpr int kMaxAutoDiffParameters = 96;
 
 template <class Cost>

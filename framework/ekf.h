@@ -182,9 +182,10 @@ class ErrorStateEkf {
   /// Measurement update with y and noise covariance R. Returns false (state
   /// untouched) when S is not positive definite or is not finite.
   template <class MeasurementModel>
-  PEMCAL_NOINLINE bool Update(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
-              const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
-              Innovation<T, MeasurementModel::kMeasDim>* out) {
+  PEMCAL_NOINLINE bool Update(const MeasurementModel& model,
+                              const Vec<double, MeasurementModel::kMeasDim>& y,
+                              const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
+                              Innovation<T, MeasurementModel::kMeasDim>* out) {
     if constexpr (ekf_internal::kFlattenAvx2<T>) {
       if (simd::Avx2Enabled()) return UpdateAvx2(model, y, R, out);
     }

@@ -53,8 +53,9 @@ struct LanePlan {
 /// of at most max_lanes lanes (16, or 36 where the AVX2 twins run:
 /// simd::MaxLanesPerPass), rounded up to a multiple of
 /// t = min(threads, p / f) when t >= 2 (f = 6 lanes with 16, 7 with 36), so
-/// that every thread has as many passes as the others. Parameters are spread evenly; the width is the
-/// smallest of {6, 12, 16, 24, 36} that holds a chunk.
+/// that every thread has as many passes as the others. Parameters are
+/// spread evenly; the width is the smallest of {6, 12, 16, 24, 36} that
+/// holds a chunk.
 LanePlan PlanLanes(int num_parameters, int threads, int max_lanes);
 /// The same with max_lanes = simd::MaxLanesPerPass().
 LanePlan PlanLanes(int num_parameters, int threads);
