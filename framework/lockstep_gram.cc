@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "framework/dual.h"  // PEMCAL_ALWAYS_INLINE
 #include "framework/simd.h"
 
 namespace pemcal {
@@ -139,10 +140,7 @@ namespace {
 // row-major. Every entry takes the rows one at a time, in order (four rows
 // per sweep, added in sequence), so the result is the same for any blocking
 // and any vector width; the loops along i vectorise.
-#if defined(__GNUC__) || defined(__clang__)
-__attribute__((always_inline))
-#endif
-inline void FoldRows(const double* __restrict B, int rows, int p, double* __restrict C) {
+PEMCAL_ALWAYS_INLINE void FoldRows(const double* __restrict B, int rows, int p, double* __restrict C) {
   int r = 0;
   for (; r + 4 <= rows; r += 4) {
     const double* b0 = B + static_cast<std::ptrdiff_t>(r) * p;
