@@ -61,6 +61,7 @@ class AutoDiffObjective : public Objective {
   }
 
   int NumParameters() const override { return static_cast<int>(free_.size()); }
+  std::vector<int> StepGroups() const override { return layout_.FreeEntryGroups(); }
   const ParameterLayout& layout() const { return layout_; }
 
   bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,

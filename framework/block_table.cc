@@ -42,7 +42,8 @@ ParameterLayout BlockTable::Layout(const Eigen::VectorXd& theta0,
     const int n = b.rows * b.cols;
     bool is_free = false;
     for (const std::string& f : free) is_free = is_free || f == b.name;
-    layout.Add(b.name, b.rows, b.cols, theta0.segment(offset, n), b.unit, b.description, is_free);
+    layout.Add(b.name, b.rows, b.cols, theta0.segment(offset, n), b.unit, b.description, is_free,
+               b.kind == BlockKind::kNoise);
     offset += n;
   }
   return layout;

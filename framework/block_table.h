@@ -29,11 +29,19 @@
 
 namespace pemcal {
 
+/// What a block's parameters are, for the optimizer's step
+/// (ParameterBlock::noise, Objective::StepGroups).
+enum class BlockKind {
+  kModel,  ///< sets the measurement or process model (gains, biases, offsets)
+  kNoise,  ///< sets a noise covariance (log s.d., Cholesky factor entries)
+};
+
 struct BlockSpec {
   const char* name;         ///< dotted name: YAML (model.free) and results
   int rows, cols;           ///< shape; entries row-major in theta
   const char* unit;         ///< of every entry ("" when dimensionless)
   const char* description;  ///< for `pemcal list`: default, role, equation
+  BlockKind kind = BlockKind::kModel;
 };
 
 namespace internal {

@@ -63,6 +63,7 @@ class NumericDiffObjective : public Objective {
         h_(relative_step) {}
 
   int NumParameters() const override { return static_cast<int>(free_.size()); }
+  std::vector<int> StepGroups() const override { return layout_.FreeEntryGroups(); }
 
   bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
                 Eigen::MatrixXd* fisher) const override {

@@ -11,6 +11,8 @@
 #ifndef PEMCAL_FRAMEWORK_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_OBJECTIVE_H_
 
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace pemcal {
@@ -47,6 +49,12 @@ class Objective {
   /// when the data behind it change (refrozen weights), so that the memory
   /// is not reused.
   virtual void ForgetCache() const {}
+  /// Groups of the free parameters that an optimizer may step apart (one
+  /// label per entry of x), or empty: 1 for the parameters of a noise
+  /// covariance, 0 for the others. Their Fisher information has almost no
+  /// cross terms, although far from the optimum the cost has them
+  /// (optimizers/gauss_newton.h, "split step").
+  virtual std::vector<int> StepGroups() const { return {}; }
   /// Threads one evaluation may use (1: the calling thread only). Results do
   /// not depend on it, bit for bit; an objective that cannot use more threads
   /// ignores it.

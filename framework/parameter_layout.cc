@@ -6,7 +6,7 @@ namespace pemcal {
 
 void ParameterLayout::Add(const std::string& name, int rows, int cols,
                           const Eigen::VectorXd& initial, const std::string& unit,
-                          const std::string& description, bool free) {
+                          const std::string& description, bool free, bool noise) {
   assert(initial.size() == rows * cols);
   ParameterBlock b;
   b.name = name;
@@ -16,6 +16,7 @@ void ParameterLayout::Add(const std::string& name, int rows, int cols,
   b.unit = unit;
   b.description = description;
   b.free = free;
+  b.noise = noise;
   blocks_.push_back(b);
   Eigen::VectorXd v(values_.size() + initial.size());
   v << values_, initial;
@@ -103,6 +104,16 @@ std::vector<std::string> ParameterLayout::FreeEntryNames() const {
       out.push_back(b.cols > 1 ? b.name + "[" + std::to_string(i / b.cols) + "][" +
                                      std::to_string(i % b.cols) + "]"
                                : b.name + "[" + std::to_string(i) + "]");
+    }
+  }
+  return out;
+}
+
+std::vector<int> ParameterLayout::FreeEntryGroups() const {
+  std::vector<int> out;
+  for (const auto& b : blocks_) {
+    for (int i = 0; i < b.size(); ++i) {
+      if (b.IsEntryFree(i)) out.push_back(b.noise ? 1 : 0);
     }
   }
   return out;

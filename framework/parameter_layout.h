@@ -21,6 +21,9 @@ struct ParameterBlock {
   std::string unit;         ///< e.g. "m/s^2"
   std::string description;  ///< one line for `pemcal list` and the README
   bool free = false;
+  /// Sets a noise covariance (BlockKind::kNoise): the optimizer may scale
+  /// its step apart from the others' (Objective::StepGroups).
+  bool noise = false;
   /// Per-entry override for a free block: entry i is estimated only when
   /// entry_free[i] (e.g. the lower triangle of a matrix held at 0 to fix a
   /// gauge). Empty: every entry follows `free`.
@@ -33,7 +36,8 @@ class ParameterLayout {
  public:
   /// Appends a block; `initial` has rows*cols entries, row-major.
   void Add(const std::string& name, int rows, int cols, const Eigen::VectorXd& initial,
-           const std::string& unit, const std::string& description, bool free);
+           const std::string& unit, const std::string& description, bool free,
+           bool noise = false);
 
   const std::vector<ParameterBlock>& blocks() const { return blocks_; }
   const ParameterBlock* Find(const std::string& name) const;
@@ -58,6 +62,8 @@ class ParameterLayout {
   Eigen::VectorXd FreeValues(const Eigen::VectorXd& theta) const;
   /// "accelerometer.bias[1]"-style name of each free entry.
   std::vector<std::string> FreeEntryNames() const;
+  /// Per free entry: 1 when its block sets a noise covariance, else 0.
+  std::vector<int> FreeEntryGroups() const;
 
  private:
   std::vector<ParameterBlock> blocks_;

@@ -171,6 +171,15 @@ constexpr double kShortenRatio = 0.7;
 // decrease smaller than this times |V| cannot be told from rounding.
 constexpr double kCostRoundingFloor = 1e-14;
 
+// The split step (gauss_newton.h): tried when both groups' parts of the
+// step move by more than this many standard errors (far from the optimum;
+// near it the Fisher model is good and the three cost-only passes would be
+// spent for nothing).
+constexpr double kSplitMinLength = 1.0;
+// The plane quadratic's minimiser is evaluated only when it is farther than
+// this (in its coefficients) from the three corners already evaluated.
+constexpr double kSplitNewPoint = 0.1;
+
 struct Point {
   Eigen::VectorXd x, g;
   Eigen::MatrixXd fisher;
@@ -183,6 +192,70 @@ bool EvaluateAll(const Objective& objective, Point* p) {
   if (!std::isfinite(p->cost) || !p->g.allFinite() || !p->fisher.allFinite()) return false;
   p->nu = ScaledGradient(p->g, p->fisher);
   return std::isfinite(p->nu);
+}
+
+// Whether both groups' parts of the scaled step p are longer than
+// kSplitMinLength (groups: Objective::StepGroups, one label per entry).
+bool BothPartsMove(const Eigen::VectorXd& p, const std::vector<int>& groups) {
+  double length[2] = {0.0, 0.0};
+  for (int i = 0; i < p.size(); ++i) length[groups[i] != 0] += p[i] * p[i];
+  return length[0] > kSplitMinLength * kSplitMinLength &&
+         length[1] > kSplitMinLength * kSplitMinLength;
+}
+
+// The split step: with `step` = a + b (a: the model parameters' part, b:
+// the noise parameters'), the cost along x + alpha a + beta b is fitted by
+// the quadratic through V(x), its exact slopes g.a and g.b, and the costs at
+// x + a, x + b and x + a + b (three cost-only passes); its minimiser,
+// clamped to [0, 1]^2 (inside the trust region, since a and b have disjoint
+// entries), is evaluated too unless it is one of those corners. *chosen is
+// the lowest of the points evaluated other than x + a + b, *cost its cost;
+// *full_cost is that of x + a + b. False when one of the three cannot be
+// evaluated; true with *cost = +inf when x + a + b is the lowest.
+bool SplitStep(const Objective& objective, const Point& here, const Eigen::VectorXd& step,
+               const std::vector<int>& groups, Eigen::VectorXd* chosen, double* cost,
+               double* full_cost, int* evaluations) {
+  const int n = static_cast<int>(step.size());
+  Eigen::VectorXd a = step, b = step;
+  for (int i = 0; i < n; ++i) (groups[i] != 0 ? a : b)[i] = 0.0;
+  auto cost_at = [&](const Eigen::VectorXd& d, double* c) {
+    ++*evaluations;
+    return objective.Evaluate(here.x + d, c, nullptr, nullptr) && std::isfinite(*c);
+  };
+  double ca, cb, cab;
+  if (!cost_at(a, &ca) || !cost_at(b, &cb) || !cost_at(step, &cab)) return false;
+  *full_cost = cab;
+  const double sa = here.g.dot(a), sb = here.g.dot(b);
+  const double haa = 2.0 * (ca - here.cost - sa), hbb = 2.0 * (cb - here.cost - sb);
+  const double hab = cab - here.cost - sa - sb - 0.5 * (haa + hbb);
+  Eigen::Matrix2d H;
+  H << haa, hab, hab, hbb;
+  *cost = std::numeric_limits<double>::infinity();
+  double best = cab;
+  if (ca < best) {
+    best = ca;
+    *chosen = a;
+    *cost = ca;
+  }
+  if (cb < best) {
+    best = cb;
+    *chosen = b;
+    *cost = cb;
+  }
+  if (haa > 0.0 && H.determinant() > 0.0) {
+    const Eigen::Vector2d ab =
+        (-H.inverse() * Eigen::Vector2d(sa, sb)).cwiseMax(0.0).cwiseMin(1.0);
+    const double to_corner = std::min({ab.norm(), (ab - Eigen::Vector2d(1.0, 0.0)).norm(),
+                                       (ab - Eigen::Vector2d(0.0, 1.0)).norm(),
+                                       (ab - Eigen::Vector2d(1.0, 1.0)).norm()});
+    double c;
+    const Eigen::VectorXd d = ab[0] * a + ab[1] * b;
+    if (to_corner > kSplitNewPoint && cost_at(d, &c) && c < best) {
+      *chosen = d;
+      *cost = c;
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -232,6 +305,12 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
   }
   const int n = static_cast<int>(here.x.size());
   const double tol = options_.scaled_gradient_tolerance;
+  // The split step needs both groups among the free parameters.
+  const std::vector<int> groups = objective.StepGroups();
+  const bool can_split =
+      static_cast<int>(groups.size()) == n &&
+      std::find(groups.begin(), groups.end(), 0) != groups.end() &&
+      std::find_if(groups.begin(), groups.end(), [](int g) { return g != 0; }) != groups.end();
   // d_i = sqrt(I_ii) at the current point: the model is then the
   // unit-diagonal Fisher matrix, the same scaling as the convergence test
   // (ScaledGradient), so that the directions the step leaves out are exactly
@@ -279,11 +358,34 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         break;
       }
       trial.x = here.x + inv_s.cwiseProduct(p);
-      ++evaluations;
       bool ok;
-      if (speculate) {
+      Eigen::VectorXd chosen;
+      double chosen_cost, full_cost;
+      if (can_split && evaluations == 0 && BothPartsMove(p, groups) &&
+          SplitStep(objective, here, inv_s.cwiseProduct(p), groups, &chosen, &chosen_cost,
+                    &full_cost, &evaluations)) {
+        // A part of the step is judged by the model's prediction there; the
+        // full step stands when it is the lowest, or the model predicts no
+        // decrease at the part.
+        const double at_chosen =
+            std::isfinite(chosen_cost)
+                ? -(here.g.dot(chosen) + 0.5 * chosen.dot(here.fisher * chosen))
+                : 0.0;
+        trial.cost = full_cost;
+        if (at_chosen > 0.0) {
+          trial.x = here.x + chosen;
+          trial.cost = chosen_cost;
+          predicted = at_chosen;
+          step_length = s.cwiseProduct(chosen).norm();
+          on_boundary = false;
+        }
+        ok = true;
+        speculate = false;  // its derivatives are evaluated once it is accepted
+      } else if (speculate) {
+        ++evaluations;
         ok = EvaluateAll(objective, &trial);
       } else {
+        ++evaluations;
         ok = objective.Evaluate(trial.x, &trial.cost, nullptr, nullptr) &&
              std::isfinite(trial.cost);
       }

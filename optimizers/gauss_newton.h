@@ -45,6 +45,23 @@
 // steeper than the model, each step overshooting by the same fraction),
 // fits the same quadratic and takes its shorter minimiser.
 //
+// Split step: the Fisher information has almost no cross terms between the
+// parameters of a noise covariance and the others (Objective::StepGroups),
+// but far from the optimum the cost has them: residuals that the model
+// blocks' step is about to remove are read by the noise blocks as noise,
+// and their Fisher-scoring step raises the noise s.d. far above its
+// optimum, from where it comes back slowly (the Xsens log with every block
+// free: +1.2 in log s.d. after the first step, then 4 iterations to come
+// back, 8 in all). So when both parts of a step, a (model) and b (noise),
+// are longer than one standard error, the first trial of the iteration fits
+// the plane quadratic in (alpha, beta) through V(x), its slopes and three
+// cost-only evaluations (x + a, x + b, x + a + b), tries its minimiser in
+// [0, 1]^2 with a fourth, and takes the lowest as the trial point (judged
+// by the model's prediction there, like any step). Cost-only passes cost
+// about a tenth of one with derivatives; on the bundled logs with every
+// block free this saves 1-3 iterations (README, "Every parameter block,
+// jointly").
+//
 // Evaluations: after a step with rho > 1/2 the next trial point is evaluated
 // with the gradient and the Fisher information at once (it will most likely
 // be accepted, and then no second pass over the data is spent on it); after

@@ -49,13 +49,13 @@ inline constexpr BlockSpec kAccGyroBlocks[] = {
     {kBlockGyroGain, 3, 3, "",
      "default: identity; G; when free, D is held upper triangular (the frame gauge)"},
     {kBlockAccNoiseSd, 3, 1, "log(m/s^2)",
-     "default: from the rests; log of the Cholesky diagonal of Sigma_a"},
+     "default: from the rests; log of the Cholesky diagonal of Sigma_a", BlockKind::kNoise},
     {kBlockAccNoiseOff, 3, 1, "m/s^2",
-     "default: from the rests; Cholesky off-diagonal of Sigma_a"},
+     "default: from the rests; Cholesky off-diagonal of Sigma_a", BlockKind::kNoise},
     {kBlockGyroNoiseSd, 3, 1, "log(rad/s)",
-     "default: from the rests; log of the Cholesky diagonal of Sigma_g"},
+     "default: from the rests; log of the Cholesky diagonal of Sigma_g", BlockKind::kNoise},
     {kBlockGyroNoiseOff, 3, 1, "rad/s",
-     "default: from the rests; Cholesky off-diagonal of Sigma_g"},
+     "default: from the rests; Cholesky off-diagonal of Sigma_g", BlockKind::kNoise},
     {kBlockTilt, 2, 1, "rad",
      "default: from the first rest; roll/pitch correction of the initial attitude"},
     {kBlockLeverArm, 3, 1, "m",
@@ -63,7 +63,8 @@ inline constexpr BlockSpec kAccGyroBlocks[] = {
      "y_a = D (R^T f + dw/dt x r + w x (w x r)) + b_a"},
     {kBlockMotionNoise, 1, 1, "log(m/s^2)",
      "default: off; log s_m, extra accelerometer noise s_m^2 I outside the rests (the "
-     "estimated motion_accel_sigma)"},
+     "estimated motion_accel_sigma)",
+     BlockKind::kNoise},
 };
 
 inline constexpr int kGainOffset = BlockOffset(kAccGyroBlocks, kBlockGain);

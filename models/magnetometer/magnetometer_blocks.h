@@ -35,9 +35,10 @@ inline constexpr BlockSpec kMagnetometerBlocks[] = {
     {kBlockDip, 1, 1, "rad",
      "free by default; delta in m_n = (cos delta, 0, sin delta), negative below the horizon"},
     {kBlockMagNoiseSd, 3, 1, "log(log unit)",
-     "default: from the first rest; log of the Cholesky diagonal of Sigma_m"},
+     "default: from the first rest; log of the Cholesky diagonal of Sigma_m",
+     BlockKind::kNoise},
     {kBlockMagNoiseOff, 3, 1, "log unit",
-     "default: from the first rest; Cholesky off-diagonal of Sigma_m"},
+     "default: from the first rest; Cholesky off-diagonal of Sigma_m", BlockKind::kNoise},
 };
 
 inline constexpr int kMagOffset = accgyro::kNumParameters;

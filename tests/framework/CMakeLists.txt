@@ -1,6 +1,7 @@
 pemcal_add_test(rotation_test SOURCES rotation_test.cc)
 pemcal_add_test(ekf_test SOURCES ekf_test.cc)
 pemcal_add_test(config_test SOURCES config_test.cc)
+pemcal_add_test(parameter_layout_test SOURCES parameter_layout_test.cc)
 pemcal_add_test(sequence_test SOURCES sequence_test.cc)
 pemcal_add_test(stationary_test SOURCES stationary_test.cc)
 pemcal_add_test(score_sink_test SOURCES score_sink_test.cc)

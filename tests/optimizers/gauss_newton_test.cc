@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "framework/error.h"
 #include "tests/optimizers/test_objectives.h"
@@ -231,6 +232,73 @@ TEST(GaussNewtonTest, NoiseLogSdFromFarBelowReachesTheOptimumWithoutOvershooting
     GaussNewtonOptimizer(options).Minimize(objective, &xk);
     EXPECT_LT(xk[0], LogSdObjective::Optimum() + 1.5) << "after " << k << " iterations";
   }
+}
+
+// A mean mu and a noise log-s.d. s: per sample the cost is
+// s + (sigma0^2 + (mu - m)^2) e^(-2 s) / 2, the mean squared residual being
+// the noise sigma0^2 plus the mean's error. The Fisher information is
+// diag(e^(-2 s), 2): no cross term, although the cost has one. Started with
+// the mean 10 sigma0 off and s at the noise (as the rests give it), the
+// joint Gauss-Newton step moves mu to m and s up by (101 - 1) / 2 = 50:
+// the residuals the mean step removes are read as noise. The split step
+// (StepGroups {0, 1}) must find that the model part alone is the better
+// step.
+class MeanAndLogSdObjective : public testing::TestObjective {
+ public:
+  explicit MeanAndLogSdObjective(bool groups) : groups_(groups) {}
+  int NumParameters() const override { return 2; }
+  std::vector<int> StepGroups() const override {
+    return groups_ ? std::vector<int>{0, 1} : std::vector<int>{};
+  }
+  static constexpr double kSamples = 1000.0, kMean = 3.0, kSigma0 = 0.1;
+  static Eigen::Vector2d Optimum() { return {kMean, std::log(kSigma0)}; }
+  static Eigen::VectorXd Start() {
+    return Eigen::Vector2d(kMean + 10.0 * kSigma0, std::log(kSigma0));
+  }
+
+ protected:
+  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+               Eigen::MatrixXd* fisher) const override {
+    const double w = std::exp(-2.0 * x[1]), d = x[0] - kMean;
+    const double r = kSigma0 * kSigma0 + d * d;
+    *cost = kSamples * (x[1] + 0.5 * r * w);
+    if (gradient) *gradient = kSamples * Eigen::Vector2d(d * w, 1.0 - r * w);
+    if (fisher) *fisher = kSamples * Eigen::Vector2d(w, 2.0).asDiagonal();
+  }
+
+ private:
+  bool groups_;
+};
+
+TEST(GaussNewtonTest, SplitStepKeepsTheNoiseWhereTheModelStepLeavesNoResidual) {
+  MeanAndLogSdObjective split(true), joint(false);
+  Eigen::VectorXd xs = MeanAndLogSdObjective::Start(), xj = MeanAndLogSdObjective::Start();
+  const Summary s = GaussNewtonOptimizer().Minimize(split, &xs);
+  const Summary j = GaussNewtonOptimizer().Minimize(joint, &xj);
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  ASSERT_EQ(j.termination, TerminationType::kConverged) << j.BriefReport();
+  // Converged means within about 1e-3 standard errors (the scaled-gradient
+  // tolerance): 3e-6 in mu, 2.2e-5 in s.
+  EXPECT_LT((xs - MeanAndLogSdObjective::Optimum()).norm(), 3e-5);
+  EXPECT_LT((xj - MeanAndLogSdObjective::Optimum()).norm(), 3e-5);
+  // The first split step is the mean's part alone, which lands on the
+  // optimum: one iteration, and its derivatives are those of the start and
+  // of the one accepted point.
+  EXPECT_EQ(s.iterations, 1) << s.BriefReport();
+  EXPECT_EQ(s.evaluations.curvature, 2) << s.BriefReport();
+  // Without the groups the same problem needs more passes with derivatives
+  // (the joint step is rejected or overshoots in s), so the test above
+  // cannot pass by the problem being easy.
+  EXPECT_GT(j.evaluations.curvature, s.evaluations.curvature) << j.BriefReport();
+}
+
+TEST(GaussNewtonTest, SplitStepIsNotTriedNearTheOptimum) {
+  // Both parts shorter than one standard error: no cost-only passes.
+  MeanAndLogSdObjective objective(true);
+  Eigen::VectorXd x = MeanAndLogSdObjective::Optimum() + Eigen::Vector2d(1e-3, 1e-3);
+  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+  EXPECT_EQ(s.evaluations.cost, 0) << s.BriefReport();
 }
 
 TEST(GaussNewtonTest, InvalidOptionsAreReportedWithoutEvaluating) {
