@@ -157,6 +157,9 @@ struct SelectionPlan {
   std::vector<std::string> base;
   std::vector<SelectionCandidate> candidates;
   double level = 0.999;  ///< of the likelihood-ratio test
+  /// Also require 2 dV > dof ln(n), n the measurement samples (BIC's
+  /// penalty): see optimizers/model_selection.h.
+  bool bic = true;
 };
 
 class Simulator {

@@ -57,7 +57,8 @@
 // the plane quadratic in (alpha, beta) through V(x), its slopes and three
 // cost-only evaluations (x + a, x + b, x + a + b), tries its minimiser in
 // [0, 1]^2 with a fourth, and takes the lowest as the trial point (judged
-// by the model's prediction there, like any step). Cost-only passes cost
+// by the model's prediction there, like any step); once the full step is
+// the lowest, it is not tried again in that minimisation. Cost-only passes cost
 // about a tenth of one with derivatives; on the bundled logs with every
 // block free this saves 1-3 iterations (README, "Every parameter block,
 // jointly").

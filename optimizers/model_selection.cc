@@ -113,6 +113,10 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
     result.theta = kept.theta;
     return result;
   }
+  // n of the BIC penalty: the measurement samples of the base model's filter
+  // (one value-only pass).
+  if (plan.bic) result.samples = kept.problem->Diagnose(kept.theta).samples;
+  const double log_n = result.samples > 1 ? std::log(static_cast<double>(result.samples)) : 0.0;
   result.problem = std::move(kept.problem);
   result.x = kept.x;
   for (const SelectionCandidate& c : plan.candidates) {
@@ -125,7 +129,9 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
     }
     Prepared prepared = Prepare(factory, free, &kept.theta, nullptr, derivatives, threads);
     step.dof = prepared.problem->layout().num_free() - kept.free;
-    step.threshold = step.dof > 0 ? ChiSquareQuantile(plan.level, step.dof) : 0.0;
+    step.chi2_quantile = step.dof > 0 ? ChiSquareQuantile(plan.level, step.dof) : 0.0;
+    step.bic_penalty = step.dof > 0 ? step.dof * log_n : 0.0;
+    step.threshold = std::max(step.chi2_quantile, step.bic_penalty);
     // Screening at the start, which is the kept estimate with the new block
     // at its null value: a candidate the data cannot determine there, or
     // whose Gauss-Newton prediction of the optimum, V - g' I^-1 g / 2, is
@@ -189,11 +195,13 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
 
 std::string SelectionTable(const SelectionResult& result, double level) {
   std::ostringstream ss;
-  ss << "model selection (likelihood-ratio tests at " << level << ", "
-     << Format(result.wall_time_s, 2) << " s): base cost " << Format(result.base_cost, 3) << "\n";
+  ss << "model selection (likelihood-ratio tests at " << level;
+  if (result.samples > 1) ss << " and BIC's penalty dof ln " << result.samples;
+  ss << ", " << Format(result.wall_time_s, 2) << " s): base cost " << Format(result.base_cost, 3)
+     << "\n";
   std::size_t width = 9;
   for (const SelectionStep& s : result.steps) width = std::max(width, s.candidate.size());
-  ss << "  candidate" << std::string(width - 9, ' ') << "  dof      2 dV  chi2 quantile  decision\n";
+  ss << "  candidate" << std::string(width - 9, ' ') << "  dof      2 dV      threshold  decision\n";
   for (const SelectionStep& s : result.steps) {
     std::string name = s.candidate;
     name.resize(width, ' ');

@@ -7,11 +7,22 @@
 //   - its fit converged,
 //   - its Fisher information at the estimate is identifiable
 //     (framework/identifiability.h), and
-//   - 2 (V_kept - V_candidate) > chi^2_dof(level),
+//   - 2 (V_kept - V_candidate) > max(chi^2_dof(level), dof ln n),
 // with dof the number of free entries it adds (a gauge that fixes other
-// entries counts against it). V is the negative log-likelihood; the models
-// are nested, so under the kept model the statistic is chi^2_dof and the
-// test keeps a useless block with probability 1 - level (0.1 % at 0.999).
+// entries counts against it) and n the measurement samples of the base
+// model's filter (plan.bic; without it the threshold is the quantile).
+// V is the negative log-likelihood; the models are nested, so under the
+// kept model the statistic is chi^2_dof and the quantile alone keeps a
+// useless block with probability 1 - level (0.1 % at 0.999), at any n.
+// Why the BIC penalty too: the statistic of the lever arm is somewhat
+// anti-conservative (its slope errors are correlated, RMS z-score 1.19), so
+// at 0.999 a spurious lever arm was kept in 1 of 100 clean poster-protocol
+// logs and cost that run's b_a 13 % (the study's b_a RMSE 1.13x the plain
+// model's); dof ln n (22.9 for 3 dof at 2,100 samples, against 16.3) keeps
+// none, and keeps the 0.1 m lever arm in 100 of 100
+// (tests/models/model_selection_study_test.cc). The penalty grows with the
+// log, so a block must explain more of a longer one; real effects are far
+// above it (README, "Model selection").
 // A candidate rejected early is not tried again after later ones are kept:
 // the plan's order says what is tried first.
 //
@@ -46,7 +57,9 @@ struct SelectionStep {
   int dof = 0;                ///< free entries added
   double cost = 0.0;          ///< V of the candidate's fit (NaN when it failed)
   double statistic = 0.0;     ///< 2 (V_kept - V_candidate)
-  double threshold = 0.0;     ///< chi^2_dof(level)
+  double chi2_quantile = 0.0; ///< chi^2_dof(level)
+  double bic_penalty = 0.0;   ///< dof ln n (0 without plan.bic)
+  double threshold = 0.0;     ///< the larger of the two: kept above it
   bool converged = false;
   bool identifiable = false;
   bool kept = false;
@@ -65,6 +78,7 @@ struct SelectionResult {
   std::unique_ptr<CalibrationProblem> problem;
   Eigen::VectorXd x;
   double base_cost = 0.0;
+  long samples = 0;                ///< n of the BIC penalty (0 without it)
   std::vector<double> base_costs;  ///< Summary::CostHistory of the base fit
   bool base_converged = false;
   std::vector<SelectionStep> steps;

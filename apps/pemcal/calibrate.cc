@@ -373,6 +373,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     const SelectionResult& sel = out.selection;
     result.Set("model_selection.level", out.selection_level);
     result.Set("model_selection.base_cost", sel.base_cost);
+    if (sel.samples > 1) result.Set("model_selection.bic_samples", static_cast<double>(sel.samples));
     result.SetStrings("model_selection.selected", sel.free);
     for (std::size_t i = 0; i < sel.steps.size(); ++i) {
       const SelectionStep& st = sel.steps[i];
@@ -383,7 +384,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
         result.Set(key + (st.screened ? ".predicted_statistic_2dV" : ".statistic_2dV"),
                    st.statistic);
       }
-      result.Set(key + ".chi2_quantile", st.threshold);
+      result.Set(key + ".chi2_quantile", st.chi2_quantile);
+      if (sel.samples > 1) result.Set(key + ".bic_penalty", st.bic_penalty);
+      result.Set(key + ".threshold", st.threshold);
       result.SetBool(key + ".kept", st.kept);
       if (st.screened) result.SetBool(key + ".decided_without_a_fit", true);
       result.Set(key + ".reason", st.reason);

@@ -170,9 +170,10 @@ void SelectionTable(const ConfigNode& result, HtmlReport* page) {
   page->Heading("Model selection", "model-selection");
   page->Paragraph(
       "Each candidate block was added to the model kept so far and kept when its fit converged, "
-      "it is identifiable, and the likelihood-ratio statistic 2 dV exceeds the chi-square "
-      "quantile of its degrees of freedom at level " +
-      Fmt(result.Section("model_selection").GetDouble("level", kNaN, 0, 1)) + ".");
+      "it is identifiable, and the likelihood-ratio statistic 2 dV exceeds the threshold: the "
+      "chi-square quantile of its degrees of freedom at level " +
+      Fmt(result.Section("model_selection").GetDouble("level", kNaN, 0, 1)) +
+      ", or BIC's penalty dof ln n where it is larger (n the measurement samples).");
   std::vector<std::vector<std::string>> rows;
   for (int i = 1;; ++i) {
     const YAML::Node c = Find(sel, {"candidate_" + std::to_string(i)});
@@ -184,9 +185,11 @@ void SelectionTable(const ConfigNode& result, HtmlReport* page) {
     const bool predicted = Find(c, {"predicted_statistic_2dV"}).IsDefined();
     rows.push_back({get("block"), get("dof"),
                     predicted ? get("predicted_statistic_2dV") + " (predicted)" : get("statistic_2dV"),
-                    get("chi2_quantile"), get("kept") == "true" ? "kept" : "not kept", get("reason")});
+                    get("chi2_quantile"), get("bic_penalty"),
+                    get("kept") == "true" ? "kept" : "not kept", get("reason")});
   }
-  page->Table("selection", {"block", "dof", "2 dV", "chi2 quantile", "decision", "reason"}, rows);
+  page->Table("selection",
+              {"block", "dof", "2 dV", "chi2 quantile", "BIC penalty", "decision", "reason"}, rows);
 }
 
 ReportFigure NisFigure(const Diagnostics& d, const Sequence& log) {

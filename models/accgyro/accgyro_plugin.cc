@@ -290,6 +290,7 @@ class AccGyroPlugin : public ModelPlugin {
     plan.enabled = c.select;
     plan.base = c.free;
     plan.level = c.select_level;
+    plan.bic = c.select_bic;
     for (const std::string& b : c.select_candidates) plan.candidates.push_back({b, {b}});
     return plan;
   }
@@ -400,6 +401,7 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* bloc
     model.AddError("select", "only read with 'free: auto'; remove it or set free: auto");
   }
   c.select_level = select.GetDouble("level", c.select_level, 0.5, 1.0 - 1e-12);
+  c.select_bic = select.GetBool("bic", c.select_bic);
   c.select_candidates = select.Has("candidates") ? select.GetStringList("candidates")
                                                  : DefaultSelectionCandidates();
   for (const auto& name : c.select_candidates) {

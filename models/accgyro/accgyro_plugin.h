@@ -86,6 +86,8 @@ struct AccGyroConfig : public ModelConfig {
   bool select = false;
   std::vector<std::string> select_candidates;
   double select_level = 0.999;
+  /// Also require BIC's penalty dof ln n (model.select.bic).
+  bool select_bic = true;
 };
 
 /// The candidates `model.free: auto` tries, in order (see the .cc for why).

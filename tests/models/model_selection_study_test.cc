@@ -24,6 +24,7 @@
 // it; the RMSE against the clean logs' is therefore 1.3x (D) and 2.4x (b_a).
 // The assertions hold the measured figures with room for the RMSE's own
 // sampling error (some 5 % from 100 runs).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -32,6 +33,7 @@
 #include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
+#include "framework/statistics.h"
 #include "optimizers/frozen_weights.h"
 #include "optimizers/gauss_newton.h"
 #include "optimizers/model_selection.h"
@@ -216,6 +218,49 @@ TEST(ModelSelection, OneHandTurnLogKeepsTheLeverArmOnlyWhereThereIsOne) {
   }
 }
 
+// The decision threshold is the larger of the chi-square quantile and BIC's
+// penalty dof ln n, n the base filter's measurement samples; select.bic:
+// false leaves the quantile alone.
+TEST(ModelSelection, ThresholdIsTheQuantileOrBicPenaltyWhicheverIsLarger) {
+  const auto plugin = Models().Create("accgyro");
+  accgyro::SimulatedTruth truth;
+  auto log =
+      std::make_shared<const Sequence>(accgyro::Simulate(HandTurns(4002, 0.0), 4002, &truth));
+  GaussNewtonOptimizer optimizer;
+  for (const bool bic : {true, false}) {
+    const auto config = Parse(bic ? "{name: accgyro, free: auto}"
+                                  : "{name: accgyro, free: auto, select: {bic: false}}");
+    const SelectionPlan plan = plugin->Selection(*config);
+    ASSERT_EQ(plan.bic, bic);
+    const SelectionProblemFactory factory = [&](const std::vector<std::string>& free,
+                                                const Eigen::VectorXd* from,
+                                                Eigen::VectorXd* start) {
+      return plugin->CreateProblem(*plugin->WithFreeBlocks(*config, free, from, start), log);
+    };
+    const SelectionResult sel =
+        SelectModel(plan, factory, optimizer, DerivativeMethod::kAutoDiff, 1, nullptr, nullptr);
+    ASSERT_TRUE(sel.base_converged);
+    ASSERT_FALSE(sel.steps.empty());
+    // Every sample of this log is an accelerometer update.
+    EXPECT_EQ(sel.samples, bic ? static_cast<long>(log->size()) : 0L);
+    for (const SelectionStep& s : sel.steps) {
+      ASSERT_GT(s.dof, 0) << s.candidate;
+      EXPECT_DOUBLE_EQ(s.chi2_quantile, ChiSquareQuantile(plan.level, s.dof)) << s.candidate;
+      const double penalty = bic ? s.dof * std::log(static_cast<double>(log->size())) : 0.0;
+      EXPECT_NEAR(s.bic_penalty, penalty, 1e-9 * (1.0 + penalty)) << s.candidate;
+      EXPECT_DOUBLE_EQ(s.threshold, std::max(s.chi2_quantile, s.bic_penalty)) << s.candidate;
+    }
+    // At 2,100 samples the penalty is the larger from 2 dof on (ln 2100 = 7.65
+    // against chi2_2 / 2 = 6.91); for 1 dof only above 50,000 samples.
+    if (bic) {
+      for (const SelectionStep& s : sel.steps) {
+        if (s.dof >= 2) EXPECT_GT(s.threshold, s.chi2_quantile) << s.candidate;
+        if (s.dof == 1) EXPECT_EQ(s.threshold, s.chi2_quantile) << s.candidate;
+      }
+    }
+  }
+}
+
 TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   const int runs = 100;
   const auto automatic = Parse("{name: accgyro, free: auto}");
@@ -232,9 +277,12 @@ TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
 
   EXPECT_LT(clean_auto.rmse_D, 1.15 * clean_auto.bound_D);
   EXPECT_LT(clean_auto.rmse_b, 1.2 * clean_auto.bound_b);
-  EXPECT_LT(clean_auto.rmse_D, 1.1 * clean_plain.rmse_D);
-  EXPECT_LT(clean_auto.rmse_b, 1.25 * clean_plain.rmse_b);
-  EXPECT_LE(clean_auto.r_selected, 3);  // the 0.1 % test level, with room for chance
+  // No worse than the plain model (configs/accgyro_sim.yaml) on the same
+  // logs, within 5 %: one spurious lever arm costs the b_a RMSE about 13 %
+  // (seen at the quantile alone: 1 run of 100, 1.13x), so this allows none.
+  EXPECT_LT(clean_auto.rmse_D, 1.05 * clean_plain.rmse_D);
+  EXPECT_LT(clean_auto.rmse_b, 1.05 * clean_plain.rmse_b);
+  EXPECT_LE(clean_auto.r_selected, 1);
   EXPECT_LT(lever_auto.rmse_D, 1.25 * lever_auto.bound_D);
   EXPECT_LT(lever_auto.rmse_b, 1.3 * lever_auto.bound_b);
   EXPECT_EQ(lever_auto.r_selected, runs);
