@@ -176,6 +176,11 @@ constexpr double kCostRoundingFloor = 1e-14;
 // near it the Fisher model is good and the three cost-only passes would be
 // spent for nothing).
 constexpr double kSplitMinLength = 1.0;
+// ... and while the scaled gradient is above this (a predicted decrease of
+// 50 or more): below it, on the bundled logs with every block free, a split
+// never saved an iteration but cost three passes (imucal's session: 53
+// evaluations against 40, both in 15 iterations).
+constexpr double kSplitMinScaledGradient = 10.0;
 // The plane quadratic's minimiser is evaluated only when it is farther than
 // this (in its coefficients) from the three corners already evaluated.
 constexpr double kSplitNewPoint = 0.1;
@@ -311,10 +316,7 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       static_cast<int>(groups.size()) == n &&
       std::find(groups.begin(), groups.end(), 0) != groups.end() &&
       std::find_if(groups.begin(), groups.end(), [](int g) { return g != 0; }) != groups.end();
-  // Once a split finds the full step the lowest, the model already sees the
-  // coupling, and the points after it are nearer the optimum: it is not
-  // tried again in this minimisation (three passes saved per iteration).
-  bool split_pays = true;
+
   // d_i = sqrt(I_ii) at the current point: the model is then the
   // unit-diagonal Fisher matrix, the same scaling as the convergence test
   // (ScaledGradient), so that the directions the step leaves out are exactly
@@ -365,7 +367,8 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       bool ok;
       Eigen::VectorXd chosen;
       double chosen_cost, full_cost;
-      if (can_split && split_pays && evaluations == 0 && BothPartsMove(p, groups) &&
+      if (can_split && evaluations == 0 && here.nu > kSplitMinScaledGradient &&
+          BothPartsMove(p, groups) &&
           SplitStep(objective, here, inv_s.cwiseProduct(p), groups, &chosen, &chosen_cost,
                     &full_cost, &evaluations)) {
         // A part of the step is judged by the model's prediction there; the
@@ -376,7 +379,6 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
                 ? -(here.g.dot(chosen) + 0.5 * chosen.dot(here.fisher * chosen))
                 : 0.0;
         trial.cost = full_cost;
-        split_pays = at_chosen > 0.0;
         if (at_chosen > 0.0) {
           trial.x = here.x + chosen;
           trial.cost = chosen_cost;

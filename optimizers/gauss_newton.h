@@ -53,12 +53,14 @@
 // optimum, from where it comes back slowly (the Xsens log with every block
 // free: +1.2 in log s.d. after the first step, then 4 iterations to come
 // back, 8 in all). So when both parts of a step, a (model) and b (noise),
-// are longer than one standard error, the first trial of the iteration fits
+// are longer than one standard error and the scaled gradient is above 10
+// (far from the optimum), the first trial of the iteration fits
 // the plane quadratic in (alpha, beta) through V(x), its slopes and three
 // cost-only evaluations (x + a, x + b, x + a + b), tries its minimiser in
 // [0, 1]^2 with a fourth, and takes the lowest as the trial point (judged
-// by the model's prediction there, like any step); once the full step is
-// the lowest, it is not tried again in that minimisation. Cost-only passes cost
+// by the model's prediction there, like any step). It is tried whenever
+// both conditions hold, even after it found the full step the lowest:
+// stopping then cost imucal's session 4 iterations. Cost-only passes cost
 // about a tenth of one with derivatives; on the bundled logs with every
 // block free this saves 1-3 iterations (README, "Every parameter block,
 // jointly").

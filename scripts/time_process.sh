@@ -2,7 +2,10 @@
 # Whole-process timings: runs a pemcal command line several times under GNU
 # time (/usr/bin/time, Debian package `time`) and prints the median wall
 # time, the median user+system CPU time and the largest maximum resident set
-# size. The README's "whole process" figures come from this script.
+# size. The README's "whole process" figures come from this script. The wall
+# time is bash's EPOCHREALTIME around a run of the binary alone (GNU time's %e
+# resolves only 10 ms, and its own start adds several); CPU time and memory
+# come from a second run of each under GNU time.
 #
 #   scripts/time_process.sh [-n RUNS] -- ARGS...      (default 5 runs)
 #   scripts/time_process.sh -n 5 -- calibrate configs/real/xsens.yaml --output /tmp/r.yaml
@@ -32,12 +35,15 @@ trap 'rm -f "$out"' EXIT
 walls=(); cpus=(); rss=0
 for ((i = 0; i < runs; i++)); do
   status=0
-  /usr/bin/time -f "%e %U %S %M" -o "$out" "$binary" "$@" >/dev/null 2>&1 || status=$?
+  t0="$EPOCHREALTIME"
+  "$binary" "$@" >/dev/null 2>&1 || status=$?
+  t1="$EPOCHREALTIME"
+  /usr/bin/time -f "%e %U %S %M" -o "$out" "$binary" "$@" >/dev/null 2>&1 || true
   if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then
     echo "scripts/time_process.sh: run $((i + 1)) exited with status $status" >&2
   fi
-  read -r wall user sys kb < <(tail -n 1 "$out")
-  walls+=("$wall")
+  read -r _ user sys kb < <(tail -n 1 "$out")
+  walls+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN {print b - a}')")
   cpus+=("$(awk -v u="$user" -v s="$sys" 'BEGIN {print u + s}')")
   if [ "$kb" -gt "$rss" ]; then rss="$kb"; fi
 done

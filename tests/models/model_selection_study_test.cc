@@ -254,8 +254,11 @@ TEST(ModelSelection, ThresholdIsTheQuantileOrBicPenaltyWhicheverIsLarger) {
     // against chi2_2 / 2 = 6.91); for 1 dof only above 50,000 samples.
     if (bic) {
       for (const SelectionStep& s : sel.steps) {
-        if (s.dof >= 2) EXPECT_GT(s.threshold, s.chi2_quantile) << s.candidate;
-        if (s.dof == 1) EXPECT_EQ(s.threshold, s.chi2_quantile) << s.candidate;
+        if (s.dof >= 2) {
+          EXPECT_GT(s.threshold, s.chi2_quantile) << s.candidate;
+        } else {
+          EXPECT_EQ(s.threshold, s.chi2_quantile) << s.candidate;
+        }
       }
     }
   }

@@ -293,12 +293,18 @@ TEST(GaussNewtonTest, SplitStepKeepsTheNoiseWhereTheModelStepLeavesNoResidual) {
 }
 
 TEST(GaussNewtonTest, SplitStepIsNotTriedNearTheOptimum) {
-  // Both parts shorter than one standard error: no cost-only passes.
-  MeanAndLogSdObjective objective(true);
-  Eigen::VectorXd x = MeanAndLogSdObjective::Optimum() + Eigen::Vector2d(1e-3, 1e-3);
-  const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
-  ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
-  EXPECT_EQ(s.evaluations.cost, 0) << s.BriefReport();
+  // Standard errors at the optimum: 1 / sqrt(N e^(-2 s)) = 0.00316 in mu,
+  // 1 / sqrt(2 N) = 0.0224 in s.
+  const Eigen::Vector2d se(0.1 / std::sqrt(1000.0), 1.0 / std::sqrt(2000.0));
+  for (const double k : {0.3, 3.0}) {
+    // 0.3: both parts of the step are shorter than one standard error; 3:
+    // both are longer, but the scaled gradient (about 4) is below 10.
+    MeanAndLogSdObjective objective(true);
+    Eigen::VectorXd x = MeanAndLogSdObjective::Optimum() + k * se;
+    const Summary s = GaussNewtonOptimizer().Minimize(objective, &x);
+    ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();
+    EXPECT_EQ(s.evaluations.cost, 0) << k << ": " << s.BriefReport();
+  }
 }
 
 TEST(GaussNewtonTest, InvalidOptionsAreReportedWithoutEvaluating) {
