@@ -15,10 +15,11 @@ model:
   name: accgyro
   gravity: 9.81                   # m/s^2
   # D and b_a are always free; every other block is kept only when the
-  # recording determines it and a likelihood-ratio test at 0.999 supports it
-  # (README, "Model selection"): the gyroscope bias, the initial tilt, the
-  # lever arm (the accelerometer's offset from the centre of the hand's
-  # turns), the gyroscope gain and the extra noise of the turns. The table of
+  # recording determines it and a likelihood-ratio test supports it (0.999
+  # and BIC's penalty; README, "Which blocks the recording supports"): the
+  # gyroscope bias, the initial tilt, the lever arm (the accelerometer's
+  # offset from the centre of the hand's turns), the gyroscope gain and the
+  # extra noise of the turns. The table of
   # what was tried is printed and written to the result. To fix the model
   # instead, list its blocks here (`pemcal list` shows them).
   free: auto
