@@ -1,8 +1,22 @@
 #include "framework/model_fit.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace pemcal {
+
+LagWindow WhitenessLags(double period) {
+  LagWindow w;
+  if (!(period > 0.0) || !std::isfinite(period)) return w;
+  // Clamped so that a nonsense period (a log of 1 ns steps) stays an int.
+  const double lo = std::clamp(std::round(kWhitenessLagMinS / period), 1.0, 1e6);
+  const double hi = std::clamp(std::round(kWhitenessLagMaxS / period), lo, 1e7);
+  w.min_lag = static_cast<int>(lo);
+  w.max_lag = static_cast<int>(hi);
+  w.step = std::max(1, (w.max_lag - w.min_lag) / 9);
+  return w;
+}
 
 ModelFit AssessModelFit(const Diagnostics& d) {
   ModelFit fit;
@@ -16,7 +30,8 @@ ModelFit AssessModelFit(const Diagnostics& d) {
   if (d.max_autocorrelation > kMisfitAutocorrelation) {
     if (!ss.str().empty()) ss << "; ";
     ss << "the whitened innovations are far from white (autocorrelation " << d.max_autocorrelation
-       << " at a lag of 1-10 samples; above " << kMisfitAutocorrelation << " counts as poor)";
+       << " at a lag of " << d.min_lag << "-" << d.max_lag << " samples, 10-100 ms; above "
+       << kMisfitAutocorrelation << " counts as poor)";
   }
   fit.reason = ss.str();
   fit.poor = !fit.reason.empty();

@@ -10,7 +10,11 @@
 // (README, "Model fit"):
 //   poor when the mean NIS exceeds kMisfitNisFactor * m, or when any
 //   component of the whitened innovations keeps an autocorrelation above
-//   kMisfitAutocorrelation at some lag 1..10.
+//   kMisfitAutocorrelation at some lag between 10 and 100 ms (WhitenessLags:
+//   lags 1..10 at 100 Hz). Lags in time, not samples: a hand-held log's
+//   misfit is correlated over tens of milliseconds, so a fixed 1..10 samples
+//   spans only 3.5-35 ms at 285 Hz and flagged BROAD's slow, well-fitted
+//   trial 01 (mean NIS 3.03) as poor.
 // A poor fit does not change the exit status (the estimate is the maximum
 // likelihood one of the model asked for); it is said on stderr with what to
 // try, and recorded in the result's diagnostics.model_fit.
@@ -26,6 +30,20 @@ namespace pemcal {
 
 inline constexpr double kMisfitNisFactor = 3.0;
 inline constexpr double kMisfitAutocorrelation = 0.5;
+/// The lag window of the whiteness figure, in seconds.
+inline constexpr double kWhitenessLagMinS = 0.01;
+inline constexpr double kWhitenessLagMaxS = 0.1;
+
+/// The lags (in samples) of a log sampled every `period` seconds that span
+/// kWhitenessLagMinS..kWhitenessLagMaxS: from round(0.01 / period) (at
+/// least 1) to round(0.1 / period) (at least that) in steps of
+/// max(1, (max - min) / 9), so that about ten lags are computed at any rate
+/// (each is a pass over the innovations); 1..10 in steps of 1 at 100 Hz and
+/// when the period is unknown (<= 0).
+struct LagWindow {
+  int min_lag = 1, max_lag = 10, step = 1;
+};
+LagWindow WhitenessLags(double period);
 
 struct ModelFit {
   bool poor = false;

@@ -47,10 +47,13 @@ struct Diagnostics {
   double mean_nis = 0.0;           ///< mean of e^T S^-1 e; expect measurement_dim
   double fraction_above_999 = 0.0; ///< share of samples with NIS above chi2(0.999)
   /// Whiteness: the largest |autocorrelation| of any component of the
-  /// whitened innovations L^-1 e at lags 1..10; a white sequence stays below
-  /// autocorrelation_bound = 3 / sqrt(samples) (about 3 s.d.).
+  /// whitened innovations L^-1 e at lags min_lag, min_lag + lag_step, ...,
+  /// max_lag (innovations of this channel; 10-100 ms of the log,
+  /// framework/model_fit.h WhitenessLags); a white sequence stays below autocorrelation_bound =
+  /// 3 / sqrt(samples) (about 3 s.d.).
   double max_autocorrelation = 0.0;
   double autocorrelation_bound = 0.0;
+  int min_lag = 1, max_lag = 10, lag_step = 1;
   /// NIS of every innovation, in filter order, and the log sample it
   /// belongs to (for the report's NIS-over-time figure).
   std::vector<int> nis_sample;

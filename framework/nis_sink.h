@@ -24,9 +24,14 @@ template <int M>
 class NisSink {
  public:
   /// The innovations of measurement model (channel) `channel`, of dimension
-  /// M; lags 1..max_lag (samples of that channel) enter the whiteness figure.
-  explicit NisSink(int channel = 0, int max_lag = 10)
-      : channel_(channel), max_lag_(max_lag), threshold_(ChiSquareQuantile(0.999, M)) {}
+  /// M; lags min_lag..max_lag (innovations of that channel), every
+  /// lag_step-th, enter the whiteness figure.
+  explicit NisSink(int channel = 0, int max_lag = 10, int min_lag = 1, int lag_step = 1)
+      : channel_(channel),
+        min_lag_(std::max(1, min_lag)),
+        max_lag_(max_lag),
+        lag_step_(std::max(1, lag_step)),
+        threshold_(ChiSquareQuantile(0.999, M)) {}
 
   template <int K>
   void Auxiliary(int, const Innovation<double, K>&) {}
@@ -51,13 +56,16 @@ class NisSink {
     d.fraction_above_999 = count_ ? static_cast<double>(above_) / count_ : 0.0;
     d.max_autocorrelation = MaxAutocorrelation();
     d.autocorrelation_bound = count_ ? 3.0 / std::sqrt(static_cast<double>(count_)) : 0.0;
+    d.min_lag = min_lag_;
+    d.max_lag = max_lag_;
+    d.lag_step = lag_step_;
     d.nis_sample = samples_;
     d.nis = nis_;
     return d;
   }
 
  private:
-  // The largest |autocorrelation| of any component at lags 1..max_lag_.
+  // The largest |autocorrelation| of any component at lags min_lag_..max_lag_.
   double MaxAutocorrelation() const {
     const int n = static_cast<int>(whitened_.size());
     Vec<double, M> mean = Vec<double, M>::Zero();
@@ -68,7 +76,7 @@ class NisSink {
       double var = 0.0;
       for (const auto& w : whitened_) var += (w[c] - mean[c]) * (w[c] - mean[c]);
       if (var <= 0.0) continue;
-      for (int lag = 1; lag <= max_lag_ && lag < n; ++lag) {
+      for (int lag = min_lag_; lag <= max_lag_ && lag < n; lag += lag_step_) {
         double acc = 0.0;
         for (int t = 0; t + lag < n; ++t) {
           acc += (whitened_[t][c] - mean[c]) * (whitened_[t + lag][c] - mean[c]);
@@ -80,7 +88,7 @@ class NisSink {
   }
 
   int channel_;
-  int max_lag_;
+  int min_lag_, max_lag_, lag_step_;
   double threshold_;
   double sum_ = 0.0;
   long count_ = 0, above_ = 0;

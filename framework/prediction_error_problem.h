@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "framework/autodiff_objective.h"
+#include "framework/model_fit.h"
 #include "framework/model_plugin.h"
 #include "framework/nis_sink.h"
 #include "framework/numeric_diff_objective.h"
@@ -108,6 +109,9 @@ class PredictionErrorProblem : public CalibrationProblem {
     bool smooth = true;
   };
   void SetFrozenWeights(FrozenWeights weights) { weights_ = std::move(weights); }
+  /// The log's sampling period (s), which sets the whiteness figure's lags
+  /// (framework/model_fit.h, WhitenessLags); unknown (0): lags 1..10.
+  void SetSamplePeriod(double period) { sample_period_ = period; }
 
   Definition& definition() const { return *definition_; }
   const Cost& cost() const { return *cost_; }
@@ -116,7 +120,8 @@ class PredictionErrorProblem : public CalibrationProblem {
   template <std::size_t J>
   Diagnostics DiagnoseChannel(const Eigen::VectorXd& theta) const {
     constexpr int M = std::tuple_element_t<J, internal::ChannelTuple<Definition>>::kMeasDim;
-    NisSink<M> sink(static_cast<int>(J));
+    const LagWindow lags = WhitenessLags(sample_period_);
+    NisSink<M> sink(static_cast<int>(J), lags.max_lag, lags.min_lag, lags.step);
     double v;
     Diagnostics d;
     if (cost_->Evaluate(theta.data(), &v, sink)) {
@@ -137,6 +142,7 @@ class PredictionErrorProblem : public CalibrationProblem {
   std::shared_ptr<Cost> cost_;
   ParameterLayout layout_;
   FrozenWeights weights_;
+  double sample_period_ = 0.0;
 };
 
 }  // namespace pemcal

@@ -444,7 +444,12 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     result.Set(key + "mean_nis", d.mean_nis);
     result.Set(key + "expected_mean_nis", static_cast<double>(d.measurement_dim));
     result.Set(key + "fraction_nis_above_chi2_999", d.fraction_above_999);
-    result.Set(key + "max_autocorrelation_lags_1_10", d.max_autocorrelation);
+    // Lags in samples of this channel's innovations, spanning 10-100 ms
+    // (framework/model_fit.h); earlier versions wrote the figure of lags
+    // 1-10 as max_autocorrelation_lags_1_10.
+    result.Set(key + "max_autocorrelation", d.max_autocorrelation);
+    result.Set(key + "autocorrelation_lags",
+               NamedValue{"", 3, 1, Eigen::Vector3d(d.min_lag, d.max_lag, d.lag_step)});
     result.Set(key + "autocorrelation_bound", d.autocorrelation_bound);
   }
   const ModelFit fit = AssessModelFit(out.diagnostics);

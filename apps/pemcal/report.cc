@@ -150,9 +150,21 @@ void SummaryTable(const ConfigNode& result, HtmlReport* page) {
                         Fmt(diag.GetDouble("expected_mean_nis", kNaN, -HUGE_VAL, HUGE_VAL))});
     rows.push_back({"share of NIS above chi2 0.999 (expect 0.001)",
                     Fmt(diag.GetDouble("fraction_nis_above_chi2_999", kNaN, -HUGE_VAL, HUGE_VAL), 3)});
+    // Results of earlier versions have the figure of lags 1-10 under its old key.
+    const bool windowed = diag.Has("max_autocorrelation");
+    std::string lags = "lags 1-10";
+    if (windowed && diag.Has("autocorrelation_lags")) {
+      const Eigen::VectorXd w = diag.GetVector("autocorrelation_lags", Eigen::VectorXd(), 3);
+      if (w.size() == 3) {
+        lags = "lags " + Fmt(w[0]) + "-" + Fmt(w[1]) + (w[2] > 1 ? " every " + Fmt(w[2]) : "") +
+               " (10-100 ms)";
+      }
+    }
     rows.push_back(
-        {"largest autocorrelation, lags 1-10 / bound",
-         Fmt(diag.GetDouble("max_autocorrelation_lags_1_10", kNaN, -HUGE_VAL, HUGE_VAL), 3) +
+        {"largest autocorrelation, " + lags + " / bound",
+         Fmt(diag.GetDouble(windowed ? "max_autocorrelation" : "max_autocorrelation_lags_1_10",
+                            kNaN, -HUGE_VAL, HUGE_VAL),
+             3) +
              " / " + Fmt(diag.GetDouble("autocorrelation_bound", kNaN, -HUGE_VAL, HUGE_VAL), 3)});
   }
   const ConfigNode fit = diag.Section("model_fit");

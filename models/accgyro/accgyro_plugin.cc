@@ -142,6 +142,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
         setup_(std::move(setup)),
         config_(config),
         initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {
+    SetSamplePeriod(setup_.filter->log->MedianPeriod());
     // Frozen weights: the robust weights of the accelerometer innovations
     // and the calibrated motion mask (not smooth in theta: held by the
     // sandwich's refreeze).

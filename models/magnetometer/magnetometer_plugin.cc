@@ -102,6 +102,7 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
         config_(config),
         initial_extra_acc_variance_(setup_.filter->inertial->extra_acc_variance),
         initial_disturbed_(setup_.filter->disturbed) {
+    SetSamplePeriod(setup_.filter->log().MedianPeriod());
     // The accelerometer's frozen weights, as the accgyro model has them
     // (robust loss, calibrated motion mask), computed by the accelerometer
     // and gyroscope filter at the current estimate.
