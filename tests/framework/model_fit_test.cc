@@ -63,18 +63,5 @@ TEST(WhitenessLags, TheSinkSeesExactlyTheLagsOfItsWindow) {
   EXPECT_LT(MovingAverage(4, 29, 3, 2).max_autocorrelation, 0.03);
 }
 
-TEST(WhitenessLags, TheGateNamesTheLagsItUsed) {
-  Diagnostics d;
-  d.measurement_dim = 3;
-  d.samples = 1000;
-  d.mean_nis = 3.0;
-  d.max_autocorrelation = 0.7;
-  d.min_lag = 3;
-  d.max_lag = 29;
-  const ModelFit fit = AssessModelFit(d);
-  EXPECT_TRUE(fit.poor);
-  EXPECT_NE(fit.reason.find("3-29 samples"), std::string::npos) << fit.reason;
-}
-
 }  // namespace
 }  // namespace pemcal

@@ -197,6 +197,11 @@ TEST(MisfitGate, ThresholdsOnTheDiagnostics) {
   d.max_autocorrelation = 0.51;
   EXPECT_TRUE(AssessModelFit(d).poor);
   EXPECT_NE(AssessModelFit(d).reason.find("white"), std::string::npos);
+  // The reason names the lags the figure is of (framework/model_fit.h).
+  EXPECT_NE(AssessModelFit(d).reason.find("1-10 samples"), std::string::npos);
+  d.min_lag = 3;
+  d.max_lag = 29;
+  EXPECT_NE(AssessModelFit(d).reason.find("3-29 samples"), std::string::npos);
   d.samples = 0;  // nothing measured: no verdict
   EXPECT_FALSE(AssessModelFit(d).poor);
 }
