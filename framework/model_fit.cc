@@ -30,7 +30,8 @@ ModelFit AssessModelFit(const Diagnostics& d) {
   if (d.max_autocorrelation > kMisfitAutocorrelation) {
     if (!ss.str().empty()) ss << "; ";
     ss << "the whitened innovations are far from white (autocorrelation " << d.max_autocorrelation
-       << " at a lag of " << d.min_lag << "-" << d.max_lag << " samples, 10-100 ms; above "
+       << " at a lag of " << d.min_lag << "-" << d.max_lag << " samples, "
+       << 1000.0 * kWhitenessLagMinS << "-" << 1000.0 * kWhitenessLagMaxS << " ms; above "
        << kMisfitAutocorrelation << " counts as poor)";
   }
   fit.reason = ss.str();

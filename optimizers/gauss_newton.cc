@@ -363,14 +363,15 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
                   ")";
         break;
       }
-      trial.x = here.x + inv_s.cwiseProduct(p);
+      const Eigen::VectorXd step = inv_s.cwiseProduct(p);
+      trial.x = here.x + step;
       bool ok;
       Eigen::VectorXd chosen;
       double chosen_cost, full_cost;
       if (can_split && evaluations == 0 && here.nu > kSplitMinScaledGradient &&
           BothPartsMove(p, groups) &&
-          SplitStep(objective, here, inv_s.cwiseProduct(p), groups, &chosen, &chosen_cost,
-                    &full_cost, &evaluations)) {
+          SplitStep(objective, here, step, groups, &chosen, &chosen_cost, &full_cost,
+                    &evaluations)) {
         // A part of the step is judged by the model's prediction there; the
         // full step stands when it is the lowest, or the model predicts no
         // decrease at the part.

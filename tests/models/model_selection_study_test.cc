@@ -81,21 +81,34 @@ struct RunResult {
   bool r_free = false;
 };
 
+// Problems of `config` on `log` with other free blocks (plugin and config
+// must outlive it).
+SelectionProblemFactory FactoryFor(const ModelPlugin& plugin, const ModelConfig& config,
+                                   std::shared_ptr<const Sequence> log) {
+  return [&plugin, &config, log](const std::vector<std::string>& free, const Eigen::VectorXd* from,
+                                 Eigen::VectorXd* start) {
+    return plugin.CreateProblem(*plugin.WithFreeBlocks(config, free, from, start), log);
+  };
+}
+
+// The selection of `config`'s plan on a log, one thread, Gauss-Newton.
+SelectionResult Select(const ModelPlugin& plugin, const ModelConfig& config,
+                       const std::shared_ptr<const Sequence>& log) {
+  GaussNewtonOptimizer optimizer;
+  return SelectModel(plugin.Selection(config), FactoryFor(plugin, config, log), optimizer,
+                     DerivativeMethod::kAutoDiff, 1, nullptr, nullptr);
+}
+
 RunResult RunOne(const SimulationOptions& sim, std::uint64_t seed, const ModelConfig& config) {
   const auto plugin = Models().Create("accgyro");
   accgyro::SimulatedTruth truth;
   auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, seed, &truth));
   GaussNewtonOptimizer optimizer;
-  const SelectionProblemFactory factory = [&](const std::vector<std::string>& free,
-                                              const Eigen::VectorXd* from, Eigen::VectorXd* start) {
-    return plugin->CreateProblem(*plugin->WithFreeBlocks(config, free, from, start), log);
-  };
   std::vector<std::string> free;
   Eigen::VectorXd theta;
   const SelectionPlan plan = plugin->Selection(config);
   if (plan.enabled) {
-    const SelectionResult sel =
-        SelectModel(plan, factory, optimizer, DerivativeMethod::kAutoDiff, 1, nullptr, nullptr);
+    const SelectionResult sel = Select(*plugin, config, log);
     EXPECT_TRUE(sel.base_converged);
     free = sel.free;
     theta = sel.theta;
@@ -119,7 +132,7 @@ RunResult RunOne(const SimulationOptions& sim, std::uint64_t seed, const ModelCo
   bool g_free = false;
   for (const auto& b : free) g_free = g_free || b == "gyroscope.gain_misalignment";
   Eigen::VectorXd start;
-  const auto bound_problem = factory(free, &truth_theta, &start);
+  const auto bound_problem = FactoryFor(*plugin, config, log)(free, &truth_theta, &start);
   const ParameterLayout& layout = bound_problem->layout();
   double v;
   Eigen::VectorXd g;
@@ -226,19 +239,12 @@ TEST(ModelSelection, ThresholdIsTheQuantileOrBicPenaltyWhicheverIsLarger) {
   accgyro::SimulatedTruth truth;
   auto log =
       std::make_shared<const Sequence>(accgyro::Simulate(HandTurns(4002, 0.0), 4002, &truth));
-  GaussNewtonOptimizer optimizer;
   for (const bool bic : {true, false}) {
     const auto config = Parse(bic ? "{name: accgyro, free: auto}"
                                   : "{name: accgyro, free: auto, select: {bic: false}}");
     const SelectionPlan plan = plugin->Selection(*config);
     ASSERT_EQ(plan.bic, bic);
-    const SelectionProblemFactory factory = [&](const std::vector<std::string>& free,
-                                                const Eigen::VectorXd* from,
-                                                Eigen::VectorXd* start) {
-      return plugin->CreateProblem(*plugin->WithFreeBlocks(*config, free, from, start), log);
-    };
-    const SelectionResult sel =
-        SelectModel(plan, factory, optimizer, DerivativeMethod::kAutoDiff, 1, nullptr, nullptr);
+    const SelectionResult sel = Select(*plugin, *config, log);
     ASSERT_TRUE(sel.base_converged);
     ASSERT_FALSE(sel.steps.empty());
     // Every sample of this log is an accelerometer update.
