@@ -533,8 +533,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     }
     if (lever_arm_active) {
       const LocalSlopes slopes =
-          EstimateLocalSlopes(seq.t, seq.gyro, part, config.angular_acceleration_window_s / 8.0,
-                              config.angular_acceleration_window_s, gyro_var);
+          EstimateLocalSlopes(seq.t, seq.gyro, part, 0.0, config.angular_acceleration_window_s,
+                              gyro_var);
       for (int k = part.begin; k < part.end; ++k) {
         filter->gyro_rate_slope[k] = slopes.slope[k - part.begin];
         filter->gyro_rate_slope_variance[k] = slopes.variance[k - part.begin];

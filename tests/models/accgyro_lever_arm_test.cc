@@ -1,7 +1,8 @@
 // The lever-arm block accelerometer.lever_arm (accgyro_model.h): the
 // kinematics against differentiated positions, the noise Jacobian, the exact
-// gradient against central differences, noise-free recovery and the
-// identifiability of r (turns about at least two axes).
+// gradient against central differences, noise-free recovery, a fit to the
+// noise on fast hand turns and the identifiability of r (turns about at
+// least two axes).
 #include <cmath>
 #include <cstdio>
 
@@ -105,9 +106,10 @@ TEST(LeverArm, GradientMatchesCentralDifferences) {
 // and r = 0, on constant-rate turns: their angular acceleration is 0 at
 // every sample, which the one-sided slopes find exactly next to each step of
 // the rate (framework/local_slope.h), so only the centripetal term acts and
-// the model is exact. (Smooth turns leave the slopes' curvature error,
-// O(1e-3) rad/s^2, which only a noise-free log would notice; the Monte Carlo
-// of tests/models/model_selection_study_test.cc has them with noise.)
+// the model is exact. (On smooth turns the slopes keep an error of order
+// h^4 y^(5), which only a noise-free log would notice; FastHandTurnsFitToTheNoise
+// below and the Monte Carlo of tests/models/model_selection_study_test.cc
+// have them with noise.)
 TEST(LeverArm, NoiseFreeLogIsRecovered) {
   SimulationOptions sim = LeverArmPoster(0.0, 0.0);
   sim.smooth_turns = false;
@@ -132,6 +134,63 @@ TEST(LeverArm, NoiseFreeLogIsRecovered) {
   GaussNewtonOptimizer().Minimize(*testing::AutoDiff(plain), &y);
   EXPECT_GT((accgyro::GainOf(plain.setup.layout.Expand(y)) - p.truth.gain).cwiseAbs().maxCoeff(),
             3e-3);
+}
+
+// Fast hand turns: the hand-held protocol (13 turns of 90 deg putting
+// gravity along +-x, +-y, +-z) with each turn done in 0.25 s (peak 12.6
+// rad/s and 150 rad/s^2), at 102.4 Hz, an accelerometer 6 cm from the
+// centre of the turns and a gyroscope gain off by 1-1.5 %. With D, b_a,
+// b_g, G and r free the model is the simulation's, so the fit must leave
+// the innovations as white as the noise: a mean NIS near 3 and the
+// estimates within their standard errors. Slopes from a line narrow enough
+// to follow these turns were off by about 11 rad/s^2 RMS (framework/
+// local_slope.h): on this log they left a mean NIS of 27.7 and estimates
+// up to 17 standard errors off.
+TEST(LeverArm, FastHandTurnsFitToTheNoise) {
+  SimulationOptions sim = testing::HandHeldSimulation(0.06, 0.0);
+  for (accgyro::ProfileSegment& s : sim.profile) {
+    if (s.axis >= 0) s.duration_s = 0.25;
+  }
+  sim.sample_rate_hz = 102.4;
+  sim.acc_sigma = 0.03;
+  sim.gyro_sigma = 0.005;
+  sim.gyro_gain << 1.01, 0.004, -0.003, -0.002, 0.99, 0.005, 0.003, -0.004, 1.015;
+  accgyro::SimulatedTruth truth;
+  auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, 7, &truth));
+  const auto problem = Models().Create("accgyro")->CreateProblem(
+      Free({"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
+            "gyroscope.gain_misalignment", "accelerometer.lever_arm"}),
+      log);
+  const auto objective = problem->MakeObjective(DerivativeMethod::kAutoDiff);
+  Eigen::VectorXd x = problem->layout().FreeValues();
+  const Summary s = GaussNewtonOptimizer().Minimize(*objective, &x);
+  ASSERT_TRUE(s.IsConverged()) << s.BriefReport();
+  const Eigen::VectorXd theta = problem->layout().Expand(x);
+  const Diagnostics d = problem->Diagnose(theta);
+  EXPECT_NEAR(d.mean_nis, 3.0, 0.15);
+  EXPECT_FALSE(AssessModelFit(d).poor) << AssessModelFit(d).reason;
+  // Every free entry within 4 standard errors of the truth. The truth's D is
+  // upper triangular (the frame gauge with G free), so the entries compare
+  // one to one.
+  double cost;
+  Eigen::VectorXd g;
+  Eigen::MatrixXd fisher;
+  ASSERT_TRUE(objective->Evaluate(x, &cost, &g, &fisher));
+  const Eigen::VectorXd se = fisher.inverse().diagonal().cwiseSqrt();
+  Eigen::VectorXd full_truth = theta;
+  for (int i = 0; i < 9; ++i) full_truth[accgyro::kGainOffset + i] = truth.gain(i / 3, i % 3);
+  full_truth.segment<3>(accgyro::kAccBiasOffset) = truth.acc_bias;
+  full_truth.segment<3>(accgyro::kLeverArmOffset) = sim.lever_arm;
+  for (int i = 0; i < 9; ++i) {
+    full_truth[accgyro::kGyroGainOffset + i] = truth.gyro_gain(i / 3, i % 3);
+  }
+  full_truth.segment<3>(accgyro::kGyroBiasOffset) = truth.gyro_bias;
+  const Eigen::VectorXd z =
+      (x - problem->layout().FreeValues(full_truth)).cwiseQuotient(se);
+  const std::vector<std::string> names = problem->layout().FreeEntryNames();
+  for (int i = 0; i < z.size(); ++i) EXPECT_LT(std::abs(z[i]), 4.0) << names[i];
+  std::printf("fast hand turns: mean NIS %.2f, largest |error| / s.e. %.2f (%d entries)\n",
+              d.mean_nis, z.cwiseAbs().maxCoeff(), static_cast<int>(z.size()));
 }
 
 // Turns about x only: r_x (along the only axis) adds nothing to the
