@@ -97,6 +97,70 @@ void DropInconsistentRests(const Sequence& seq, const SampleRange& part, int qui
   segments = std::move(kept);
 }
 
+// Per-axis median and robust s.d. (1.4826 MAD, at least `floor`) of v over r.
+void RobustCentre(const std::vector<Eigen::Vector3d>& v, const SampleRange& r, double floor,
+                  Eigen::Vector3d* median, Eigen::Vector3d* sd) {
+  std::vector<double> x(r.size());
+  for (int i = 0; i < 3; ++i) {
+    for (int k = r.begin; k < r.end; ++k) x[k - r.begin] = v[k][i];
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    (*median)[i] = x[x.size() / 2];
+    for (int k = r.begin; k < r.end; ++k) x[k - r.begin] = std::abs(v[k][i] - (*median)[i]);
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    (*sd)[i] = std::max(1.4826 * x[x.size() / 2], floor);
+  }
+}
+
+// Takes the knocks out of the rests (see the header): flags, inside every
+// segment, the samples beyond knock_sigma robust s.d. of the segment's
+// median on any axis of either sensor, grows each flagged run over its
+// neighbours beyond half that, then splits the segments around them.
+void RemoveKnocks(const Sequence& seq, const SampleRange& part, const StationaryOptions& options,
+                  StationaryResult* result) {
+  std::vector<SampleRange> kept;
+  for (const SampleRange& r : result->segments) {
+    Eigen::Vector3d ma, sa, mg, sg;
+    RobustCentre(seq.acc, r, options.acc_floor_mps2 / 4, &ma, &sa);
+    RobustCentre(seq.gyro, r, options.gyro_floor_radps / 4, &mg, &sg);
+    auto deviation = [&](int k) {
+      return std::max(((seq.acc[k] - ma).cwiseAbs().cwiseQuotient(sa)).maxCoeff(),
+                      ((seq.gyro[k] - mg).cwiseAbs().cwiseQuotient(sg)).maxCoeff());
+    };
+    std::vector<char> knock(r.size(), 0);
+    for (int k = r.begin; k < r.end; ++k) knock[k - r.begin] = deviation(k) > options.knock_sigma;
+    // Grow each flagged run while the neighbours are beyond half the limit.
+    for (int i = 0; i < r.size(); ++i) {
+      if (!knock[i] || (i > 0 && knock[i - 1])) continue;
+      for (int j = i - 1; j >= 0 && !knock[j] && deviation(r.begin + j) > 0.5 * options.knock_sigma;
+           --j) {
+        knock[j] = 1;
+      }
+      int j = i;
+      while (j < r.size() && knock[j]) ++j;
+      for (; j < r.size() && deviation(r.begin + j) > 0.5 * options.knock_sigma; ++j) knock[j] = 1;
+      i = j;
+    }
+    int begin = r.begin;
+    for (int k = r.begin; k <= r.end; ++k) {
+      if (k < r.end && !knock[k - r.begin]) continue;
+      if (k < r.end) {
+        result->knocks.push_back(k);
+        result->at_rest[k - part.begin] = 0;
+      }
+      // A piece of a rest is still a rest (the parent passed the detector):
+      // kept down to 2 samples (one held step).
+      if (k - begin >= 2) {
+        kept.push_back({begin, k});
+      } else {
+        std::fill(result->at_rest.begin() + (begin - part.begin),
+                  result->at_rest.begin() + (k - part.begin), 0);
+      }
+      begin = k + 1;
+    }
+  }
+  result->segments = std::move(kept);
+}
+
 }  // namespace
 
 StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
@@ -191,6 +255,7 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
     }
     i = j;
   }
+  if (options.knock_sigma > 0.0) RemoveKnocks(seq, part, options, &result);
   if (options.consistency_check) DropInconsistentRests(seq, part, quietest, options, &result);
   return result;
 }
@@ -236,6 +301,10 @@ StationaryOptions ParseStationaryOptions(const ConfigNode& st) {
   o.threshold_factor = st.GetDouble("threshold_factor", o.threshold_factor, 1.0, 100.0);
   o.min_duration_s = st.GetDouble("min_duration_s", o.min_duration_s, 0.05, 3600.0);
   o.consistency_check = st.GetBool("consistency_check", o.consistency_check);
+  o.knock_sigma = st.GetDouble("knock_sigma", o.knock_sigma, 0.0, 1e6);
+  if (o.knock_sigma > 0.0 && o.knock_sigma < 4.0) {
+    st.AddError("knock_sigma", "must be 0 (off) or at least 4 (robust standard deviations)");
+  }
   return o;
 }
 

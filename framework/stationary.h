@@ -18,6 +18,17 @@
 // but not this one; `consistency_check: false` turns it off). This is the windowed-variance detector of Tedaldi et al. (ICRA
 // 2014) with the threshold set from the data instead of a user-given
 // initial rest duration.
+//
+// Knocks: a rest's sample more than `knock_sigma` robust standard deviations
+// (1.4826 median absolute deviations, per axis, at least a quarter of the
+// absolute floors) from the rest's median on any axis of either sensor is a
+// knock on the sensor (a bump, the device set down): it says nothing about
+// the pose. It and its neighbours beyond half that many are taken out of
+// the rest (which splits there; its pieces stay rests, down to 2 samples)
+// and listed in `knocks`, for a model to leave their accelerometer out.
+// 8 robust s.d.: a Gaussian sample passes on each axis with probability
+// 1 - 1e-15, so a clean rest of any length loses nothing; on imucal's bundled
+// session 30 samples (0.3 %) are knocks and carried 56 % of the fit's NIS sum.
 #ifndef PEMCAL_FRAMEWORK_STATIONARY_H_
 #define PEMCAL_FRAMEWORK_STATIONARY_H_
 
@@ -36,6 +47,9 @@ struct StationaryOptions {
   /// Keep only the rests whose mean rate is the reference rest's (the one
   /// with the quietest window), within the noise and 0.5 deg/s.
   bool consistency_check = true;
+  /// A rest's sample this many robust s.d. from the rest's median is a
+  /// knock (see the file comment); 0 keeps every sample.
+  double knock_sigma = 8.0;
 };
 
 class ConfigNode;
@@ -48,6 +62,7 @@ struct StationaryResult {
   std::vector<SampleRange> segments;  ///< rest runs (absolute sample indices)
   double gyro_threshold = 0.0;        ///< rad/s, as applied
   double acc_threshold = 0.0;         ///< m/s^2, as applied
+  std::vector<int> knocks;            ///< samples taken out of rests as knocks (absolute, increasing)
 };
 
 /// Runs the detector on one part of `seq`. at_rest is indexed from part.begin.

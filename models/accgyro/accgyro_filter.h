@@ -43,6 +43,12 @@
 namespace pemcal {
 namespace accgyro {
 
+/// The accelerometer noise variance of a knock's sample, (m/s^2)^2: an s.d.
+/// of 1,000 m/s^2, beyond any accelerometer's range, so that the sample
+/// weighs nothing (its NIS is about 0 and its log det S does not depend on
+/// the parameters to any precision that matters).
+inline constexpr double kKnockVariance = 1e6;
+
 template <typename T>
 struct AccGyroSystem {
   GyroIntegration<T> process;
@@ -93,6 +99,10 @@ struct AccGyroFilter {
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
   /// motion-inflated Sigma_a of docs/theory.md section 6 item 2. Empty = none.
   std::vector<double> extra_acc_variance;
+  /// Per sample: a knock inside a rest (framework/stationary.h), whose
+  /// accelerometer sample is left out: its noise is kKnockVariance. Empty =
+  /// none.
+  std::vector<char> knock;
   /// The lever-arm term: on when accelerometer.lever_arm is free or starts
   /// away from zero (off, the filter is the gravity-only one, bit for bit).
   bool lever_arm_active = false;
@@ -186,6 +196,7 @@ struct AccGyroFilter {
       return false;
     }
     if (!noise_scale.empty() && noise_scale[i] != noise_scale[k]) return false;
+    if (!knock.empty() && knock[i] != knock[k]) return false;
     return !motion_noise_active || turning[i] == turning[k];
   }
 
@@ -253,6 +264,9 @@ struct AccGyroFilter {
       // The diagonal only, with a double: the same numbers as adding
       // I * T(v), without 9 dual-number products per sample.
       for (int i = 0; i < 3; ++i) R(i, i) += extra_acc_variance[k];
+    }
+    if (!knock.empty() && knock[k]) {
+      for (int i = 0; i < 3; ++i) R(i, i) += kKnockVariance;
     }
     if (LeverArmAt(k)) R += LeverArmNoise(s, k);
     if (motion_noise_active && turning[k]) {

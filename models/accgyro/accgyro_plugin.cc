@@ -202,6 +202,11 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     std::vector<NamedValue> out = {
         {"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
         {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
+    if (!f.knock.empty()) {
+      long knocks = 0;
+      for (char c : f.knock) knocks += c != 0;
+      out.push_back({"stationary.knocks", 1, 1, Eigen::VectorXd::Constant(1, knocks)});
+    }
     if (!f.extra_acc_variance.empty()) {
       long moving = 0;
       for (double v : f.extra_acc_variance) moving += v > 0.0;
@@ -214,6 +219,21 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
       out.push_back({"robust.downweighted_samples", 1, 1, Eigen::VectorXd::Constant(1, low)});
     }
     return out;
+  }
+
+  // "\n  knocks: ..." when the rest detector took samples out of rests.
+  static std::string KnockNote(const AccGyroFilter& f) {
+    if (f.knock.empty()) return "";
+    long count = 0;
+    int first = -1;
+    for (std::size_t k = 0; k < f.knock.size(); ++k) {
+      if (!f.knock[k]) continue;
+      if (first < 0) first = static_cast<int>(k);
+      ++count;
+    }
+    return "\n  knocks: " + std::to_string(count) +
+           " samples inside rests left out (framework/stationary.h), the first at " +
+           Fmt(f.log->t[first]) + " s";
   }
 
   std::string Preamble() const override {
@@ -229,6 +249,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
        << Fmt(std::sqrt(f.acc_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.acc_noise_cov(2, 2)))
        << ", gyroscope [rad/s]: " << Fmt(std::sqrt(f.gyro_noise_cov(0, 0))) << " "
        << Fmt(std::sqrt(f.gyro_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.gyro_noise_cov(2, 2)))
+       << KnockNote(f)
        << "\n  " << setup_.start_note
        << "\n  filtered: " << f.parts.size() << " part(s), free blocks:";
     for (const auto& b : layout().blocks()) {
@@ -530,6 +551,10 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     }
     if (!filter->turning.empty()) {
       for (int k = part.begin; k < part.end; ++k) filter->turning[k] = !det.at_rest[k - part.begin];
+    }
+    if (!det.knocks.empty()) {
+      filter->knock.resize(seq.size(), 0);
+      for (int k : det.knocks) filter->knock[k] = 1;
     }
     if (lever_arm_active) {
       const LocalSlopes slopes =

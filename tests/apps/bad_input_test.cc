@@ -423,6 +423,15 @@ TEST_F(BadInput, ConfigProblemsAreReportedAllAtOnce) {
                      "in/exp.yaml:9:3: duplicated key 'model.gravity' (first at 5:3)"});
 }
 
+// A knock threshold below 4 robust s.d. would take noise out of every rest.
+TEST_F(BadInput, KnockSigmaBelowFour) {
+  Write("in/exp.yaml", Config("  stationary: {knock_sigma: 2}\n"));
+  const std::string log = Write("in/log.csv", Join(GoodLog()));
+  ExpectLogRejected(log, 2,
+                    {"key 'model.stationary.knock_sigma': must be 0 (off) or at least 4 (robust "
+                     "standard deviations)"});
+}
+
 // model.free: auto compares likelihoods at fixed data weights: with a
 // robust loss it is refused, and so are a selection section without it and
 // a candidate that is not a block.

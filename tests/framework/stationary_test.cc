@@ -1,5 +1,6 @@
-// The rest detector finds the rests of a simulated poster-protocol log, and
-// leaves out the quiet stretches of a slow turn.
+// The rest detector finds the rests of a simulated poster-protocol log,
+// leaves out the quiet stretches of a slow turn, and takes knocks out of
+// rests.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,6 +78,44 @@ TEST(Stationary, SlowTurnsLeaveNoRestThatTurns) {
     }
   }
   EXPECT_GE(turning_rests_without_check, 4);
+}
+
+// Knocks inside a rest (framework/stationary.h): long rests of MEMS-like
+// noise (10 s each at 100 Hz, 2 s turns between) lose no sample at 8 robust
+// s.d.; a knock the windowed detector does not see (one sample 0.5 m/s^2
+// off, 17 s.d.; its 0.5 s window's spread stays below the threshold) is
+// taken out with its ringing (5 s.d. on each side) and nothing else, splits
+// its rest in two and is listed; knock_sigma: 0 keeps it in.
+TEST(Stationary, TakesKnocksOutOfRests) {
+  accgyro::SimulationOptions sim;
+  sim.acc_sigma = 0.03;
+  sim.gyro_sigma = 0.003;
+  sim.profile = {{10.0, -1, 0.0}, {2.0, 0, M_PI / 2}, {10.0, -1, 0.0}, {2.0, 1, M_PI / 2},
+                 {10.0, -1, 0.0}};
+  Sequence seq = accgyro::Simulate(sim, 5, nullptr);
+  const StationaryResult clean = DetectStationary(seq, seq.parts[0], StationaryOptions());
+  ASSERT_EQ(clean.segments.size(), 3u);
+  EXPECT_TRUE(clean.knocks.empty());
+  // The knock in the middle of the second rest (t = 17 s).
+  const int k0 = 1700;
+  ASSERT_TRUE(clean.at_rest[k0]);
+  seq.acc[k0 - 1] += Eigen::Vector3d(0.15, 0.0, 0.0);
+  seq.acc[k0] += Eigen::Vector3d(0.4, -0.3, 0.2);
+  seq.acc[k0 + 1] += Eigen::Vector3d(0.0, 0.0, -0.15);
+  StationaryOptions off;
+  off.knock_sigma = 0.0;
+  const StationaryResult kept = DetectStationary(seq, seq.parts[0], off);
+  ASSERT_EQ(kept.segments.size(), 3u);  // the windowed detector keeps the rest whole
+  EXPECT_TRUE(kept.knocks.empty());
+  EXPECT_TRUE(kept.at_rest[k0]);
+  const StationaryResult r = DetectStationary(seq, seq.parts[0], StationaryOptions());
+  EXPECT_EQ(r.knocks, (std::vector<int>{k0 - 1, k0, k0 + 1}));
+  ASSERT_EQ(r.segments.size(), 4u);
+  EXPECT_EQ(r.segments[1].begin, kept.segments[1].begin);
+  EXPECT_EQ(r.segments[1].end, k0 - 1);
+  EXPECT_EQ(r.segments[2].begin, k0 + 2);
+  EXPECT_EQ(r.segments[2].end, kept.segments[1].end);
+  for (int k : r.knocks) EXPECT_FALSE(r.at_rest[k]) << k;
 }
 
 TEST(Stationary, MeanAndCovarianceOfARange) {
