@@ -114,9 +114,10 @@ void RobustCentre(const std::vector<Eigen::Vector3d>& v, const SampleRange& r, d
 // Takes the knocks out of the rests (see the header): flags, inside every
 // segment, the samples beyond knock_sigma robust s.d. of the segment's
 // median on any axis of either sensor, grows each flagged run over its
-// neighbours beyond half that, then splits the segments around them.
+// neighbours beyond half that, then splits the segments around them
+// (pieces shorter than min_len / 4 are no rest).
 void RemoveKnocks(const Sequence& seq, const SampleRange& part, const StationaryOptions& options,
-                  StationaryResult* result) {
+                  int min_len, StationaryResult* result) {
   std::vector<SampleRange> kept;
   for (const SampleRange& r : result->segments) {
     Eigen::Vector3d ma, sa, mg, sg;
@@ -147,9 +148,11 @@ void RemoveKnocks(const Sequence& seq, const SampleRange& part, const Stationary
         result->knocks.push_back(k);
         result->at_rest[k - part.begin] = 0;
       }
-      // A piece of a rest is still a rest (the parent passed the detector):
-      // kept down to 2 samples (one held step).
-      if (k - begin >= 2) {
+      // A piece of a rest is still a rest (the parent passed the detector),
+      // kept down to a quarter of the shortest rest: shorter pieces are
+      // mostly the ringing between knocks, and their means too noisy to
+      // tell a pose.
+      if (k - begin >= std::max(2, min_len / 4)) {
         kept.push_back({begin, k});
       } else {
         std::fill(result->at_rest.begin() + (begin - part.begin),
@@ -255,7 +258,7 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
     }
     i = j;
   }
-  if (options.knock_sigma > 0.0) RemoveKnocks(seq, part, options, &result);
+  if (options.knock_sigma > 0.0) RemoveKnocks(seq, part, options, min_len, &result);
   if (options.consistency_check) DropInconsistentRests(seq, part, quietest, options, &result);
   return result;
 }

@@ -24,8 +24,9 @@
 // absolute floors) from the rest's median on any axis of either sensor is a
 // knock on the sensor (a bump, the device set down): it says nothing about
 // the pose. It and its neighbours beyond half that many are taken out of
-// the rest (which splits there; its pieces stay rests, down to 2 samples)
-// and listed in `knocks`, for a model to leave their accelerometer out.
+// the rest (which splits there; its pieces stay rests, down to a quarter of
+// `min_duration_s`) and listed in `knocks`, for a model to leave their
+// accelerometer out.
 // 8 robust s.d.: a Gaussian sample passes on each axis with probability
 // 1 - 1e-15, so a clean rest of any length loses nothing; on imucal's bundled
 // session 30 samples (0.3 %) are knocks and carried 56 % of the fit's NIS sum.
