@@ -63,8 +63,17 @@ def chromium(binary, args, url):
     cmd = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
            "--force-device-scale-factor=1", "--run-all-compositor-stages-before-draw",
            "--virtual-time-budget=5000"] + args + [url]
-    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=120,
-                          check=False)
+    # Headless Chromium now and then hangs on start-up on a loaded machine
+    # (seen once in CI: the screenshot call never returned, while the same
+    # page renders in under 10 s): one retry, then the hang is a failure.
+    for attempt in (1, 2):
+        try:
+            return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  timeout=120, check=False)
+        except subprocess.TimeoutExpired:
+            if attempt == 2:
+                fail("chromium did not finish in 120 s, twice: " + " ".join(cmd))
+            print("chromium did not finish in 120 s; retrying once")
 
 
 def main():
