@@ -111,11 +111,11 @@ void RobustCentre(const std::vector<Eigen::Vector3d>& v, const SampleRange& r, d
   }
 }
 
-// Takes the knocks out of the rests (see the header): flags, inside every
-// segment, the samples beyond knock_sigma robust s.d. of the segment's
-// median on any axis of either sensor, grows each flagged run over its
-// neighbours beyond half that, then splits the segments around them
-// (pieces shorter than min_len / 4 are no rest).
+// Takes the knocks out of the rests (see the header): inside every segment,
+// each run of samples beyond half of knock_sigma robust s.d. of the
+// segment's median (on any axis of either sensor) that reaches knock_sigma
+// somewhere is a knock with its ringing; the segments are split around
+// them (pieces shorter than min_len / 4 are no rest).
 void RemoveKnocks(const Sequence& seq, const SampleRange& part, const StationaryOptions& options,
                   int min_len, StationaryResult* result) {
   std::vector<SampleRange> kept;
@@ -123,23 +123,21 @@ void RemoveKnocks(const Sequence& seq, const SampleRange& part, const Stationary
     Eigen::Vector3d ma, sa, mg, sg;
     RobustCentre(seq.acc, r, options.acc_floor_mps2 / 4, &ma, &sa);
     RobustCentre(seq.gyro, r, options.gyro_floor_radps / 4, &mg, &sg);
-    auto deviation = [&](int k) {
-      return std::max(((seq.acc[k] - ma).cwiseAbs().cwiseQuotient(sa)).maxCoeff(),
-                      ((seq.gyro[k] - mg).cwiseAbs().cwiseQuotient(sg)).maxCoeff());
-    };
+    std::vector<double> deviation(r.size());
+    for (int k = r.begin; k < r.end; ++k) {
+      deviation[k - r.begin] =
+          std::max(((seq.acc[k] - ma).cwiseAbs().cwiseQuotient(sa)).maxCoeff(),
+                   ((seq.gyro[k] - mg).cwiseAbs().cwiseQuotient(sg)).maxCoeff());
+    }
     std::vector<char> knock(r.size(), 0);
-    for (int k = r.begin; k < r.end; ++k) knock[k - r.begin] = deviation(k) > options.knock_sigma;
-    // Grow each flagged run while the neighbours are beyond half the limit.
-    for (int i = 0; i < r.size(); ++i) {
-      if (!knock[i] || (i > 0 && knock[i - 1])) continue;
-      for (int j = i - 1; j >= 0 && !knock[j] && deviation(r.begin + j) > 0.5 * options.knock_sigma;
-           --j) {
-        knock[j] = 1;
-      }
+    for (int i = 0; i < r.size();) {
       int j = i;
-      while (j < r.size() && knock[j]) ++j;
-      for (; j < r.size() && deviation(r.begin + j) > 0.5 * options.knock_sigma; ++j) knock[j] = 1;
-      i = j;
+      while (j < r.size() && deviation[j] > 0.5 * options.knock_sigma) ++j;
+      if (std::any_of(deviation.begin() + i, deviation.begin() + j,
+                      [&](double d) { return d > options.knock_sigma; })) {
+        std::fill(knock.begin() + i, knock.begin() + j, 1);
+      }
+      i = std::max(j, i + 1);
     }
     int begin = r.begin;
     for (int k = r.begin; k <= r.end; ++k) {

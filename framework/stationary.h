@@ -29,7 +29,8 @@
 // accelerometer out.
 // 8 robust s.d.: a Gaussian sample passes on each axis with probability
 // 1 - 1e-15, so a clean rest of any length loses nothing; on imucal's bundled
-// session 30 samples (0.3 %) are knocks and carried 56 % of the fit's NIS sum.
+// session 47 samples (0.5 %) are knocks, and they carried more than half of
+// the fit's NIS sum.
 #ifndef PEMCAL_FRAMEWORK_STATIONARY_H_
 #define PEMCAL_FRAMEWORK_STATIONARY_H_
 

@@ -203,8 +203,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
         {"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
         {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
     if (!f.knock.empty()) {
-      long knocks = 0;
-      for (char c : f.knock) knocks += c != 0;
+      const long knocks = std::count(f.knock.begin(), f.knock.end(), 1);
       out.push_back({"stationary.knocks", 1, 1, Eigen::VectorXd::Constant(1, knocks)});
     }
     if (!f.extra_acc_variance.empty()) {
@@ -224,16 +223,10 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   // "\n  knocks: ..." when the rest detector took samples out of rests.
   static std::string KnockNote(const AccGyroFilter& f) {
     if (f.knock.empty()) return "";
-    long count = 0;
-    int first = -1;
-    for (std::size_t k = 0; k < f.knock.size(); ++k) {
-      if (!f.knock[k]) continue;
-      if (first < 0) first = static_cast<int>(k);
-      ++count;
-    }
-    return "\n  knocks: " + std::to_string(count) +
+    const auto first = std::find(f.knock.begin(), f.knock.end(), 1);
+    return "\n  knocks: " + std::to_string(std::count(first, f.knock.end(), 1)) +
            " samples inside rests left out (framework/stationary.h), the first at " +
-           Fmt(f.log->t[first]) + " s";
+           Fmt(f.log->t[first - f.knock.begin()]) + " s";
   }
 
   std::string Preamble() const override {
