@@ -4,6 +4,7 @@ add_library(pemcal_framework
   parameter_layout.cc
   sequence.cc
   stationary.cc
+  saturation.cc
   identifiability.cc
   sandwich.cc
   local_slope.cc

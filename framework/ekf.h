@@ -196,6 +196,10 @@ class ErrorStateEkf {
     }
   }
 
+  /// P += Q: process noise the process model does not know of (the
+  /// definition's ExtraProcessNoise, framework/prediction_error_cost.h).
+  void AddProcessNoise(const Cov& Q) { P_ += Q; }
+
   const State& state() const { return x_; }
   const Cov& covariance() const { return P_; }
 

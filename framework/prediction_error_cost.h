@@ -31,6 +31,11 @@
 //     // the measurement model of sample k when it varies per sample (a
 //     // term that depends on the sample's inputs); `storage` lives for the
 //     // update. Without it every sample uses s.measurement.
+//   template <typename State, typename Cov> bool ExtraProcessNoise(int k,
+//       const State& x, Cov* Q) const;
+//     // process noise beyond the process model's for the step k -> k + 1
+//     // (e.g. where an input sample is known to be wrong by an unknown
+//     // amount), given the predicted state x; false: none. Added to P.
 //   template <typename T, class Sink> bool AuxiliaryCost(const System<T>& s,
 //       T* cost, Sink& sink) const;
 //     // terms of the likelihood outside the filter (e.g. samples known to be
@@ -117,6 +122,14 @@ template <class Def, class System>
 struct HasChannels<Def, System,
                    std::void_t<decltype(std::declval<const Def&>().Channels(
                        std::declval<const System&>()))>> : std::true_type {};
+
+template <class Def, class State, class Cov, class = void>
+struct HasExtraProcessNoise : std::false_type {};
+template <class Def, class State, class Cov>
+struct HasExtraProcessNoise<Def, State, Cov,
+                            std::void_t<decltype(std::declval<const Def&>().ExtraProcessNoise(
+                                0, std::declval<const State&>(), std::declval<Cov*>()))>>
+    : std::true_type {};
 
 template <class Sink, class State, class Cov, class = void>
 struct TakesState : std::false_type {};
@@ -246,7 +259,7 @@ class PredictionErrorCost {
                 return false;
               }
               k = end;
-              if (k < r.end) ekf.Predict(def_->Input(k - 1), def_->Period(k - 1));
+              if (k < r.end) Predict(k - 1, &ekf);
               continue;
             }
             unbatched_until = end;
@@ -265,7 +278,7 @@ class PredictionErrorCost {
           sink.State(k, ekf.state(), ekf.covariance());  // filtered: after every update of k
         }
         if (k + 1 < r.end) {
-          ekf.Predict(def_->Input(k), def_->Period(k));
+          Predict(k, &ekf);
           if constexpr (internal::TakesPredicted<Sink, typename Ekf::State,
                                                  typename Ekf::Cov>::value) {
             sink.Predicted(k + 1, ekf.state(), ekf.covariance());
@@ -285,6 +298,18 @@ class PredictionErrorCost {
   }
 
  private:
+  // The time update k -> k + 1, with the definition's extra process noise.
+  template <class Ekf>
+  void Predict(int k, Ekf* ekf) const {
+    ekf->Predict(def_->Input(k), def_->Period(k));
+    using State = typename Ekf::State;
+    using Cov = typename Ekf::Cov;
+    if constexpr (internal::HasExtraProcessNoise<Definition, State, Cov>::value) {
+      Cov Q;
+      if (def_->ExtraProcessNoise(k, ekf->state(), &Q)) ekf->AddProcessNoise(Q);
+    }
+  }
+
   // One channel's update at sample k when it is available there.
   template <class Channel, class Ekf, typename T, class Sink>
   static bool UpdateChannel(const Channel& channel, int j, int k, Ekf* ekf, T* cost, Sink& sink) {

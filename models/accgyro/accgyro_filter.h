@@ -43,11 +43,12 @@
 namespace pemcal {
 namespace accgyro {
 
-/// The accelerometer noise variance of a knock's sample, (m/s^2)^2: an s.d.
+/// The accelerometer noise variance of a sample left out (a knock, a clipped
+/// reading), (m/s^2)^2: an s.d.
 /// of 1,000 m/s^2, beyond any accelerometer's range, so that the sample
 /// weighs nothing (its NIS is about 0 and its log det S does not depend on
 /// the parameters to any precision that matters).
-inline constexpr double kKnockVariance = 1e6;
+inline constexpr double kLeftOutVariance = 1e6;
 
 template <typename T>
 struct AccGyroSystem {
@@ -99,10 +100,14 @@ struct AccGyroFilter {
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
   /// motion-inflated Sigma_a of docs/theory.md section 6 item 2. Empty = none.
   std::vector<double> extra_acc_variance;
-  /// Per sample: a knock inside a rest (framework/stationary.h), whose
-  /// accelerometer sample is left out: its noise is kKnockVariance. Empty =
-  /// none.
-  std::vector<char> knock;
+  /// Per sample: the accelerometer sample is left out, its noise is
+  /// kLeftOutVariance: a knock inside a rest (framework/stationary.h) or a
+  /// clipped reading (framework/saturation.h). Empty = none.
+  std::vector<char> left_out;
+  /// Per sample: the attitude variance (rad^2) about each body axis that a
+  /// clipped gyroscope reading adds to the step from it (framework/
+  /// saturation.h; accgyro_plugin.cc says how much). Empty = none.
+  std::vector<Eigen::Vector3d> clip_variance;
   /// The lever-arm term: on when accelerometer.lever_arm is free or starts
   /// away from zero (off, the filter is the gravity-only one, bit for bit).
   bool lever_arm_active = false;
@@ -196,7 +201,7 @@ struct AccGyroFilter {
       return false;
     }
     if (!noise_scale.empty() && noise_scale[i] != noise_scale[k]) return false;
-    if (!knock.empty() && knock[i] != knock[k]) return false;
+    if (!left_out.empty() && left_out[i] != left_out[k]) return false;
     return !motion_noise_active || turning[i] == turning[k];
   }
 
@@ -226,6 +231,24 @@ struct AccGyroFilter {
     const Vec3<T> a = LeverArmAcceleration<T>(omega, alpha, s.lever_arm);
     for (int i = 0; i < 3; ++i) (*offset)[i] = Dot3(s.gain.row(i), a);
     return {s.measurement, offset};
+  }
+
+  /// The clip noise of step k (PredictionErrorCost's ExtraProcessNoise): the
+  /// body-axis variances v of clip_variance[k] in the navigation frame,
+  /// sum_i v_i (R e_i)(R e_i)^T with R = R(q_nb) (the error state is the
+  /// navigation-frame deviation).
+  template <typename T>
+  bool ExtraProcessNoise(int k, const Quat<T>& q, Mat3<T>* Q) const {
+    if (clip_variance.empty() || clip_variance[k].isZero()) return false;
+    const Mat3<T> R = RotationMatrix<T>(q);
+    const Eigen::Vector3d& v = clip_variance[k];
+    for (int j = 0; j < 3; ++j) {
+      for (int i = j; i < 3; ++i) {
+        (*Q)(i, j) = R(i, 0) * R(j, 0) * v[0] + R(i, 1) * R(j, 1) * v[1] + R(i, 2) * R(j, 2) * v[2];
+        (*Q)(j, i) = (*Q)(i, j);
+      }
+    }
+    return true;
   }
 
   template <typename T>
@@ -265,8 +288,8 @@ struct AccGyroFilter {
       // I * T(v), without 9 dual-number products per sample.
       for (int i = 0; i < 3; ++i) R(i, i) += extra_acc_variance[k];
     }
-    if (!knock.empty() && knock[k]) {
-      for (int i = 0; i < 3; ++i) R(i, i) += kKnockVariance;
+    if (!left_out.empty() && left_out[k]) {
+      for (int i = 0; i < 3; ++i) R(i, i) += kLeftOutVariance;
     }
     if (LeverArmAt(k)) R += LeverArmNoise(s, k);
     if (motion_noise_active && turning[k]) {

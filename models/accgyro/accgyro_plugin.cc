@@ -50,6 +50,10 @@ const BlockTable kTable(kAccGyroBlocks);
 // Start of the motion noise s_m (m/s^2): small against what a hand adds
 // (0.1-1 m/s^2 on the bundled logs), large against nothing.
 constexpr double kMotionNoiseStart = 0.05;
+// How long after a gyroscope clip the accelerometer stays left out when no
+// rest comes first (s): a hand turn is over well within it, and a log in
+// continuous motion loses at most this much per clip.
+constexpr double kClipHoldSeconds = 1.0;
 
 Eigen::VectorXd RowMajor(const Eigen::Matrix3d& m) {
   Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
@@ -202,9 +206,17 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     std::vector<NamedValue> out = {
         {"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
         {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
-    if (!f.knock.empty()) {
-      const long knocks = std::count(f.knock.begin(), f.knock.end(), 1);
-      out.push_back({"stationary.knocks", 1, 1, Eigen::VectorXd::Constant(1, knocks)});
+    if (!setup_.knocks.empty()) {
+      out.push_back({"stationary.knocks", 1, 1,
+                     Eigen::VectorXd::Constant(1, static_cast<double>(setup_.knocks.size()))});
+    }
+    const int acc_clipped = setup_.acc_saturation.count();
+    const int gyro_clipped = setup_.gyro_saturation.count();
+    if (acc_clipped + gyro_clipped > 0) {
+      out.push_back({"saturation.accelerometer_samples", 1, 1,
+                     Eigen::VectorXd::Constant(1, acc_clipped)});
+      out.push_back({"saturation.gyroscope_samples", 1, 1,
+                     Eigen::VectorXd::Constant(1, gyro_clipped)});
     }
     if (!f.extra_acc_variance.empty()) {
       long moving = 0;
@@ -221,12 +233,37 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   }
 
   // "\n  knocks: ..." when the rest detector took samples out of rests.
-  static std::string KnockNote(const AccGyroFilter& f) {
-    if (f.knock.empty()) return "";
-    const auto first = std::find(f.knock.begin(), f.knock.end(), 1);
-    return "\n  knocks: " + std::to_string(std::count(first, f.knock.end(), 1)) +
+  std::string KnockNote() const {
+    if (setup_.knocks.empty()) return "";
+    return "\n  knocks: " + std::to_string(setup_.knocks.size()) +
            " samples inside rests left out (framework/stationary.h), the first at " +
-           Fmt(f.log->t[first - f.knock.begin()]) + " s";
+           Fmt(setup_.filter->log->t[setup_.knocks.front()]) + " s";
+  }
+
+  // "\n  saturation: ..." for each sensor with clipped samples
+  // (framework/saturation.h): its clip levels and what was done.
+  std::string SaturationNote() const {
+    const std::vector<double>& t = setup_.filter->log->t;
+    std::string out;
+    auto sensor = [&](const Saturation& s, const char* name, const char* unit, const char* done) {
+      if (s.levels.empty()) return;
+      out += "\n  saturation: the " + std::string(name) + " reads the end of its range on " +
+             std::to_string(s.count()) + " samples (";
+      for (std::size_t i = 0; i < s.levels.size(); ++i) {
+        const ClipLevel& c = s.levels[i];
+        out += (i ? "; " : "") + std::string(1, "xyz"[c.axis]) + " at " + Fmt(c.level) + " " +
+               unit + ", " + std::to_string(c.runs) + " run(s), the first at " + Fmt(t[c.first]) +
+               " s";
+      }
+      out += "): " + std::string(done);
+    };
+    sensor(setup_.acc_saturation, "accelerometer", "m/s^2", "those samples are left out");
+    sensor(setup_.gyro_saturation, "gyroscope", "rad/s",
+           "each run is repaired from the samples either side (framework/saturation.h), the "
+           "attitude gets the repair's uncertainty about the clipped axis, and the "
+           "accelerometer is left out up to the next rest (at most 1 s); a wider range or "
+           "slower turns keep the turns' information");
+    return out;
   }
 
   std::string Preamble() const override {
@@ -242,7 +279,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
        << Fmt(std::sqrt(f.acc_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.acc_noise_cov(2, 2)))
        << ", gyroscope [rad/s]: " << Fmt(std::sqrt(f.gyro_noise_cov(0, 0))) << " "
        << Fmt(std::sqrt(f.gyro_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.gyro_noise_cov(2, 2)))
-       << KnockNote(f)
+       << KnockNote() << SaturationNote()
        << "\n  " << setup_.start_note
        << "\n  filtered: " << f.parts.size() << " part(s), free blocks:";
     for (const auto& b : layout().blocks()) {
@@ -462,6 +499,7 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* bloc
   c.pool_rests = model.GetBool("pool_rests", c.pool_rests);
   c.hold_attitude_at_rest = model.GetBool("hold_attitude_at_rest", c.hold_attitude_at_rest);
   c.stationary = ParseStationaryOptions(model.Section("stationary"));
+  c.saturation = ParseSaturationOptions(model.Section("saturation"));
   if (c.select && HasFrozenWeights(c)) {
     model.AddError("free",
                    "'auto' compares likelihoods at fixed data weights; it cannot be combined "
@@ -511,22 +549,92 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   const double period = seq.MedianPeriod();
   const int start_slack =
       static_cast<int>(std::lround(0.5 * config.stationary.window_s / period)) + 2;
-  std::vector<Eigen::Vector3d> rest_means;  // every rest of every part, for the static start
+  // Rests of every part: the static start and the saturation detector's
+  // rest readings.
+  std::vector<StationaryResult> detections(seq.parts.size());
+  std::vector<SampleRange> all_rests;
+  std::vector<Eigen::Vector3d> rest_means;
   std::vector<int> rest_counts;
   for (std::size_t p = 0; p < seq.parts.size(); ++p) {
-    const SampleRange part = seq.parts[p];
-    if (part.size() < 2) continue;
-    const StationaryResult det =
-        p == 0 ? setup.detection : DetectStationary(seq, part, config.stationary);
-    FilterPart fp;
-    fp.range = part;
-    Eigen::Matrix3d unused;
-    for (const SampleRange& rest : det.segments) {
+    if (seq.parts[p].size() < 2) continue;
+    detections[p] = p == 0 ? setup.detection : DetectStationary(seq, seq.parts[p], config.stationary);
+    for (const SampleRange& rest : detections[p].segments) {
       Eigen::Vector3d mean;
+      Eigen::Matrix3d unused;
       MeanAndCovariance(seq.acc, rest, &mean, &unused);
       rest_means.push_back(mean);
       rest_counts.push_back(rest.size());
+      all_rests.push_back(rest);
     }
+    setup.knocks.insert(setup.knocks.end(), detections[p].knocks.begin(),
+                        detections[p].knocks.end());
+  }
+  setup.acc_saturation = DetectSaturation(seq.acc, all_rests, config.saturation);
+  setup.gyro_saturation = DetectSaturation(seq.gyro, all_rests, config.saturation);
+  // The filter integrates the repaired gyroscope readings (and its
+  // lever-arm slopes come from them).
+  RepairedValues gyro_repair;
+  if (!setup.gyro_saturation.levels.empty()) {
+    gyro_repair = RepairClipped(seq.t, seq.gyro, setup.gyro_saturation);
+    auto repaired = std::make_shared<Sequence>(seq);
+    repaired->gyro = gyro_repair.values;
+    filter->log = repaired;
+  }
+  // Left out of the accelerometer's likelihood: knocks, clipped accelerometer
+  // samples, and the accelerometer samples of clipped gyroscope samples
+  // (where the rate in the lever-arm term and the attitude are both wrong).
+  if (!setup.knocks.empty() || !setup.acc_saturation.levels.empty() ||
+      !setup.gyro_saturation.levels.empty()) {
+    filter->left_out.assign(seq.size(), 0);
+    for (int k : setup.knocks) filter->left_out[k] = 1;
+    for (int k = 0; k < seq.size(); ++k) {
+      filter->left_out[k] |= setup.acc_saturation.clipped[k] | setup.gyro_saturation.clipped[k];
+    }
+  }
+
+  for (std::size_t p = 0; p < seq.parts.size(); ++p) {
+    const SampleRange part = seq.parts[p];
+    if (part.size() < 2) continue;
+    const StationaryResult& det = detections[p];
+    if (motion_var > 0.0) {
+      for (int k = part.begin; k < part.end; ++k) {
+        if (!det.at_rest[k - part.begin]) filter->extra_acc_variance[k] = motion_var;
+      }
+    }
+    if (!filter->turning.empty()) {
+      for (int k = part.begin; k < part.end; ++k) filter->turning[k] = !det.at_rest[k - part.begin];
+    }
+    // After a gyroscope clip the attitude is uncertain about the clipped
+    // axis, and the rest of the turn's accelerometer samples would decide it
+    // through their linear and centripetal accelerations, which a model
+    // without the lever arm (the base model of model.free: auto) cannot
+    // explain: they are left out up to the next rest, whose gravity
+    // direction anchors it, for at most kClipHoldSeconds. Measured on
+    // simulated fast turns clipped at 500 deg/s (scripts/motion_sweep.py
+    // profiles): without the hold the base model stalls on 8 of 9 logs.
+    if (!setup.gyro_saturation.levels.empty()) {
+      for (int k = part.begin; k < part.end; ++k) {
+        if (!setup.gyro_saturation.clipped[k]) continue;
+        int e = k;
+        while (e < part.end && !det.at_rest[e - part.begin] &&
+               seq.t[e] - seq.t[k] < kClipHoldSeconds) {
+          filter->left_out[e++] = 1;
+        }
+        k = e;
+      }
+    }
+    if (lever_arm_active) {
+      const LocalSlopes slopes =
+          EstimateLocalSlopes(seq.t, filter->log->gyro, part, 0.0, config.angular_acceleration_window_s,
+                              gyro_var);
+      for (int k = part.begin; k < part.end; ++k) {
+        filter->gyro_rate_slope[k] = slopes.slope[k - part.begin];
+        filter->gyro_rate_slope_variance[k] = slopes.variance[k - part.begin];
+      }
+    }
+    FilterPart fp;
+    fp.range = part;
+    Eigen::Matrix3d unused;
     if (!det.segments.empty() && det.segments.front().begin <= part.begin + start_slack) {
       const SampleRange rest = det.segments.front();
       MeanAndCovariance(seq.acc, rest, &fp.initial_acc_mean, &unused);
@@ -537,28 +645,33 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
       MeanAndCovariance(seq.acc, {part.begin, part.begin + n0}, &fp.initial_acc_mean, &unused);
       fp.tilt_variance = 0.09;
     }
-    if (motion_var > 0.0) {
-      for (int k = part.begin; k < part.end; ++k) {
-        if (!det.at_rest[k - part.begin]) filter->extra_acc_variance[k] = motion_var;
-      }
-    }
-    if (!filter->turning.empty()) {
-      for (int k = part.begin; k < part.end; ++k) filter->turning[k] = !det.at_rest[k - part.begin];
-    }
-    if (!det.knocks.empty()) {
-      filter->knock.resize(seq.size(), 0);
-      for (int k : det.knocks) filter->knock[k] = 1;
-    }
-    if (lever_arm_active) {
-      const LocalSlopes slopes =
-          EstimateLocalSlopes(seq.t, seq.gyro, part, 0.0, config.angular_acceleration_window_s,
-                              gyro_var);
-      for (int k = part.begin; k < part.end; ++k) {
-        filter->gyro_rate_slope[k] = slopes.slope[k - part.begin];
-        filter->gyro_rate_slope_variance[k] = slopes.variance[k - part.begin];
-      }
-    }
     filter->parts.push_back(fp);
+  }
+  // A clipped gyroscope sample turns the filter by less than the body turned.
+  // Its reading is repaired (framework/saturation.h: a parabola through the
+  // samples either side), and the step's attitude error gets the repair's
+  // uncertainty about the clipped axis (accgyro_filter.h, ExtraProcessNoise):
+  // a run's errors share their sign, so the run's angle error has the s.d.
+  // sum_k sd_k dt_k, spread evenly over its L steps (variance (sum)^2 / L
+  // each). The accelerometer re-determines the attitude after the run.
+  if (!setup.gyro_saturation.levels.empty()) {
+    filter->clip_variance.assign(seq.size(), Eigen::Vector3d::Zero());
+    const RepairedValues& repair = gyro_repair;
+    for (int a = 0; a < 3; ++a) {
+      for (int k = 0; k < seq.size();) {
+        if (repair.error_sd[k][a] == 0.0) {
+          ++k;
+          continue;
+        }
+        int e = k;
+        double angle_sd = 0.0;
+        for (; e < seq.size() && repair.error_sd[e][a] > 0.0; ++e) {
+          if (e + 1 < seq.size()) angle_sd += repair.error_sd[e][a] * (seq.t[e + 1] - seq.t[e]);
+        }
+        for (int i = k; i < e; ++i) filter->clip_variance[i][a] = angle_sd * angle_sd / (e - k);
+        k = e;
+      }
+    }
   }
 
   // The rest likelihood uses the same rests as the nuisance estimates.

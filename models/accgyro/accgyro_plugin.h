@@ -28,6 +28,7 @@
 //                                      # (false: the first rest only)
 //   hold_attitude_at_rest: true        # no gyroscope integration inside rests
 //   stationary: {window_s: 0.5, threshold_factor: 3.0, min_duration_s: 0.5}
+//   saturation: {min_run: 3, min_sigma: 20}   # framework/saturation.h; min_run 0: off
 // (section `simulation`, for `pemcal simulate`: see accgyro_simulator.h)
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_PLUGIN_H_
@@ -38,6 +39,7 @@
 #include "framework/ekf.h"
 #include "framework/model_plugin.h"
 #include "framework/robust.h"
+#include "framework/saturation.h"
 #include "framework/stationary.h"
 #include "models/accgyro/accgyro_filter.h"
 
@@ -79,6 +81,10 @@ struct AccGyroConfig : public ModelConfig {
   /// integrating the gyroscope (whose rest samples enter the rest likelihood).
   bool hold_attitude_at_rest = true;
   StationaryOptions stationary;
+  /// Clipped samples (framework/saturation.h): an accelerometer sample is
+  /// left out; a gyroscope sample gets attitude noise about its clipped axis
+  /// (SetUpAccGyro).
+  SaturationOptions saturation;
   EkfOptions ekf;
   /// model.free: auto: the blocks beyond D and b_a are chosen by
   /// likelihood-ratio tests (optimizers/model_selection.h), trying
@@ -115,6 +121,10 @@ struct AccGyroSetup {
   StationaryResult detection;
   /// Where D and b_a start (the static fit, or why it was not used).
   std::string start_note;
+  /// Samples taken out of rests as knocks (framework/stationary.h), of every part.
+  std::vector<int> knocks;
+  /// The clipped samples of each sensor.
+  Saturation acc_saturation, gyro_saturation;
 };
 AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Sequence> log);
 

@@ -179,6 +179,12 @@ struct MagFilter {
   bool AuxiliaryCost(const MagSystem<T>& s, T* cost, Sink& sink) const {
     return inertial->AuxiliaryCost(s.inertial, cost, sink);
   }
+
+  /// The inertial model's attitude noise after clipped gyroscope samples.
+  template <typename T>
+  bool ExtraProcessNoise(int k, const Quat<T>& q, Mat3<T>* Q) const {
+    return inertial->ExtraProcessNoise(k, q, Q);
+  }
 };
 
 template <typename T>

@@ -432,6 +432,16 @@ TEST_F(BadInput, KnockSigmaBelowFour) {
                      "standard deviations)"});
 }
 
+// A clip needs a run of 3 samples at an axis's extreme: 1 or 2 would call a
+// smooth peak's top a clip.
+TEST_F(BadInput, SaturationRunBelowThree) {
+  Write("in/exp.yaml", Config("  saturation: {min_run: 2}\n"));
+  const std::string log = Write("in/log.csv", Join(GoodLog()));
+  ExpectLogRejected(log, 2,
+                    {"key 'model.saturation.min_run': must be 0 (off) or at least 3 (a smooth "
+                     "peak's top can repeat in 2 samples)"});
+}
+
 // model.free: auto compares likelihoods at fixed data weights: with a
 // robust loss it is refused, and so are a selection section without it and
 // a candidate that is not a block.

@@ -8,14 +8,17 @@
 // The static fit is the multi-position calibration: D upper triangular and
 // b_a minimising the RMS over the rests of |D^-1 (rest mean - b_a)| - g, the
 // very figure compared; no calibration from the same rests does better by
-// it, and with 9 parameters on 12-40 rests it also fits part of the rests'
+// it, and with 9 parameters on 15-40 rests it also fits part of the rests'
 // own noise. Measured: MPU-9150 #2 1.46x (24 rests), Xsens 1.08x (40),
-// imucal 1.28x (12); each bound is the measured ratio with some 10 % room.
+// imucal 1.06x (15); each bound is the measured ratio with some 10 % room
+// (imucal's from before its knocks left the rests, 1.28x).
 // (The target of 1.05x is not reached on the MPU-9150 and imucal logs; their
 // published or peer calibrations are 1.3-1.4x the static fit as well, see
 // the README's "Real recordings" table. Where rest means scatter by noise
 // alone, even the truth is expected at sqrt(n / (n - 9)) times the static
-// fit: 1.26x, 1.14x and 2.0x for these 24, 40 and 12 rests.)
+// fit: 1.26x, 1.14x and 1.58x for these 24, 40 and 15 rests. Printed too:
+// the noise of each rest mean's calibrated norm, from its own samples; on
+// MPU-9150 #2 it is 0.0041 m/s^2, above the default config's 0.0034.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,16 +38,52 @@
 namespace pemcal {
 namespace {
 
-std::vector<Eigen::Vector3d> RestMeans(const Sequence& log) {
-  std::vector<Eigen::Vector3d> out;
+std::vector<SampleRange> Rests(const Sequence& log) {
+  std::vector<SampleRange> out;
   for (const SampleRange& part : log.parts) {
     for (const SampleRange& r : DetectStationary(log, part, StationaryOptions()).segments) {
-      Eigen::Vector3d m = Eigen::Vector3d::Zero();
-      for (int k = r.begin; k < r.end; ++k) m += log.acc[k];
-      out.push_back(m / r.size());
+      out.push_back(r);
     }
   }
   return out;
+}
+
+std::vector<Eigen::Vector3d> RestMeans(const Sequence& log) {
+  std::vector<Eigen::Vector3d> out;
+  for (const SampleRange& r : Rests(log)) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (int k = r.begin; k < r.end; ++k) m += log.acc[k];
+    out.push_back(m / r.size());
+  }
+  return out;
+}
+
+// The RMS noise of the calibrated norm of a rest mean: per rest, the variance of the mean of
+// u^T T y (u the calibrated gravity direction) from the means of blocks of `block` samples
+// (batch means: robust to correlated noise), averaged over the rests.
+double RestMeanNoise(const Sequence& log, const Eigen::Matrix3d& T, const Eigen::Vector3d& b,
+                     int block) {
+  double sum = 0.0;
+  int n = 0;
+  for (const SampleRange& r : Rests(log)) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (int k = r.begin; k < r.end; ++k) m += log.acc[k];
+    m /= r.size();
+    const Eigen::Vector3d u = (T * (m - b)).normalized();
+    const int blocks = r.size() / block;
+    if (blocks < 2) continue;
+    std::vector<double> bm(blocks, 0.0);
+    for (int j = 0; j < blocks; ++j) {
+      for (int k = 0; k < block; ++k) bm[j] += u.dot(T * log.acc[r.begin + j * block + k]);
+      bm[j] /= block;
+    }
+    double mean = 0.0, var = 0.0;
+    for (double v : bm) mean += v / blocks;
+    for (double v : bm) var += (v - mean) * (v - mean) / (blocks - 1);
+    sum += var / blocks;
+    ++n;
+  }
+  return std::sqrt(sum / n);
 }
 
 double NormSpread(const std::vector<Eigen::Vector3d>& means, const Eigen::Matrix3d& T,
@@ -133,6 +172,12 @@ TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
               c.name, means.size(), ours, fit, ours / fit, out.diagnostics.front().mean_nis,
               out.diagnostics.front().max_autocorrelation,
               AssessModelFit(out.diagnostics.front()).poor ? "poor fit" : "good fit", chosen.c_str());
+  // The rest means' own noise along gravity (batch means of 0.1 s): what
+  // the true calibration itself scores on this figure, on average.
+  const int block = std::max(1, static_cast<int>(std::lround(0.1 / out.log->MedianPeriod())));
+  std::printf("  noise of the rest means' calibrated norm (batch means of %d samples): %.4f m/s^2\n",
+              block, RestMeanNoise(*out.log, D.inverse(),
+                                   out.theta.segment<3>(accgyro::kAccBiasOffset), block));
   EXPECT_LT(ours, c.bound * fit);
 }
 
