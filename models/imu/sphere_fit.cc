@@ -101,18 +101,25 @@ SphereFit FitSphere(const std::vector<Eigen::Vector3d>& means, const std::vector
     if (!accepted) converged = true;  // no step lowers the cost: at its minimum
   }
   // Determined: every direction of the (column-scaled) J^T J carries
-  // information; 1e-10 of the largest is far above rounding and far below
-  // any geometry that pins all nine numbers.
+  // information, its smallest eigenvalue at least 1e-6 of the largest. Rests
+  // in only 6 gravity directions (+-x, +-y, +-z: 6 equations for 9 numbers)
+  // leave one that the rests' noise lifts to about (sigma / g)^2 of the
+  // largest (6e-9 on simulated hand turns); the weakest determined geometry
+  // among the bundled logs is imucal's session at 2.6e-5, the others
+  // 0.06-0.10.
   const Eigen::Matrix<double, kP, kP> A = J.transpose() * J;
   const Params s = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
   const Eigen::Matrix<double, kP, kP> scaled = s.asDiagonal() * A * s.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kP, kP>> eig(scaled);
   const Eigen::Matrix3d T = TOf(p);
   fit.rms_residual = std::sqrt(cost / static_cast<double>(total));
-  if (!converged) {
-    fit.why = "the fit did not converge in 100 iterations";
-  } else if (!(eig.eigenvalues()[0] > 1e-10 * eig.eigenvalues()[kP - 1])) {
+  // Determinacy first: rests in too few distinct attitudes (6 for +-x,
+  // +-y, +-z against 9 entries) leave the fit wandering along the free
+  // directions, so it also fails to converge, and that is not the reason.
+  if (!(eig.eigenvalues()[0] > 1e-6 * eig.eigenvalues()[kP - 1])) {
     fit.why = "the rests' attitudes do not determine every entry";
+  } else if (!converged) {
+    fit.why = "the fit did not converge in 100 iterations";
   } else if (!(T.diagonal().minCoeff() > 0.0)) {
     fit.why = "a reflected solution";
   } else {

@@ -76,6 +76,20 @@ TEST(SphereFit, SaysWhenTheRestsDoNotDetermineIt) {
   const imu::SphereFit b = imu::FitSphere(flat, std::vector<int>(flat.size(), 100), kG);
   EXPECT_FALSE(b.ok);
   EXPECT_FALSE(b.why.empty());
+  // The six poses +-x, +-y, +-z twice each, with the rest means' noise: 6
+  // equations for 9 numbers, one direction lifted only by the noise. Said
+  // as such (it used to read "did not converge in 100 iterations").
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<Eigen::Vector3d> six;
+  for (int j = 0; j < 12; ++j) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    f[(j / 2) % 3] = (j % 2 ? -kG : kG);
+    six.push_back(TrueGain() * f + kBias + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  const imu::SphereFit c = imu::FitSphere(six, std::vector<int>(six.size(), 100), kG);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.why.find("do not determine"), std::string::npos) << c.why;
 }
 
 // A many-pose log (turns of 60-120 deg about every axis, 2 s rests): the
