@@ -81,6 +81,8 @@ Saturation DetectSaturation(const std::vector<Vec3<double>>& values,
 // The smallest error s.d. of a repaired value, as a share of the level: the
 // sensor was at or beyond the level even where the parabola stays inside it.
 constexpr double kMinRepairError = 0.05;
+// The largest repaired magnitude, as a multiple of the level.
+constexpr double kMaxRepair = 2.0;
 
 RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec3<double>>& values,
                              const Saturation& saturation) {
@@ -107,10 +109,10 @@ RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec
       int e = b;
       while (e < n && clipped_here(e)) ++e;
       std::vector<int> left, right;
-      for (int k = b - 1; k >= 0 && usable(k) && static_cast<int>(left.size()) < kRepairNeighbours; --k) {
+      for (int k = b - 1; k >= 0 && usable(k) && left.size() < kRepairNeighbours; --k) {
         left.push_back(k);
       }
-      for (int k = e; k < n && usable(k) && static_cast<int>(right.size()) < kRepairNeighbours; ++k) {
+      for (int k = e; k < n && usable(k) && right.size() < kRepairNeighbours; ++k) {
         right.push_back(k);
       }
       bool repaired = false;
@@ -130,9 +132,9 @@ RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec
         // value (below a raised cosine's top, whose fourth-order term is
         // positive) and one in its logarithm (a Gaussian, above it); the
         // repair is their mean and its s.d. half their difference. On raised
-        // cosine turns clipped at 55-87 % of their peak the mean leaves 0.5-7 %
-        // of the lost area (tests/framework/saturation_test.cc), each shape
-        // alone 30-110 %.
+        // cosine turns clipped at 55-87 % of their peak the mean leaves under
+        // 4 % of the lost area (tests/framework/saturation_test.cc), each
+        // shape alone 30-110 %.
         const Eigen::Vector3d p = X.colPivHouseholderQr().solve(y);
         bool positive = true;
         for (int i = 0; i < y.size(); ++i) positive = positive && sign * y[i] > 0.0;
@@ -143,14 +145,18 @@ RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec
           q = X.colPivHouseholderQr().solve(log_y);
         }
         if (p.allFinite()) {
+          // Magnitudes between the level and kMaxRepair times it (a fit of
+          // shoulders that do not bend over, e.g. a rate still rising when
+          // the log ends its run, would otherwise grow without bound).
+          const double low = std::abs(c.level), high = kMaxRepair * low;
+          auto clamp = [&](double v) { return std::min(std::max(v, low), high); };
           for (int k = b; k < e; ++k) {
             const double s = t[k] - mid;
-            const double parabola = std::max(sign * (p[0] + p[1] * s + p[2] * s * s), sign * c.level);
-            const double gaussian = q.allFinite()
-                                        ? std::max(std::exp(q[0] + q[1] * s + q[2] * s * s), sign * c.level)
-                                        : parabola;
+            const double parabola = clamp(sign * (p[0] + p[1] * s + p[2] * s * s));
+            const double gaussian =
+                q.allFinite() ? clamp(std::exp(q[0] + q[1] * s + q[2] * s * s)) : parabola;
             out.values[k][a] = sign * 0.5 * (parabola + gaussian);
-            out.error_sd[k][a] = 0.5 * std::abs(parabola - gaussian) + kMinRepairError * std::abs(c.level);
+            out.error_sd[k][a] = 0.5 * std::abs(parabola - gaussian) + kMinRepairError * low;
           }
           repaired = true;
         }

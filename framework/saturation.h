@@ -27,6 +27,7 @@
 #ifndef PEMCAL_FRAMEWORK_SATURATION_H_
 #define PEMCAL_FRAMEWORK_SATURATION_H_
 
+#include <cstddef>
 #include <vector>
 
 #include "framework/eigen_types.h"
@@ -67,13 +68,14 @@ Saturation DetectSaturation(const std::vector<Vec3<double>>& values,
                             const std::vector<SampleRange>& rests, const SaturationOptions& options);
 
 /// The clipped samples of `values` replaced by an estimate of what the
-/// sensor would have read: per axis and run of clipped samples, the
-/// least-squares parabola in time through up to `kRepairNeighbours`
-/// unclipped samples on each side (at least 2 each), never inside the clip
-/// level. error_sd[k][axis] is the s.d. given to a repaired value: half
-/// its distance from the level (the top of a clipped hand turn is smooth,
-/// and the parabola follows its shoulders) and at least 5 % of the level,
-/// or the level's own magnitude
+/// sensor would have read: per axis and run of clipped samples, the mean of
+/// two least-squares fits in time through up to `kRepairNeighbours`
+/// unclipped samples on each side (at least 2 each), a parabola in the
+/// value and one in its logarithm (a Gaussian), each kept between the level
+/// and twice it: a smooth hand turn's top lies between the two shapes
+/// (saturation.cc).
+/// error_sd[k][axis] is the s.d. given to a repaired value: half the two
+/// fits' difference plus 5 % of the level, or the level's own magnitude
 /// where a run has too few neighbours and keeps the level. The errors of
 /// one run share their sign (a model integrating them should add them up,
 /// not as independent). Unclipped samples keep their value, error_sd 0.
@@ -81,7 +83,7 @@ struct RepairedValues {
   std::vector<Vec3<double>> values;
   std::vector<Eigen::Vector3d> error_sd;
 };
-inline constexpr int kRepairNeighbours = 4;
+inline constexpr std::size_t kRepairNeighbours = 4;
 RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec3<double>>& values,
                              const Saturation& saturation);
 

@@ -1,6 +1,7 @@
 // framework/saturation.h: which samples are clipped, and their repair.
 #include "framework/saturation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -145,6 +146,32 @@ TEST(Saturation, RepairRecoversTheLostArea) {
                   "(sums over its samples)\n", level, p, lost[p], left[p], sd[p]);
     }
   }
+}
+
+// Shoulders that rise steeply into a long run (the fits put a peak of many
+// times the level in its middle): the repair stays within twice the level.
+TEST(Saturation, RepairStaysWithinTwiceTheLevel) {
+  std::vector<double> t;
+  std::vector<Vec3<double>> v;
+  const double level = 8.0;
+  auto add = [&](double x) {
+    t.push_back(0.01 * t.size());
+    v.push_back(Vec3<double>(x, 0.0, 0.0));
+  };
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  for (int i = 0; i < 100; ++i) add(noise(rng));
+  for (double x : {2.0, 4.0, 6.0, 7.5}) add(x);
+  for (int i = 0; i < 40; ++i) add(level);
+  for (double x : {7.5, 6.0, 4.0, 2.0}) add(x);
+  for (int i = 0; i < 100; ++i) add(noise(rng));
+  const Saturation s = DetectSaturation(v, {{0, 100}, {148, 248}}, SaturationOptions());
+  ASSERT_EQ(s.count(), 40);
+  const RepairedValues r = RepairClipped(t, v, s);
+  double largest = 0.0;
+  for (const auto& x : r.values) largest = std::max(largest, x[0]);
+  EXPECT_GT(largest, level);
+  EXPECT_LE(largest, 2.0 * level);
 }
 
 // A run without two unclipped neighbours on each side keeps the level,

@@ -123,7 +123,7 @@ Fit FitTrueModel(const ClippedLog& c, const SimulationOptions& sim,
 // uncertainty about the clipped axis and the accelerometer left out to the
 // next rest, the true model fits to the noise: mean NIS 2.77 (below 3: the
 // left-out samples' NIS is about 0), D and b_a within 1.9 standard errors,
-// every entry within 2.3 (24 entries). Taken at face value the clips leave
+// every entry within 2.2 (24 entries). Taken at face value the clips leave
 // a mean NIS of 517, D and b_a 245 standard errors off and G 1740. Bounds:
 // the measured values with some 30 % room.
 TEST(Saturation, GyroscopeClipsOnFastTurns) {
