@@ -31,11 +31,12 @@
 //     // the measurement model of sample k when it varies per sample (a
 //     // term that depends on the sample's inputs); `storage` lives for the
 //     // update. Without it every sample uses s.measurement.
-//   template <typename State, typename Cov> bool ExtraProcessNoise(int k,
-//       const State& x, Cov* Q) const;
+//   template <typename T> std::optional<Cov> ExtraProcessNoise(int k,
+//       const State& x) const;
 //     // process noise beyond the process model's for the step k -> k + 1
 //     // (e.g. where an input sample is known to be wrong by an unknown
-//     // amount), given the predicted state x; false: none. Added to P.
+//     // amount), given the predicted state x; empty: none (nothing is
+//     // built on the steps without). Added to P.
 //   template <typename T, class Sink> bool AuxiliaryCost(const System<T>& s,
 //       T* cost, Sink& sink) const;
 //     // terms of the likelihood outside the filter (e.g. samples known to be
@@ -85,6 +86,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -123,13 +125,12 @@ struct HasChannels<Def, System,
                    std::void_t<decltype(std::declval<const Def&>().Channels(
                        std::declval<const System&>()))>> : std::true_type {};
 
-template <class Def, class State, class Cov, class = void>
+template <class Def, class State, class = void>
 struct HasExtraProcessNoise : std::false_type {};
-template <class Def, class State, class Cov>
-struct HasExtraProcessNoise<Def, State, Cov,
+template <class Def, class State>
+struct HasExtraProcessNoise<Def, State,
                             std::void_t<decltype(std::declval<const Def&>().ExtraProcessNoise(
-                                0, std::declval<const State&>(), std::declval<Cov*>()))>>
-    : std::true_type {};
+                                0, std::declval<const State&>()))>> : std::true_type {};
 
 template <class Sink, class State, class Cov, class = void>
 struct TakesState : std::false_type {};
@@ -302,11 +303,8 @@ class PredictionErrorCost {
   template <class Ekf>
   void Predict(int k, Ekf* ekf) const {
     ekf->Predict(def_->Input(k), def_->Period(k));
-    using State = typename Ekf::State;
-    using Cov = typename Ekf::Cov;
-    if constexpr (internal::HasExtraProcessNoise<Definition, State, Cov>::value) {
-      Cov Q;
-      if (def_->ExtraProcessNoise(k, ekf->state(), &Q)) ekf->AddProcessNoise(Q);
+    if constexpr (internal::HasExtraProcessNoise<Definition, typename Ekf::State>::value) {
+      if (const auto Q = def_->ExtraProcessNoise(k, ekf->state())) ekf->AddProcessNoise(*Q);
     }
   }
 

@@ -26,6 +26,7 @@
 #define PEMCAL_MODELS_ACCGYRO_ACCGYRO_FILTER_H_
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "framework/autodiff_objective.h"
@@ -238,17 +239,18 @@ struct AccGyroFilter {
   /// sum_i v_i (R e_i)(R e_i)^T with R = R(q_nb) (the error state is the
   /// navigation-frame deviation).
   template <typename T>
-  bool ExtraProcessNoise(int k, const Quat<T>& q, Mat3<T>* Q) const {
-    if (clip_variance.empty() || clip_variance[k].isZero()) return false;
+  std::optional<Mat3<T>> ExtraProcessNoise(int k, const Quat<T>& q) const {
+    if (clip_variance.empty() || clip_variance[k].isZero()) return std::nullopt;
     const Mat3<T> R = RotationMatrix<T>(q);
     const Eigen::Vector3d& v = clip_variance[k];
+    Mat3<T> Q;
     for (int j = 0; j < 3; ++j) {
       for (int i = j; i < 3; ++i) {
-        (*Q)(i, j) = R(i, 0) * R(j, 0) * v[0] + R(i, 1) * R(j, 1) * v[1] + R(i, 2) * R(j, 2) * v[2];
-        (*Q)(j, i) = (*Q)(i, j);
+        Q(i, j) = R(i, 0) * R(j, 0) * v[0] + R(i, 1) * R(j, 1) * v[1] + R(i, 2) * R(j, 2) * v[2];
+        Q(j, i) = Q(i, j);
       }
     }
-    return true;
+    return Q;
   }
 
   template <typename T>

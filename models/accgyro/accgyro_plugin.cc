@@ -648,25 +648,25 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     filter->parts.push_back(fp);
   }
   // A clipped gyroscope sample turns the filter by less than the body turned.
-  // Its reading is repaired (framework/saturation.h: a parabola through the
-  // samples either side), and the step's attitude error gets the repair's
-  // uncertainty about the clipped axis (accgyro_filter.h, ExtraProcessNoise):
-  // a run's errors share their sign, so the run's angle error has the s.d.
-  // sum_k sd_k dt_k, spread evenly over its L steps (variance (sum)^2 / L
-  // each). The accelerometer re-determines the attitude after the run.
+  // Its reading is repaired (framework/saturation.h: the mean of two shapes
+  // fitted to the samples either side), and the step's attitude error gets
+  // the repair's uncertainty about the clipped axis (accgyro_filter.h,
+  // ExtraProcessNoise): a run's errors share their sign, so the run's angle
+  // error has the s.d. sum_k sd_k dt_k, spread evenly over its L steps
+  // (variance (sum)^2 / L each). The next rest re-anchors the attitude (the
+  // hold above).
   if (!setup.gyro_saturation.levels.empty()) {
     filter->clip_variance.assign(seq.size(), Eigen::Vector3d::Zero());
-    const RepairedValues& repair = gyro_repair;
     for (int a = 0; a < 3; ++a) {
       for (int k = 0; k < seq.size();) {
-        if (repair.error_sd[k][a] == 0.0) {
+        if (gyro_repair.error_sd[k][a] == 0.0) {
           ++k;
           continue;
         }
         int e = k;
         double angle_sd = 0.0;
-        for (; e < seq.size() && repair.error_sd[e][a] > 0.0; ++e) {
-          if (e + 1 < seq.size()) angle_sd += repair.error_sd[e][a] * (seq.t[e + 1] - seq.t[e]);
+        for (; e < seq.size() && gyro_repair.error_sd[e][a] > 0.0; ++e) {
+          if (e + 1 < seq.size()) angle_sd += gyro_repair.error_sd[e][a] * (seq.t[e + 1] - seq.t[e]);
         }
         for (int i = k; i < e; ++i) filter->clip_variance[i][a] = angle_sd * angle_sd / (e - k);
         k = e;

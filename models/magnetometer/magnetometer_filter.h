@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <tuple>
 #include <vector>
 
@@ -182,8 +183,8 @@ struct MagFilter {
 
   /// The inertial model's attitude noise after clipped gyroscope samples.
   template <typename T>
-  bool ExtraProcessNoise(int k, const Quat<T>& q, Mat3<T>* Q) const {
-    return inertial->ExtraProcessNoise(k, q, Q);
+  std::optional<Mat3<T>> ExtraProcessNoise(int k, const Quat<T>& q) const {
+    return inertial->ExtraProcessNoise(k, q);
   }
 };
 

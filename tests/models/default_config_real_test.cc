@@ -48,9 +48,10 @@ std::vector<SampleRange> Rests(const Sequence& log) {
   return out;
 }
 
-std::vector<Eigen::Vector3d> RestMeans(const Sequence& log) {
+std::vector<Eigen::Vector3d> RestMeans(const Sequence& log,
+                                       const std::vector<SampleRange>& rests) {
   std::vector<Eigen::Vector3d> out;
-  for (const SampleRange& r : Rests(log)) {
+  for (const SampleRange& r : rests) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (int k = r.begin; k < r.end; ++k) m += log.acc[k];
     out.push_back(m / r.size());
@@ -61,11 +62,11 @@ std::vector<Eigen::Vector3d> RestMeans(const Sequence& log) {
 // The RMS noise of the calibrated norm of a rest mean: per rest, the variance of the mean of
 // u^T T y (u the calibrated gravity direction) from the means of blocks of `block` samples
 // (batch means: robust to correlated noise), averaged over the rests.
-double RestMeanNoise(const Sequence& log, const Eigen::Matrix3d& T, const Eigen::Vector3d& b,
-                     int block) {
+double RestMeanNoise(const Sequence& log, const std::vector<SampleRange>& rests,
+                     const Eigen::Matrix3d& T, const Eigen::Vector3d& b, int block) {
   double sum = 0.0;
   int n = 0;
-  for (const SampleRange& r : Rests(log)) {
+  for (const SampleRange& r : rests) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (int k = r.begin; k < r.end; ++k) m += log.acc[k];
     m /= r.size();
@@ -160,7 +161,8 @@ TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
   ASSERT_EQ(out.summary.termination, TerminationType::kConverged) << out.summary.message;
 
   const double g = real["model"]["gravity"].as<double>();
-  const std::vector<Eigen::Vector3d> means = RestMeans(*out.log);
+  const std::vector<SampleRange> rests = Rests(*out.log);
+  const std::vector<Eigen::Vector3d> means = RestMeans(*out.log, rests);
   const Eigen::Matrix3d D = accgyro::GainOf(out.theta);
   const double ours =
       NormSpread(means, D.inverse(), out.theta.segment<3>(accgyro::kAccBiasOffset), g);
@@ -176,7 +178,7 @@ TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
   // the true calibration itself scores on this figure, on average.
   const int block = std::max(1, static_cast<int>(std::lround(0.1 / out.log->MedianPeriod())));
   std::printf("  noise of the rest means' calibrated norm (batch means of %d samples): %.4f m/s^2\n",
-              block, RestMeanNoise(*out.log, D.inverse(),
+              block, RestMeanNoise(*out.log, rests, D.inverse(),
                                    out.theta.segment<3>(accgyro::kAccBiasOffset), block));
   EXPECT_LT(ours, c.bound * fit);
 }
