@@ -1,5 +1,5 @@
 # pemcal: maximum-likelihood calibration of sensor models with an EKF
-# prediction-error likelihood. See README.md for the architecture.
+# prediction-error likelihood. See docs/architecture.md for the architecture.
 cmake_minimum_required(VERSION 3.18)
 project(pemcal VERSION 0.1.0 LANGUAGES CXX)
 

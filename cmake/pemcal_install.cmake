@@ -1,4 +1,4 @@
-# Installation and packaging (README, "Install as a package"):
+# Installation and packaging (docs/development.md, "Install as a package"):
 #   cmake --install build [--prefix DIR]   the program, the backends, the
 #       libraries and headers, the Python module and a CMake package:
 #       find_package(pemcal CONFIG) gives pemcal::framework, pemcal::imu,

@@ -1,4 +1,4 @@
-# Sanitized builds and the libFuzzer targets (README.md, "Hardening").
+# Sanitized builds and the libFuzzer targets (docs/development.md, "Hardening").
 #
 #   PEMCAL_SANITIZE=ON       every project target is compiled and linked with
 #                            AddressSanitizer and UndefinedBehaviorSanitizer

@@ -16,7 +16,7 @@ model:
   gravity: 9.81                   # m/s^2
   # D and b_a are always free; every other block is kept only when the
   # recording determines it and a likelihood-ratio test supports it (0.999
-  # and BIC's penalty; README, "Which blocks the recording supports"): the
+  # and BIC's penalty; docs/model.md, "Which blocks the recording supports"): the
   # gyroscope bias, the initial tilt, the lever arm (the accelerometer's
   # offset from the centre of the hand's turns), the gyroscope gain and the
   # extra noise of the turns. The table of
@@ -36,4 +36,4 @@ optimizer:
 output:
   path: ../results/accgyro_result.yaml
   calibrated_csv: ../results/accgyro_calibrated.csv   # D^-1 (y_a - b_a), y_g - b_g
-  report: ../results/accgyro_report.html               # figures, parameters, uncertainty (README, "The report")
+  report: ../results/accgyro_report.html               # figures, parameters, uncertainty (docs/user-guide.md, "The report")

@@ -13,7 +13,7 @@
 # - robust.loss: student_t gives every accelerometer innovation a weight
 #   (nu + 3) / (nu + d^2), frozen during a minimisation and recomputed at its
 #   estimate, until no weight moves by more than weight_tolerance.
-# README, "Robust estimation", shows what each buys on simulated hand-held logs.
+# docs/model.md, "Robust estimation", shows what each buys on simulated hand-held logs.
 
 data:
   path: ../data/mikoff_mpu9150/imu0.csv

@@ -16,8 +16,8 @@ model:
   # The accelerometer as the log has it (a factory calibration, or pemcal's
   # accgyro result applied): on hand-held turns the hand's own acceleration
   # leaves D and b_a poorly determined, and freeing them here moved b_a by up
-  # to 7 m/s^2 on BROAD trials and tripled the orientation error (README,
-  # "The magnetometer model"). Add accelerometer.gain_misalignment and
+  # to 7 m/s^2 on BROAD trials and tripled the orientation error (docs/results.md,
+  # "BROAD with the magnetometer"). Add accelerometer.gain_misalignment and
   # accelerometer.bias to calibrate them jointly on a log that supports them.
   start: initial
   initial:

@@ -14,7 +14,7 @@ namespace pemcal {
 
 class Error : public std::runtime_error {
  public:
-  /// exit_status: what the command line returns for it (README, "Exit
+  /// exit_status: what the command line returns for it (README.md, "Exit
   /// status"): 2 for bad input, the default; a calibration that produced no
   /// usable estimate uses its own status.
   explicit Error(const std::string& message, int exit_status = 2)

@@ -7,7 +7,7 @@
 // noise is coloured and quantised, and a hand moves the sensor a little
 // while it "rests", so the gate is set well away from the ideal, at values
 // measured on the bundled real logs and simulated misspecified logs
-// (README, "Model fit"):
+// (docs/model.md, "Does the model describe the log?"):
 //   poor when the mean NIS exceeds kMisfitNisFactor * m, or when any
 //   component of the whitened innovations keeps an autocorrelation above
 //   kMisfitAutocorrelation at some lag between 10 and 100 ms (WhitenessLags:

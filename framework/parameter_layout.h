@@ -19,7 +19,7 @@ struct ParameterBlock {
   int offset = 0;           ///< first index in theta
   int rows = 1, cols = 1;   ///< shape for reports; values are stored row-major
   std::string unit;         ///< e.g. "m/s^2"
-  std::string description;  ///< one line for `pemcal list` and the README
+  std::string description;  ///< one line for `pemcal list` and docs/model.md
   bool free = false;
   /// Sets a noise covariance (BlockKind::kNoise): the optimizer may scale
   /// its step apart from the others' (Objective::StepGroups).

@@ -1,4 +1,4 @@
-# libFuzzer programs (PEMCAL_BUILD_FUZZERS=ON, clang; see README.md,
+# libFuzzer programs (PEMCAL_BUILD_FUZZERS=ON, clang; see docs/development.md,
 # "Hardening"). They are built into <build>/fuzz/; the seed corpora are in
 # fuzz/corpus/<program>/ and the dictionaries in fuzz/<program>.dict.
 #

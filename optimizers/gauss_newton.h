@@ -62,8 +62,8 @@
 // both conditions hold, even after it found the full step the lowest:
 // stopping then cost imucal's session 4 iterations. Cost-only passes cost
 // about a tenth of one with derivatives; on the bundled logs with every
-// block free this saves 1-3 iterations (README, "Every parameter block,
-// jointly").
+// block free this saves 1-3 iterations (docs/optimizers.md, "The split
+// step"; docs/performance.md, "The joint fit on every bundled log").
 //
 // Evaluations: after a step with rho > 1/2 the next trial point is evaluated
 // with the gradient and the Fisher information at once (it will most likely

@@ -22,7 +22,7 @@
 // none, and keeps the 0.1 m lever arm in 100 of 100
 // (tests/models/model_selection_study_test.cc). The penalty grows with the
 // log, so a block must explain more of a longer one; real effects are far
-// above it (README, "Which blocks the recording supports").
+// above it (docs/model.md, "Which blocks the recording supports").
 // A candidate rejected early is not tried again after later ones are kept:
 // the plan's order says what is tried first.
 //

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's table "configs/accgyro_joint.yaml on every bundled log": for
+# The table of docs/performance.md, "The joint fit on every bundled log": for
 # each bundled real log and thread count, the median whole-process time (of 5) of
 # the joint fit (33 parameters) and of the same config with only D and b_a
 # free (written to a temporary folder: the joint config without its other

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""configs/accgyro.yaml on simulated motion profiles (the README's lever-arm figures).
+"""configs/accgyro.yaml on simulated motion profiles (the lever-arm figures of docs/model.md).
 
 For each profile and seed: `pemcal simulate` writes a log and its truth, `pemcal calibrate
 configs/accgyro.yaml --data LOG` fits it, and the fit is compared with the truth. Printed per
@@ -12,7 +12,7 @@ of b_a (m/s^2), the mean NIS range, the misfit-gate verdicts and how often each 
 Profiles: poster_lever, ferraris102_fast, ferraris100_vfast, ferraris50_fast (default: all).
 --pemcal names another build (e.g. an earlier commit's) to compare with; --config another
 config (default configs/accgyro.yaml). --gyro-range / --acc-range clip the simulated log at
-+-that value on every axis, as a sensor with that range would (README, "Clipped sensors").
++-that value on every axis, as a sensor with that range would (docs/model.md, "Clipped sensors").
 """
 import argparse
 import csv

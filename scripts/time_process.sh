@@ -2,7 +2,7 @@
 # Whole-process timings: runs a pemcal command line several times under GNU
 # time (/usr/bin/time, Debian package `time`) and prints the median wall
 # time, the median user+system CPU time and the largest maximum resident set
-# size. The README's "whole process" figures come from this script. The wall
+# size. The "whole process" figures of docs/performance.md come from this script. The wall
 # time is bash's EPOCHREALTIME around a run of the binary alone (GNU time's %e
 # resolves only 10 ms, and its own start adds several); CPU time and memory
 # come from a second run of each under GNU time.

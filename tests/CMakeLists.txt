@@ -7,3 +7,13 @@ add_subdirectory(models)
 add_subdirectory(optimizers)
 add_subdirectory(apps)
 add_subdirectory(conformance)
+
+# The documentation's links and cited paths (scripts/check_docs.py: README.md
+# and docs/*.md; standard library only).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME docs_links
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py ${PROJECT_SOURCE_DIR})
+else()
+  message(STATUS "python3 missing: the documentation link check (docs_links) is not registered")
+endif()

@@ -4,7 +4,7 @@
 # scripts/broad_orientation.py. Only the log, the local gravity and the
 # outputs differ from the default config. Without the magnetometer the
 # heading is free (its error is meaningless here); the inclination is the
-# figure to compare (README, "Which blocks the recording supports").
+# figure to compare (docs/results.md, "The default config on BROAD's trials").
 #   build/pemcal calibrate configs/real/broad_default.yaml
 #   python3 scripts/broad_orientation.py results/broad_default_orientation.csv \
 #       data/broad/01_undisturbed_slow_rotation_A_reference.csv

@@ -12,7 +12,7 @@
 # biases (the calibrated norm must be g in six opposite poses); D's
 # off-diagonal entries rest on the small tilts of the hand-held turns only
 # (the poses are axis-aligned) and shift with motion_accel_sigma, so compare
-# only scales and biases (README, "Real recordings"). The gyroscope gain is
+# only scales and biases (docs/results.md, "Real recordings"). The gyroscope gain is
 # not free: every turn is about the vertical, which the accelerometer cannot
 # see, so nothing in this session determines G.
 

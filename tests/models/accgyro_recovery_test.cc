@@ -23,7 +23,8 @@ TEST(AccGyroRecovery, NoiseFreeLogIsRecoveredExactlyFromIdentity) {
   Eigen::VectorXd x = p.setup.layout.FreeValues();  // D = I, b_a = 0
   const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
   ASSERT_EQ(x.head(9), Eigen::Map<const Eigen::VectorXd>(identity.data(), 9));
-  // The README's claim: converged from the identity in fewer than 15
+  // docs/results.md's claim ("Accuracy on simulated logs"): converged from
+  // the identity in fewer than 15
   // iterations (the default budget is larger, so the bound can fail).
   const Summary s = GaussNewtonOptimizer().Minimize(*objective, &x);
   ASSERT_EQ(s.termination, TerminationType::kConverged) << s.BriefReport();

@@ -350,7 +350,7 @@ int Runs() {
   return env ? std::max(1, std::atoi(env)) : 8;
 }
 
-// The robustness experiment (README "Robust estimation"): hand-held logs
+// The robustness experiment (docs/model.md, "Robust estimation"): hand-held logs
 // with a lever arm of 0.05-0.15 m and 1-5 % outliers. The robust variant
 // (Student-t weights with the calibrated motion inflation) keeps its RMSE of
 // D and b_a within 2x of its own clean-data RMSE in every condition; the plain
@@ -372,8 +372,8 @@ TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
     const char* name;
     AccGyroConfig config;
   };
-  // The asserted pair first; with PEMCAL_ROBUST_MC_RUNS set (the README's
-  // table) the other two variants are run as well.
+  // The asserted pair first; with PEMCAL_ROBUST_MC_RUNS set (the table of
+  // docs/model.md, "Robust estimation") the other two variants are run as well.
   std::vector<Variant> variants = {{"gaussian", Gaussian()},
                                    {"student_t + motion inflation", Robust(RobustLoss::kStudentT)}};
   if (std::getenv("PEMCAL_ROBUST_MC_RUNS")) {

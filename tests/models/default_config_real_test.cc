@@ -2,8 +2,8 @@
 // every bundled real log, with only the data path, the units and gravity
 // taken from the log's own config in configs/real/: the spread of the
 // calibrated norm at rest against a static fit to the same rests, the model
-// chosen and the misfit gate. Prints the README's "Default configuration on
-// the real logs" table.
+// chosen and the misfit gate. Prints the table of docs/results.md, "The
+// default config on the bundled real logs".
 //
 // The static fit is the multi-position calibration: D upper triangular and
 // b_a minimising the RMS over the rests of |D^-1 (rest mean - b_a)| - g, the
@@ -14,7 +14,7 @@
 // (imucal's from before its knocks left the rests, 1.28x).
 // (The target of 1.05x is not reached on the MPU-9150 and imucal logs; their
 // published or peer calibrations are 1.3-1.4x the static fit as well, see
-// the README's "Real recordings" table. Where rest means scatter by noise
+// the "Real recordings" table of docs/results.md. Where rest means scatter by noise
 // alone, even the truth is expected at sqrt(n / (n - 9)) times the static
 // fit: 1.26x, 1.14x and 1.58x for these 24, 40 and 15 rests. Printed too:
 // the noise of each rest mean's calibrated norm, from its own samples; on

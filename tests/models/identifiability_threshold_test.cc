@@ -3,7 +3,7 @@
 // the documented weak recordings and on good ones: every weak case must
 // fall at least a factor 10 below it and every good one at least a factor 10
 // above, so that the verdict does not hinge on the exact value. The table
-// printed here is the README's ("Is the recording good enough?").
+// printed here is docs/model.md's ("Is the recording good enough?").
 //
 // Weak: one 360 deg turn about body x only, or about z only (from level:
 // gravity stays on z), simulated with MEMS-like noise; imucal's session with

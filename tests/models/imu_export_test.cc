@@ -50,7 +50,7 @@ struct Case {
 };
 
 // The two shapes of result `calibrate` writes: G free (D upper triangular,
-// the frame gauge, README "The model") and G fixed (D full, no G key).
+// the frame gauge, docs/model.md, "The frame gauge") and G fixed (D full, no G key).
 Case WithGFree() {
   Case c;
   c.D << 1.03, 0.012, -0.021, 0.0, 0.97, 0.033, 0.0, 0.0, 1.011;

@@ -172,8 +172,8 @@ double TiltTransferError(const Sequence& log, const Calibration& c) {
 // twice the noise left in a rest mean. With `check_gyro`, the calibrated
 // gyroscope carries the tilt between rests at least twice as well as
 // without its gain (G = I, the bias corrected) and better than the peer's
-// calibration. Prints the numbers the README's "Real recordings" section
-// quotes.
+// calibration. Prints the numbers the "Real recordings" section of
+// docs/results.md quotes.
 void ExpectPhysicallyCalibrated(const CalibrationOutcome& out,
                                 const Calibration& peer,
                                 double g,
