@@ -76,10 +76,16 @@ py::dict LogToPython(const Sequence& s) {
   return out;
 }
 
+// config_text: the config itself (a dict's JSON), config_path then only its
+// name in messages; without require_output_path, output.path may be left out
+// and the result is only returned.
 py::dict PyCalibrate(const std::string& config_path, std::optional<std::string> data_path,
-                   std::optional<std::string> output_path, std::optional<int> threads) {
+                     std::optional<std::string> output_path, std::optional<int> threads,
+                     std::optional<std::string> config_text, bool require_output_path) {
   CalibrateRequest request;
   request.config_path = config_path;
+  request.config_text = std::move(config_text);
+  request.require_output_path = require_output_path;
   request.data_path = std::move(data_path);
   request.output_path = std::move(output_path);
   request.threads = threads;
@@ -130,7 +136,8 @@ PYBIND11_MODULE(_pemcal, m) {
   m.doc() = "compiled part of pemcal (see pemcal.__init__)";
   py::register_exception<pemcal::Error>(m, "Error", PyExc_ValueError);
   m.def("calibrate", &pemcal::PyCalibrate, py::arg("config_path"), py::arg("data_path") = py::none(),
-        py::arg("output_path") = py::none(), py::arg("threads") = py::none());
+        py::arg("output_path") = py::none(), py::arg("threads") = py::none(),
+        py::arg("config_text") = py::none(), py::arg("require_output_path") = true);
   m.def("apply", &pemcal::PyApply, py::arg("result_path"), py::arg("data_path"));
   m.def("simulate", &pemcal::PySimulate, py::arg("config_path"), py::arg("log_path"),
         py::arg("truth_path"), py::arg("seed") = py::none());

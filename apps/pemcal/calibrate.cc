@@ -182,7 +182,9 @@ void WarmStart(const ModelChoice& model, const OptimizerChoice& opt, const Seque
 }
 
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log) {
-  const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
+  const ConfigNode cfg = request.config_text
+                             ? ConfigNode::LoadString(*request.config_text, request.config_path)
+                             : ConfigNode::LoadFile(request.config_path);
   const ConfigNode data = cfg.Section("data");
   const LoadOptions load = ParseDataOptions(data);
   const std::string data_path = ParseDataPath(data, request.config_path, request.data_path);
@@ -198,7 +200,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   output.Accept("path");  // also when --output overrides it
   std::string output_path = request.output_path.value_or("");
   if (!request.output_path) {
-    if (!output.Has("path")) {
+    if (!output.Has("path") && request.require_output_path) {
       output.AddError("path", "missing; give the result file here or with --output FILE");
     }
     output_path = ResolveConfigPath(request.config_path, output.GetString("path", ""));
@@ -233,27 +235,31 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
 
   // The outputs, before any work: writable, and none of them an input. The
   // folders are created only when the results are written.
-  CheckWritable(output_path);
-  CheckNotAnInput(output_path, "the result", {data_path, request.config_path});
+  // A config given as text is no file an output could overwrite.
+  const std::string config_file = request.config_text ? std::string() : request.config_path;
+  if (!output_path.empty()) {  // empty: the result is only returned
+    CheckWritable(output_path);
+    CheckNotAnInput(output_path, "the result", {data_path, config_file});
+  }
   if (!calibrated_csv.empty()) {
     CheckWritable(calibrated_csv);
     CheckNotAnInput(calibrated_csv, "the calibrated log",
-                    {data_path, request.config_path, output_path});
+                    {data_path, config_file, output_path});
   }
   if (!orientation_csv.empty()) {
     CheckWritable(orientation_csv);
     CheckNotAnInput(orientation_csv, "the orientation",
-                    {data_path, request.config_path, output_path, calibrated_csv});
+                    {data_path, config_file, output_path, calibrated_csv});
   }
   if (!smoothed_csv.empty()) {
     CheckWritable(smoothed_csv);
     CheckNotAnInput(smoothed_csv, "the smoothed orientation",
-                    {data_path, request.config_path, output_path, calibrated_csv, orientation_csv});
+                    {data_path, config_file, output_path, calibrated_csv, orientation_csv});
   }
   if (!report_path.empty()) {
     CheckWritable(report_path);
     CheckNotAnInput(report_path, "the report",
-                    {data_path, request.config_path, output_path, calibrated_csv});
+                    {data_path, config_file, output_path, calibrated_csv});
   }
 
   CalibrationOutcome out;
@@ -528,7 +534,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
       result.Emit("pemcal calibration result (schema version 1)." +
                   (calibrated.empty() ? std::string() : " Calibrated " + calibrated + "."));
   // Every output is made before any is written.
-  const ConfigNode written = ConfigNode::LoadString(out.result_yaml, output_path);
+  const ConfigNode written =
+      ConfigNode::LoadString(out.result_yaml, output_path.empty() ? "result" : output_path);
   const std::string report_html =
       report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics.front(), *out.log);
   const auto attitude_text = [&](const std::string& path, AttitudeEstimate estimate,
@@ -550,8 +557,10 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   if (!orientation_csv.empty()) WriteFileAtomically(orientation_csv, orientation_text);
   if (!smoothed_csv.empty()) WriteFileAtomically(smoothed_csv, smoothed_text);
-  WriteFileAtomically(output_path, out.result_yaml);
-  if (log) *log << "result written to " << output_path << "\n";
+  if (!output_path.empty()) {
+    WriteFileAtomically(output_path, out.result_yaml);
+    if (log) *log << "result written to " << output_path << "\n";
+  }
   if (!report_path.empty()) {
     WriteFileAtomically(report_path, report_html);
     if (log) *log << "report written to " << report_path << "\n";

@@ -40,6 +40,13 @@ struct CalibrateRequest {
   std::optional<int> threads;              ///< overrides optimizer.threads
   /// Overrides output.report (the HTML report); empty: no report.
   std::optional<std::string> report_path;
+  /// The configuration's YAML (or JSON) text instead of a file: config_path
+  /// then only names it in messages ("config"), and its relative paths are
+  /// relative to the working folder.
+  std::optional<std::string> config_text;
+  /// false: output.path may be left out, and the result is then only
+  /// returned (CalibrationOutcome::result_yaml), not written.
+  bool require_output_path = true;
 };
 
 struct CalibrationOutcome {
@@ -57,9 +64,10 @@ struct CalibrationOutcome {
   double selection_level = 0.0;
 };
 
-/// Runs a calibration; writes the result YAML (and calibrated CSV if
-/// configured) when the estimate is usable (converged, or stopped early at a
-/// valid point: the result then says so). The iteration log goes to `log`.
+/// Runs a calibration; writes the result YAML (unless it has no path and
+/// none is required) and the other configured outputs when the estimate is
+/// usable (converged, or stopped early at a valid point: the result then
+/// says so). The iteration log goes to `log`.
 /// No usable estimate: throws Error with kExitNumericalFailure.
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log);
 

@@ -16,6 +16,7 @@ installed; put build/python on PYTHONPATH.
 
 import json
 import os
+import re
 import tempfile
 
 import numpy as np
@@ -39,18 +40,56 @@ def _json_default(value):
     raise TypeError(f"{type(value).__name__} cannot be written to a config")
 
 
-def _write_dict(mapping, folder, name, absolute_paths):
-    """A dict as a YAML file (JSON is YAML) in `folder`; returns its path."""
+def _dict_text(mapping, absolute_paths):
+    """A dict as YAML text (JSON is YAML), its relative paths made absolute."""
     if absolute_paths:
         mapping = json.loads(json.dumps(mapping, default=_json_default))
         for section, key in _PATH_KEYS:
             values = mapping.get(section)
             if isinstance(values, dict) and isinstance(values.get(key), str):
                 values[key] = os.path.abspath(values[key])  # unchanged when absolute
+    return json.dumps(mapping, default=_json_default)
+
+
+def _write_dict(mapping, folder, name, absolute_paths):
+    """A dict as a YAML file in `folder`; returns its path."""
     path = os.path.join(folder, name)
     with open(path, "w", encoding="utf-8") as f:
-        json.dump(mapping, f, default=_json_default)
+        f.write(_dict_text(mapping, absolute_paths))
     return path
+
+
+# How the program names a place in a dict config given as text named
+# "config": "config[:LINE:COLUMN][: [unknown ]key 'a.b[0].c']". The line and
+# column are those of the JSON text, which the caller never saw.
+_CONFIG_KEY = re.compile(r"(?m)(?:^|(?<=\s))config(?::\d+:\d+)?: (unknown |duplicated )?key '([^']*)'")
+_CONFIG_MARK = re.compile(r"(?m)(?:^|(?<=\s))config:\d+:\d+")
+
+
+def _subscripts(key):
+    """'a.b[0].c' -> "['a']['b'][0]['c']"."""
+    out = ""
+    for part in key.split("."):
+        name, _, rest = part.partition("[")
+        out += f"[{name!r}]" + ("[" + rest if rest else "")
+    return out
+
+
+def _dict_message(message, log_path=None):
+    """The program's message with places in the dict config named by their
+    keys (config['data']['units']['time']) and the temporary CSV of an array
+    log named as the arrays' row (log[i])."""
+    def where(m):
+        kind, key = m.group(1), m.group(2)
+        return "config" + _subscripts(key) + (f": {kind}key" if kind else "")
+    message = _CONFIG_MARK.sub("config", _CONFIG_KEY.sub(where, message))
+    if log_path:
+        # Line 1 of the CSV is its header: line n holds row n - 2.
+        message = re.sub(re.escape(log_path) + r":(\d+)(?::\d+)?",
+                         lambda m: "log" if int(m.group(1)) < 2 else f"log[{int(m.group(1)) - 2}]",
+                         message)
+        message = message.replace(log_path, "log")
+    return message.replace("or with --data FILE", "or with calibrate(..., log=...)")
 
 
 def _write_log(log, folder):
@@ -83,21 +122,32 @@ def calibrate(config, log=None, threads=None, verbose=False):
     threads: overrides optimizer.threads (default: one per core).
     verbose: print the iteration log (the program's stderr) to stderr.
 
-    The config's outputs (output.path, output.calibrated_csv) are written as
-    the program writes them. The result's `status` says whether the fit
-    converged; a fit with no usable estimate raises Error.
+    The config's outputs (output.path, output.calibrated_csv, ...) are
+    written as the program writes them; a dict config may leave out
+    output.path, and then no file is written at all. Errors in a dict config
+    name the key: config['data']['units']['time']: .... The result's
+    `status` says whether the fit converged; a fit with no usable estimate
+    raises Error.
     """
+    config_text = None
+    if isinstance(config, dict):
+        config_text = _dict_text(config, absolute_paths=True)
+        config_path = "config"  # names the dict in messages
+    else:
+        config_path = os.fspath(config)
+    data_path = None
     with tempfile.TemporaryDirectory(prefix="pemcal_") as folder:
-        if isinstance(config, dict):
-            config_path = _write_dict(config, folder, "config.yaml", absolute_paths=True)
-        else:
-            config_path = os.fspath(config)
-        data_path = None
         if isinstance(log, dict):
             data_path = _write_log(log, folder)
         elif log is not None:
             data_path = os.fspath(log)
-        out = _pemcal.calibrate(config_path, data_path, None, threads)
+        try:
+            out = _pemcal.calibrate(config_path, data_path, None, threads, config_text=config_text,
+                                    require_output_path=config_text is None)
+        except Error as e:
+            if config_text is None and not isinstance(log, dict):
+                raise
+            raise Error(_dict_message(str(e), data_path if isinstance(log, dict) else None)) from None
     if verbose:
         import sys
         sys.stderr.write(out["log"])

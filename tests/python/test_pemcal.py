@@ -2,9 +2,11 @@
 calibrated to within a few standard errors of its truth, from a file config
 and from a dict config with the log as arrays (the same estimate both ways),
 apply() is D^-1 (y - b), and bad input raises pemcal.Error with the key or
-file named, as the program's messages do."""
+file named, as the program's messages do (for a dict config: its keys, not
+a temporary file). A dict config without output.path writes no file."""
 
 import os
+import tempfile
 
 import numpy as np
 import pytest
@@ -91,3 +93,53 @@ def test_errors_raise_pemcal_error_with_the_program_message(tmp_path):
     with pytest.raises(pemcal.Error, match="'gyro'"):
         pemcal.apply({"pemcal_result": 1}, {"t": [0.0], "acc": [[0, 0, 9.8]]})
     assert issubclass(pemcal.Error, ValueError)
+
+
+def test_dict_config_without_output_path_returns_the_result_and_writes_no_file(
+        simulated, tmp_path, monkeypatch):
+    log, _ = simulated
+    work, temp = tmp_path / "work", tmp_path / "temp"
+    work.mkdir()
+    temp.mkdir()
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("TMPDIR", str(temp))
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))  # the folder Python's tempfile uses
+    config = {k: v for k, v in SIM_CONFIG.items() if k != "data"}  # no output, no data.path
+    result = pemcal.calibrate(config, log=log, threads=1)
+    assert result["status"] == "converged"
+    assert result["samples"] == 1600
+    assert np.array(result["parameters"]["accelerometer"]["gain_misalignment"]).shape == (3, 3)
+    assert os.listdir(work) == []
+    assert os.listdir(temp) == []
+    # The other outputs of a dict config are written as the program writes them.
+    config["output"] = {"calibrated_csv": "cal.csv"}  # relative: to the working folder
+    pemcal.calibrate(config, log=log, threads=1)
+    assert os.listdir(work) == ["cal.csv"]
+    assert pemcal.load_log(str(work / "cal.csv"))["t"].shape == (1600,)
+    assert os.listdir(temp) == []
+
+
+def test_dict_config_errors_name_the_key_not_a_temporary_file(simulated):
+    log, _ = simulated
+    temp = tempfile.gettempdir()
+    bad = dict(SIM_CONFIG, data={"units": {"time": "minutes"}})
+    with pytest.raises(pemcal.Error) as e:
+        pemcal.calibrate(bad, log=log)
+    message = str(e.value)
+    assert "config['data']['units']['time']: " in message
+    assert "minutes" in message
+    assert temp not in message and "pemcal_" not in message and "--output" not in message
+    typo = dict(SIM_CONFIG, model={"name": "accgyro", "gravty": 9.81})
+    with pytest.raises(pemcal.Error, match=r"config\['model'\]\['gravty'\]: unknown key"):
+        pemcal.calibrate(typo, log=log)
+    no_log = {k: v for k, v in SIM_CONFIG.items() if k != "data"}
+    with pytest.raises(pemcal.Error, match=r"config\['data'\]\['path'\]: missing") as e:
+        pemcal.calibrate(no_log)
+    assert "--data" not in str(e.value)
+    # A bad log of arrays is named as the arrays' row, not the CSV they pass through.
+    backwards = dict(log, t=log["t"].copy())
+    backwards["t"][10] = backwards["t"][5]
+    with pytest.raises(pemcal.Error) as e:
+        pemcal.calibrate(dict(SIM_CONFIG), log=backwards)
+    assert temp not in str(e.value) and "log.csv" not in str(e.value), str(e.value)
+    assert "log[10]" in str(e.value), str(e.value)
