@@ -154,9 +154,15 @@ std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& 
 
 struct ExportRequest {
   std::string result_path, format, output_path;
+  /// The ROS topic the file names (kalibr, openvins; default /imu0); a
+  /// format without a topic refuses it.
+  std::optional<std::string> rostopic;
 };
-/// Writes the result in another tool's format (ModelPlugin::Export).
-void ExportCommand(const ExportRequest& request);
+/// Writes the result in another tool's format (ModelPlugin::Export). When a
+/// written file lacks a key the format's reader requires
+/// (models/imu/imu_export.h, FormatRequirements), a warning naming the keys,
+/// the reader and what to do goes to `log`; the file is written all the same.
+void ExportCommand(const ExportRequest& request, std::ostream* log = nullptr);
 /// "  name (model): description" per format of every model, for `pemcal list`.
 std::string ExportFormatsText();
 

@@ -31,9 +31,17 @@ int main(int argc, char** argv) {
       "calibrate", "Estimate a model's parameters from a log; writes the result YAML");
   calibrate->add_option("config", cal.config_path, "experiment YAML")->required();
   calibrate->add_option("--data", cal_data, "log file (overrides data.path)");
-  calibrate->add_option("--output", cal_output, "result YAML (overrides output.path)");
+  calibrate->add_option("--output", cal_output,
+                        "result YAML (overrides output.path; moves no other output)");
   std::string cal_report;
   calibrate->add_option("--report", cal_report, "HTML report to write (overrides output.report)");
+  calibrate->footer(
+      "Where each output goes (config paths relative to the config's folder):\n"
+      "  result YAML           --output, else output.path (required)\n"
+      "  calibrated log CSV    output.calibrated_csv (not moved by --output)\n"
+      "  filtered attitude     output.orientation_csv (not moved by --output)\n"
+      "  smoothed attitude     output.smoothed_orientation_csv (not moved by --output)\n"
+      "  HTML report           --report, else output.report (not moved by --output)\n");
   int cal_threads = 0;
   CLI::Option* cal_threads_opt = calibrate->add_option(
       "--threads", cal_threads,
@@ -77,6 +85,9 @@ int main(int argc, char** argv) {
       ->required();
   export_cmd->add_option("--format", exp.format, "kalibr | openvins | imu_tk | imucal")->required();
   export_cmd->add_option("--output", exp.output_path, "file to write")->required();
+  std::string exp_topic;
+  CLI::Option* exp_topic_opt = export_cmd->add_option(
+      "--rostopic", exp_topic, "ROS topic the file names (kalibr, openvins; default /imu0)");
 
   ReportRequest rep;
   std::string rep_data, rep_config;
@@ -136,7 +147,8 @@ int main(int argc, char** argv) {
       if (!rep_config.empty()) rep.config_path = rep_config;
       ReportCommand(rep, &std::cerr);
     } else if (export_cmd->parsed()) {
-      ExportCommand(exp);
+      if (exp_topic_opt->count() > 0) exp.rostopic = exp_topic;
+      ExportCommand(exp, &std::cerr);
     } else if (compare->parsed()) {
       if (!cmp_data.empty()) cmp.data_path = cmp_data;
       if (!cmp_prefix.empty()) cmp.output_prefix = cmp_prefix;

@@ -1,5 +1,6 @@
 #include "models/imu/imu_export.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -72,7 +73,7 @@ std::string Kalibr(const ImuCalibration& c) {
   out += "# The bias random walks are not estimated by pemcal; add accelerometer_random_walk\n";
   out += "# (m/s^3/sqrt(Hz)) and gyroscope_random_walk (rad/s^2/sqrt(Hz)) from an\n";
   out += "# Allan-variance analysis of a long rest before using this file.\n";
-  out += "rostopic: /imu0\n";
+  out += std::string("rostopic: ") + kDefaultRosTopic + "\n";
   out += "update_rate: " + Num(c.sample_rate_hz) + "  # Hz\n";
   out += "accelerometer_noise_density: " + Num(NoiseDensity(c.Sigma_a, c.sample_rate_hz)) +
          "  # m/s^2/sqrt(Hz)\n";
@@ -101,7 +102,7 @@ std::string OpenVins(const ImuCalibration& c) {
   out += "  accelerometer_noise_density: " + Num(NoiseDensity(c.Sigma_a, c.sample_rate_hz)) + "\n";
   out += "  gyroscope_noise_density: " + Num(NoiseDensity(c.Sigma_g, c.sample_rate_hz)) + "\n";
   out += "  model: \"rpng\"\n";
-  out += "  rostopic: /imu0\n";
+  out += std::string("  rostopic: ") + kDefaultRosTopic + "\n";
   out += "  time_offset: 0.0\n";
   out += "  update_rate: " + Num(c.sample_rate_hz) + "\n";
   out += "  Tw:\n" + BlockRows(U_g.inverse(), "    ");
@@ -230,6 +231,108 @@ std::vector<std::pair<std::string, std::string>> ImuExportFormats() {
           {"openvins", "OpenVINS kalibr_imu_chain.yaml, intrinsics model rpng"},
           {"imu_tk", "imu_tk CalibratedTriad files OUTPUT_acc.calib and OUTPUT_gyro.calib"},
           {"imucal", "imucal Ferraris calibration JSON (format 2.0.0)"}};
+}
+
+namespace {
+
+// Where the first line whose first token (after blanks) starts with
+// `prefix` begins; npos if none does.
+std::size_t LineStarting(const std::string& text, const std::string& prefix) {
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::size_t first = text.find_first_not_of(" \t", start);
+    if (first < end && text.compare(first, prefix.size(), prefix) == 0) return first;
+    start = end + 1;
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
+// What each reader requires, from its code:
+//   kalibr    Kalibr, aslam_offline_calibration/kalibr/python/kalibr_common/
+//             ConfigReader.py, class ImuParameters: getRosTopic, getUpdateRate,
+//             getAccelerometerStatistics and getGyroStatistics read
+//             self.data[key] for these six keys (a missing one raises "Field
+//             ... missing in file"; a random walk must be > 0).
+//   openvins  OpenVINS, ov_msckf/src/core/VioManagerOptions.h,
+//             print_and_load_noise: parse_external("relative_config_imu",
+//             "imu0", key) for the four noise keys; a key not found fails the
+//             parse of the configuration.
+//   imucal    imucal, imucal/calibration_info.py, CalibrationInfo.from_json_file:
+//             pops "_format_version" (absent: format 1.0, refused) and
+//             "cal_type", then indexes FerrarisCalibrationInfo._cal_paras
+//             (K_a, R_a, b_a, K_g, R_g, K_ga, b_g).
+//   imu_tk    positional numbers, no keys.
+const std::vector<FormatRequirements>& ImuFormatRequirements() {
+  static const std::vector<FormatRequirements> table = [] {
+    const std::string random_walk =
+        "the bias random walks are not estimated by pemcal: measure them from a long rest (an "
+        "Allan-variance analysis of an hour or more at rest) or take them from the sensor's "
+        "datasheet, and add them to the file";
+    const RequiredKey acc_rw{"accelerometer_random_walk", "m/s^3/sqrt(Hz)", random_walk};
+    const RequiredKey gyro_rw{"gyroscope_random_walk", "rad/s^2/sqrt(Hz)", random_walk};
+    const RequiredKey acc_nd{"accelerometer_noise_density", "m/s^2/sqrt(Hz)", ""};
+    const RequiredKey gyro_nd{"gyroscope_noise_density", "rad/s/sqrt(Hz)", ""};
+    auto key = [](const char* name) { return RequiredKey{name, "", ""}; };
+    return std::vector<FormatRequirements>{
+        {"kalibr", "Kalibr's IMU configuration reader (kalibr_common ImuParameters)",
+         {acc_nd, acc_rw, gyro_nd, gyro_rw, key("update_rate"), key("rostopic")}, true},
+        {"openvins", "OpenVINS (imu0 of its IMU configuration, print_and_load_noise)",
+         {acc_nd, acc_rw, gyro_nd, gyro_rw}, true},
+        {"imucal", "imucal's CalibrationInfo.from_json_file",
+         {key("_format_version"), key("cal_type"), key("K_a"), key("R_a"), key("b_a"), key("K_g"),
+          key("R_g"), key("K_ga"), key("b_g")},
+         false}};
+  }();
+  return table;
+}
+
+const FormatRequirements* FindFormatRequirements(const std::string& format) {
+  for (const FormatRequirements& r : ImuFormatRequirements()) {
+    if (r.format == format) return &r;
+  }
+  return nullptr;
+}
+
+std::vector<RequiredKey> RequiredKeysMissing(const std::string& text,
+                                             const std::vector<RequiredKey>& keys) {
+  std::vector<RequiredKey> missing;
+  for (const RequiredKey& k : keys) {
+    if (LineStarting(text, k.name + ":") == std::string::npos &&
+        LineStarting(text, "\"" + k.name + "\":") == std::string::npos) {
+      missing.push_back(k);
+    }
+  }
+  return missing;
+}
+
+std::string RosTopicProblem(const std::string& topic) {
+  if (topic.empty()) return "is empty";
+  const auto letter = [](char ch) {
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z');
+  };
+  if (!letter(topic[0]) && topic[0] != '/' && topic[0] != '~') {
+    return "starts with '" + topic.substr(0, 1) + "'; a ROS name starts with a letter, '/' or '~'";
+  }
+  for (const char ch : topic.substr(1)) {
+    if (!letter(ch) && !(ch >= '0' && ch <= '9') && ch != '_' && ch != '/') {
+      return "holds '" + std::string(1, ch) +
+             "'; a ROS name holds only letters, digits, '_' and '/'";
+    }
+  }
+  if (topic.find("//") != std::string::npos) return "holds '//'; a ROS name has no empty part";
+  if (topic.size() > 1 && topic.back() == '/') return "ends with '/'; a ROS name does not";
+  return "";
+}
+
+std::string WithRosTopic(const std::string& text, const std::string& topic) {
+  const std::size_t first = LineStarting(text, "rostopic:");
+  if (first == std::string::npos) throw Error("the exported file has no rostopic key to set");
+  const std::size_t end = std::min(text.find('\n', first), text.size());
+  return text.substr(0, first) + "rostopic: " + topic + text.substr(end);
 }
 
 std::vector<std::pair<std::string, std::string>> ExportImu(const ImuCalibration& c,

@@ -66,6 +66,40 @@ std::vector<std::pair<std::string, std::string>> ImuExportFormats();
 std::vector<std::pair<std::string, std::string>> ExportImu(const ImuCalibration& c,
                                                            const std::string& format);
 
+/// The keys the reader of a format requires in its file, as that reader
+/// reads them (the sources are named in imu_export.cc). `pemcal export`
+/// checks the written text for each (RequiredKeysMissing) and warns of the
+/// missing ones; a key pemcal learns to write leaves the warning by itself.
+struct RequiredKey {
+  std::string name;
+  std::string unit;  ///< empty: none said
+  /// What to do when the file lacks it; empty: pemcal writes it.
+  std::string how;
+};
+struct FormatRequirements {
+  std::string format;
+  std::string consumer;  ///< the reader, as the warning names it
+  std::vector<RequiredKey> keys;
+  bool has_rostopic = false;  ///< the file names its ROS topic (`rostopic:`)
+};
+/// Every format above that has required keys or a topic.
+const std::vector<FormatRequirements>& ImuFormatRequirements();
+/// The entry of `format`; nullptr when it has none (imu_tk: no keys).
+const FormatRequirements* FindFormatRequirements(const std::string& format);
+/// The keys no line of `text` sets: a key is set by a line whose first token
+/// is `name:` or `"name":` (a comment mentioning it does not count).
+std::vector<RequiredKey> RequiredKeysMissing(const std::string& text,
+                                             const std::vector<RequiredKey>& keys);
+
+/// The topic the kalibr and openvins files name unless told otherwise.
+inline constexpr const char* kDefaultRosTopic = "/imu0";
+/// Empty if `topic` is a ROS graph name (a letter, '/' or '~' first; then
+/// letters, digits, '_' and '/'), else what is wrong with it.
+std::string RosTopicProblem(const std::string& topic);
+/// `text` with the value of its `rostopic:` line replaced by `topic` (the
+/// line's indentation kept); throws Error if the text has no such line.
+std::string WithRosTopic(const std::string& text, const std::string& topic);
+
 /// M = Q U with Q a rotation and U upper triangular with a positive
 /// diagonal (det M > 0). Exposed for the tests.
 void RotationTimesUpper(const Eigen::Matrix3d& M, Eigen::Matrix3d* Q, Eigen::Matrix3d* U);
