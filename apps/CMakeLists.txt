@@ -5,6 +5,9 @@ add_library(pemcal_app
   pemcal/apply.cc
   pemcal/export.cc
   pemcal/report.cc
+  pemcal/report_headline.cc
+  pemcal/result_nodes.cc
+  pemcal/result_summary.cc
   pemcal/data_options.cc
   pemcal/result_yaml.cc
 )

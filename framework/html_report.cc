@@ -55,6 +55,12 @@ void HtmlReport::Table(const std::string& id, const std::vector<std::string>& he
   body_ += "</table>\n";
 }
 
+void HtmlReport::OpenBox(const std::string& id, const std::string& css_class) {
+  body_ += "<div class=\"" + EscapeXml(css_class) + "\"" + IdAttribute(id) + ">\n";
+}
+
+void HtmlReport::CloseBox() { body_ += "</div>\n"; }
+
 void HtmlReport::FigureOpen(const std::string& id, const std::string& title,
                             const std::string& caption) {
   body_ += "<figure class=\"figure\"" + IdAttribute(id) + ">\n<figcaption><b>" + EscapeXml(title) +
@@ -91,6 +97,9 @@ std::string HtmlReport::Html() const {
          "figure{margin:14px 0}figcaption{font-size:13px;margin-bottom:6px}\n"
          ".panels{display:flex;flex-wrap:wrap;gap:6px}\n"
          ".warn{color:#a33;font-weight:bold}.note{color:#555;font-size:13px}\n"
+         ".box,.headline{border:1px solid #bbb;background:#fafafa;padding:4px 14px;"
+         "margin:14px 0}.headline{border:2px solid #5a8;background:#f5fbf7}\n"
+         ".headline.attention{border-color:#c66;background:#fdf6f6}\n"
          "@media print{figure{break-inside:avoid}}\n"
          "</style>\n</head>\n<body>\n<h1>" +
          EscapeXml(title_) + "</h1>\n" + body_ + "</body>\n</html>\n";

@@ -26,6 +26,10 @@ class HtmlReport {
   /// line inside the cell).
   void Table(const std::string& id, const std::vector<std::string>& header,
              const std::vector<std::vector<std::string>>& rows);
+  /// A framed box around what follows up to CloseBox() (e.g. the
+  /// headline); boxes do not nest.
+  void OpenBox(const std::string& id, const std::string& css_class = "box");
+  void CloseBox();
   /// A figure: its panels side by side, each panel_width x panel_height px.
   void Figure(const ReportFigure& figure, int panel_width, int panel_height);
   /// A figure whose drawing is already SVG (e.g. RenderCorrelationSvg).

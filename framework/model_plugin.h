@@ -94,6 +94,10 @@ class CalibrationProblem {
   /// Extra top-level result fields (e.g. the stationary segment), as YAML text
   /// lines at indentation 0.
   virtual std::vector<NamedValue> Extras() const { return {}; }
+  /// Checks of the calibration at theta (full vector) that the filter's
+  /// innovations do not give, in the result's `diagnostics:` section (names
+  /// below it, e.g. the IMU models' "rest_norm.rms_raw"); none by default.
+  virtual std::vector<NamedValue> FitChecks(const Eigen::VectorXd& /*theta*/) const { return {}; }
   /// One paragraph for stderr on what the model found before estimation.
   virtual std::string Preamble() const { return ""; }
   /// What motion or recording would determine a weak direction that involves

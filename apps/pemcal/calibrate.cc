@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/result_summary.h"
 #include "apps/pemcal/result_yaml.h"
 #include "framework/atomic_file.h"
 #include "framework/autodiff_objective.h"
@@ -464,6 +465,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     result.Set("diagnostics.model_fit.reason", fit.reason);
     result.Set("diagnostics.model_fit.to_try", out.problem->MisfitAdvice());
   }
+  // The model's own checks of the calibration (the IMU models' rest norms).
+  result.SetAll("diagnostics", out.problem->FitChecks(out.theta));
   result.Set("diagnostics.gradient_max_norm", out.summary.gradient_max_norm);
   result.Set("diagnostics.optimizer_time_s", out.summary.wall_time_s);
   // The cost V at the start and after every iteration of each minimisation,
@@ -565,6 +568,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     WriteFileAtomically(report_path, report_html);
     if (log) *log << "report written to " << report_path << "\n";
   }
+  // What was calibrated and what to run next, from the result as written.
+  if (log) *log << SummaryText(SummarizeResult(written, output_path, report_path));
   return out;
 }
 

@@ -1,13 +1,19 @@
 // `pemcal report RESULT.yaml --output REPORT.html` and `calibrate --report`:
 // one self-contained HTML page with what a reviewer of a calibration looks
 // at (README, "The report"):
-//   - the summary (status, verdicts, filter consistency) and, with
-//     model.free: auto, the table of candidate blocks;
+//   - the headline box (report_sections.h): the calibrated blocks with
+//     standard errors and units, the verdicts in words, the rest norms;
+//   - the summary (status, verdicts, filter consistency) with why the
+//     model-fit verdict is what it is and, with model.free: auto, the table
+//     of candidate blocks;
 //   - the model's own figures (accgyro: samples against the sphere of
-//     radius g in three projections, the norm over time with the rests);
+//     radius g in three projections, the norm over time with the rests, the
+//     same near g);
 //   - NIS over time with its chi-square band, the cost per iteration;
-//   - the parameters with their standard errors, the correlations of the
-//     free parameters, the identifiability eigenvalues and weak directions.
+//   - the parameters with their units and standard errors (and when those
+//     can be trusted), the correlations of the free parameters, the
+//     identifiability eigenvalues and weak directions;
+//   - what to do next: the commands, and what to change when a verdict is not ok.
 // Figures are SVG written here (framework/svg_plot.h), not a plotting
 // library: no run-time dependency, the same output from the command line,
 // the installed package and the Python module, and a file whose size is
@@ -26,6 +32,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/report_sections.h"
+#include "apps/pemcal/result_nodes.h"
 #include "framework/atomic_file.h"
 #include "framework/error.h"
 #include "framework/html_report.h"
@@ -36,93 +44,14 @@
 namespace pemcal {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string Fmt(double v, int precision = 6) {
-  if (std::isnan(v)) return "nan";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-  return buf;
-}
-
-// Every number of a scalar, a list or a list of lists, row by row.
-std::vector<double> Numbers(const YAML::Node& node, const std::string& where) {
-  std::vector<double> out;
-  try {
-    if (node.IsScalar()) {
-      out.push_back(node.as<double>());
-    } else if (node.IsSequence()) {
-      for (const auto& item : node) {
-        const std::vector<double> inner = Numbers(item, where);
-        out.insert(out.end(), inner.begin(), inner.end());
-      }
-    }
-  } catch (const YAML::Exception&) {
-    throw Error(where + ": expected numbers");
-  }
-  return out;
-}
-
-// A value as text: "1.0036", "[0.1, 0.097, 0.34]", or a matrix one row per line.
-std::string ValueText(const YAML::Node& node) {
-  if (node.IsScalar()) {
-    try {
-      return Fmt(node.as<double>());
-    } catch (const YAML::Exception&) {
-      return node.Scalar();
-    }
-  }
-  if (!node.IsSequence()) return "";
-  std::string out;
-  const bool matrix = node.size() > 0 && node[0].IsSequence();
-  std::size_t i = 0;
-  for (const auto& item : node) {
-    if (matrix) {
-      out += (i++ ? "\n" : "") + ValueText(item);
-    } else {
-      out += (i++ ? ", " : "[") + ValueText(item);
-    }
-  }
-  return matrix ? out : out + (node.size() ? "]" : "[]");
-}
-
-// The node at a dotted path below `node` (undefined when absent). Walks by
-// recursion: assigning one YAML::Node to another would write into the tree.
-YAML::Node Find(const YAML::Node& node, const std::vector<std::string>& parts, std::size_t i = 0) {
-  if (i == parts.size()) return node;
-  if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-  const YAML::Node child = node[parts[i]];
-  if (!child.IsDefined() || child.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
-  return Find(child, parts, i + 1);
-}
-
-std::vector<std::string> Split(const std::string& dotted) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t dot = dotted.find('.', start);
-    parts.push_back(dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) return parts;
-    start = dot + 1;
-  }
-}
-
-// The leaves (scalars and lists) below a map, with their dotted names.
-void Leaves(const YAML::Node& node, const std::string& prefix,
-            std::vector<std::pair<std::string, YAML::Node>>* out) {
-  if (!node.IsMap()) {
-    out->push_back({prefix, node});
-    return;
-  }
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    Leaves(kv.second, prefix.empty() ? key : prefix + "." + key, out);
-  }
-}
-
-YAML::Node Root(const ConfigNode& result, const std::string& key) {
-  return result.Has(key) ? result.Raw(key) : YAML::Node(YAML::NodeType::Undefined);
-}
+using result_nodes::Find;
+using result_nodes::Fmt;
+using result_nodes::kNaN;
+using result_nodes::Leaves;
+using result_nodes::Numbers;
+using result_nodes::Root;
+using result_nodes::Split;
+using result_nodes::ValueText;
 
 void SummaryTable(const ConfigNode& result, HtmlReport* page) {
   auto text = [&](const char* key) { return result.GetString(key, "-"); };
@@ -292,38 +221,6 @@ bool CostFigure(const ConfigNode& result, ReportFigure* fig) {
   return true;
 }
 
-void ParameterTable(const ConfigNode& result, HtmlReport* page) {
-  const YAML::Node params = Root(result, "parameters");
-  const YAML::Node se = Root(result, "standard_errors");
-  const YAML::Node sandwich = Root(result, "standard_errors_sandwich");
-  std::vector<std::pair<std::string, YAML::Node>> leaves, se_leaves;
-  Leaves(params, "", &leaves);
-  if (se.IsMap()) Leaves(se, "", &se_leaves);
-  const bool with_sandwich = sandwich.IsMap();
-  std::vector<std::vector<std::string>> rows;
-  auto lookup = [](const YAML::Node& root, const std::string& name) {
-    if (!root.IsMap()) return std::string("-");
-    const YAML::Node v = Find(root, Split(name));
-    return v.IsDefined() ? ValueText(v) : std::string("-");
-  };
-  for (const auto& [name, value] : leaves) {
-    std::vector<std::string> row = {name, ValueText(value), lookup(se, name)};
-    if (with_sandwich) row.push_back(lookup(sandwich, name));
-    rows.push_back(std::move(row));
-  }
-  // Standard errors of free quantities reported in another form (a tilt
-  // correction, a log-s.d.): listed after the parameters.
-  for (const auto& [name, value] : se_leaves) {
-    if (Find(params, Split(name)).IsDefined()) continue;
-    std::vector<std::string> row = {name, "(estimated; see parameters)", ValueText(value)};
-    if (with_sandwich) row.push_back(lookup(sandwich, name));
-    rows.push_back(std::move(row));
-  }
-  std::vector<std::string> header = {"quantity", "estimate", "standard error (Fisher)"};
-  if (with_sandwich) header.push_back("standard error (sandwich)");
-  page->Table("parameters", header, rows);
-}
-
 bool UncertaintyFigures(const ConfigNode& result, HtmlReport* page) {
   const ConfigNode u = result.Section("uncertainty");
   if (!u.Has("free_parameters") || !u.Has("fisher_information")) return false;
@@ -427,8 +324,11 @@ std::string BuildPage(const ConfigNode& result, const CalibrationProblem& proble
                        "or an identifiability verdict.",
                    "warn");
   }
+  const ResultSummary summary = SummarizeResult(result, result.source(), "(this report)");
+  HeadlineBox(summary, &page);
   page.Heading("Summary", "summary-heading");
   SummaryTable(result, &page);
+  ModelFitParagraph(result, &page);
   SelectionTable(result, &page);
 
   page.Heading("Data and fit", "figures");
@@ -441,10 +341,12 @@ std::string BuildPage(const ConfigNode& result, const CalibrationProblem& proble
 
   page.Heading("Parameters", "parameters-heading");
   ParameterTable(result, &page);
+  StandardErrorParagraph(result, &page);
   page.Heading("Uncertainty and identifiability", "uncertainty");
   if (!UncertaintyFigures(result, &page)) {
     page.Paragraph("The result holds no Fisher information (uncertainty section).", "note");
   }
+  NextStepsSection(summary, &page);
   result.ThrowIfErrors();
   return page.Html();
 }

@@ -1,4 +1,4 @@
-add_library(pemcal_accgyro accgyro_plugin.cc accgyro_simulator.cc
+add_library(pemcal_accgyro accgyro_plugin.cc accgyro_checks.cc accgyro_simulator.cc
   accgyro_lanes_6_12.cc accgyro_lanes_16.cc
   accgyro_lanes_24.cc accgyro_lanes_36.cc)
 add_library(pemcal::accgyro ALIAS pemcal_accgyro)

@@ -126,15 +126,8 @@ std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f, const ParameterLay
 std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta) {
   const Sequence& log = *setup.filter->log;
-  // The rests of every part, as the set-up detected them.
-  std::vector<SampleRange> rests = setup.detection.segments;
-  for (std::size_t p = 1; p < log.parts.size(); ++p) {
-    if (log.parts[p].size() < 2) continue;
-    const StationaryResult det = DetectStationary(log, log.parts[p], config.stationary);
-    rests.insert(rests.end(), det.segments.begin(), det.segments.end());
-  }
   return imu::AccelerometerFigures(log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
-                                   config.gravity, rests);
+                                   config.gravity, AccGyroRests(setup, config));
 }
 
 namespace {
@@ -198,6 +191,9 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
 
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
     return AccGyroFigures(setup_, config_, theta);
+  }
+  std::vector<NamedValue> FitChecks(const Eigen::VectorXd& theta) const override {
+    return AccGyroFitChecks(setup_, config_, theta);
   }
 
   std::vector<NamedValue> Extras() const override {

@@ -163,6 +163,13 @@ std::string AccGyroAdvice(const std::vector<std::string>& entries);
 /// with the rests of every part of the set-up's log.
 std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta);
+/// The rests of every part of the set-up's log (the first part's as the
+/// set-up detected them).
+std::vector<SampleRange> AccGyroRests(const AccGyroSetup& setup, const AccGyroConfig& config);
+/// The fit checks at theta (accgyro_checks.cc): the rest norms before and
+/// after calibration (models/imu/rest_norm.h), as rest_norm.* entries.
+std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup, const AccGyroConfig& config,
+                                         const Eigen::VectorXd& theta);
 /// Calibrated accelerometer and gyroscope samples from a result's
 /// `parameters` section: D^-1 (y_a - b_a), G^-1 (y_g - b_g).
 Sequence ApplyAccGyro(const ConfigNode& parameters, const Sequence& log);

@@ -1,14 +1,80 @@
 #include "models/imu/imu_report.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
 #include <Eigen/LU>
 
 #include "models/imu/imu_rests.h"
+#include "models/imu/rest_norm.h"
 
 namespace pemcal {
 namespace imu {
+
+namespace {
+
+// The norm over time, raw and calibrated, each value clamped to [lo, hi]
+// (the frame of a zoomed panel: what lies outside is drawn on its edge).
+PlotPanel NormPanel(const Sequence& log, const std::vector<Eigen::Vector3d>& calibrated,
+                    double gravity, const std::vector<SampleRange>& rests, double lo, double hi) {
+  const int n = log.size();
+  PlotPanel p = PlotPanel::Titled("norm of the specific force", "t [s]", "norm [m/s^2]");
+  PlotSeries raw{"raw", 1, PlotSeries::Mark::kLine, {}, {}};
+  PlotSeries cal{"calibrated", 0, PlotSeries::Mark::kLine, {}, {}};
+  std::vector<char> part_start(n, 0);
+  for (const SampleRange& part : log.parts) {
+    if (part.begin > 0 && part.begin < n) part_start[part.begin] = 1;
+  }
+  for (int k = 0; k < n; ++k) {
+    if (part_start[k]) {  // a gap between parts breaks the line
+      for (PlotSeries* s : {&raw, &cal}) {
+        s->x.push_back(log.t[k]);
+        s->y.push_back(std::numeric_limits<double>::quiet_NaN());
+      }
+    }
+    raw.x.push_back(log.t[k]);
+    raw.y.push_back(std::clamp(log.acc[k].norm(), lo, hi));
+    cal.x.push_back(log.t[k]);
+    cal.y.push_back(std::clamp(calibrated[k].norm(), lo, hi));
+  }
+  p.series = {std::move(raw), std::move(cal)};
+  for (const SampleRange& r : rests) {
+    if (r.size() > 0 && r.end <= n) p.x_spans.push_back({log.t[r.begin], log.t[r.end - 1]});
+  }
+  p.x_spans_label = "rest";
+  p.lines.push_back({gravity, "g"});
+  return p;
+}
+
+// The same norms about g, on a scale where the calibration's gain shows: on
+// the full range (0 to the turns' peaks, 30-40 m/s^2) a rest error of
+// 0.1 m/s^2 is under a pixel. Half-height: 5 times the larger rest-norm RMS
+// (raw or calibrated; the raw one, unless the calibration made it worse), at
+// least 4 s.d. of the calibrated single samples at rest, so that the noise
+// band fits.
+ReportFigure ZoomedNormFigure(const Sequence& log, const std::vector<Eigen::Vector3d>& calibrated,
+                              const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a, double gravity,
+                              const std::vector<SampleRange>& rests) {
+  const RestNorms r = ComputeRestNorms(log, D, b_a, gravity, rests);
+  double half = std::max(5.0 * std::max(r.rms_raw, r.rms_calibrated), 4.0 * r.sample_sd_calibrated);
+  if (!(half > 0.0) || !std::isfinite(half)) half = 0.05 * gravity;  // no rest: +-5 %
+  ReportFigure fig{
+      "norm-zoom", "Accelerometer norm near g",
+      "The norms of the figure above on g +- " + FormatNumber(half, 3) +
+          " m/s^2 (5 times the larger rest-norm RMS, at least 4 s.d. of the calibrated samples "
+          "at rest); values outside, the turns and much of the raw norm, are drawn on the "
+          "frame's edge. Over the " + std::to_string(r.rests) +
+          " rests, the RMS of the rest means' norm minus g is " + FormatNumber(r.rms_raw, 3) +
+          " m/s^2 raw and " + FormatNumber(r.rms_calibrated, 3) + " m/s^2 calibrated.",
+      {}};
+  fig.panels.push_back(NormPanel(log, calibrated, gravity, rests, gravity - half, gravity + half));
+  fig.panels.back().title = "norm of the specific force near g (clipped at the frame)";
+  return fig;
+}
+
+}  // namespace
 
 std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen::Matrix3d& D,
                                                const Eigen::Vector3d& b_a, double gravity,
@@ -50,33 +116,9 @@ std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen:
                     "|y_a| before and |D^-1 (y_a - b_a)| after calibration; the shaded intervals "
                     "are the rests the model detected, where the calibrated norm should equal g.",
                     {}};
-  PlotPanel p = PlotPanel::Titled("norm of the specific force", "t [s]", "norm [m/s^2]");
-  PlotSeries raw{"raw", 1, PlotSeries::Mark::kLine, {}, {}};
-  PlotSeries cal{"calibrated", 0, PlotSeries::Mark::kLine, {}, {}};
-  std::vector<char> part_start(n, 0);
-  for (const SampleRange& part : log.parts) {
-    if (part.begin > 0 && part.begin < n) part_start[part.begin] = 1;
-  }
-  for (int k = 0; k < n; ++k) {
-    if (part_start[k]) {  // a gap between parts breaks the line
-      for (PlotSeries* s : {&raw, &cal}) {
-        s->x.push_back(log.t[k]);
-        s->y.push_back(std::numeric_limits<double>::quiet_NaN());
-      }
-    }
-    raw.x.push_back(log.t[k]);
-    raw.y.push_back(log.acc[k].norm());
-    cal.x.push_back(log.t[k]);
-    cal.y.push_back(calibrated[k].norm());
-  }
-  p.series = {std::move(raw), std::move(cal)};
-  for (const SampleRange& r : rests) {
-    if (r.size() > 0 && r.end <= n) p.x_spans.push_back({log.t[r.begin], log.t[r.end - 1]});
-  }
-  p.x_spans_label = "rest";
-  p.lines.push_back({gravity, "g"});
-  norm.panels.push_back(std::move(p));
-  return {std::move(sphere), std::move(norm)};
+  const double inf = std::numeric_limits<double>::infinity();
+  norm.panels.push_back(NormPanel(log, calibrated, gravity, rests, -inf, inf));
+  return {std::move(sphere), std::move(norm), ZoomedNormFigure(log, calibrated, D, b_a, gravity, rests)};
 }
 
 }  // namespace imu

@@ -5,7 +5,9 @@
 //     calibrated sample lies on the sphere; in a turn the hand's
 //     acceleration moves it off);
 //   - "norm": |y_a| and |D^-1 (y_a - b_a)| over time with the rests shaded
-//     and g marked.
+//     and g marked;
+//   - "norm-zoom": the same on g +- a few rest-norm RMS (models/imu/rest_norm.h),
+//     where the calibration's effect shows, values outside drawn on the edge.
 // Units: m/s^2 and s, as in the log.
 #ifndef PEMCAL_MODELS_IMU_IMU_REPORT_H_
 #define PEMCAL_MODELS_IMU_IMU_REPORT_H_

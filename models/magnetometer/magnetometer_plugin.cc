@@ -239,6 +239,9 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   std::vector<ReportFigure> Figures(const Eigen::VectorXd& theta) const override {
     return accgyro::AccGyroFigures(setup_.inertial, config_.inertial, theta);
   }
+  std::vector<NamedValue> FitChecks(const Eigen::VectorXd& theta) const override {
+    return accgyro::AccGyroFitChecks(setup_.inertial, config_.inertial, theta);
+  }
 
   std::string Preamble() const override {
     const Sequence& log = setup_.filter->log();
