@@ -36,6 +36,9 @@ struct NamedValue {
   std::string name;
   int rows = 1, cols = 1;
   Eigen::VectorXd values;
+  /// Of every entry, for the result's `units` section ("1": dimensionless;
+  /// "": not stated, then the unit of the parameter block of that name).
+  std::string unit;
 };
 
 /// Filter-consistency figures of a fit (docs/theory.md section 6.6), of one

@@ -30,6 +30,7 @@ double Sequence::MedianPeriod() const {
 Sequence Sequence::Head(int n) const {
   Sequence out;
   out.source = source;
+  out.units = units;
   n = std::max(0, std::min(n, size()));
   out.t.assign(t.begin(), t.begin() + n);
   out.acc.assign(acc.begin(), acc.begin() + n);
@@ -106,7 +107,18 @@ struct Layout {
   bool has_mag = false;
 };
 
-Layout ParseHeader(const std::string& path, const std::vector<std::string>& names) {
+// The header's names as the message lists them: at most 12, then a count.
+std::string HeaderList(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 12; ++i) {
+    out += (i ? "," : "") + Trim(names[i]);
+  }
+  if (names.size() > 12) out += ",... (" + std::to_string(names.size()) + " columns)";
+  return out;
+}
+
+Layout ParseHeader(const std::string& path, const std::vector<std::string>& names,
+                   const std::map<std::string, std::string>& columns) {
   Layout layout;
   std::map<std::string, int> index;
   for (int i = 0; i < static_cast<int>(names.size()); ++i) {
@@ -118,12 +130,16 @@ Layout ParseHeader(const std::string& path, const std::vector<std::string>& name
     }
     index[name] = i;
   }
-  layout.euroc = !names.empty() && Trim(names[0]).rfind("#timestamp", 0) == 0;
+  layout.euroc = columns.empty() && !names.empty() && Trim(names[0]).rfind("#timestamp", 0) == 0;
+  // The header's name of pemcal's column `name` (data.columns, else itself).
+  auto header_name = [&](const std::string& name) {
+    const auto it = columns.find(name);
+    return it == columns.end() ? name : it->second;
+  };
   auto find = [&](const std::string& name) {
-    auto it = index.find(name);
+    auto it = index.find(header_name(name));
     return it == index.end() ? -1 : it->second;
   };
-  std::vector<std::pair<std::string, int*>> wanted;
   if (layout.euroc) {
     layout.t = 0;
     const char* axes = "xyz";
@@ -145,15 +161,20 @@ Layout ParseHeader(const std::string& path, const std::vector<std::string>& name
   std::string missing;
   auto need = [&](const std::string& name, int* slot) {
     *slot = find(name);
-    if (*slot < 0) missing += (missing.empty() ? "" : ", ") + name;
+    if (*slot >= 0) return;
+    const std::string mapped = header_name(name);
+    missing += (missing.empty() ? "" : ", ") + name +
+               (mapped == name ? "" : " (data.columns." + name + ": '" + mapped + "')");
   };
   need("t", &layout.t);
   for (int i = 0; i < 3; ++i) need(acc_names[i], &layout.acc[i]);
   for (int i = 0; i < 3; ++i) need(gyro_names[i], &layout.gyro[i]);
   if (!missing.empty()) {
-    throw Error(path + ":1: missing column(s) " + missing +
-                "; expected a header with t,ax,ay,az,gx,gy,gz (any order; optional mx,my,mz) "
-                "or an EuRoC IMU header starting with '#timestamp [ns]'");
+    throw Error(path + ":1: missing column(s) " + missing + "; the header has " +
+                HeaderList(names) +
+                "; expected t,ax,ay,az,gx,gy,gz (any order; optional mx,my,mz), an EuRoC IMU "
+                "header starting with '#timestamp [ns]', or data.columns in the config mapping "
+                "the header's names, e.g. data: {columns: {t: timestamp_ns, ax: acc_x, ...}}");
   }
   int mags = 0;
   for (int i = 0; i < 3; ++i) mags += (layout.mag[i] = find(mag_names[i])) >= 0;
@@ -201,9 +222,12 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
     throw Error(path + ":1: the header has no commas; fields must be separated by commas (not "
                        "semicolons or tabs), e.g. t,ax,ay,az,gx,gy,gz");
   }
-  const Layout layout = ParseHeader(path, header);
+  const Layout layout = ParseHeader(path, header, options.columns);
   const double time_scale =
       options.units.time_explicit ? options.units.time_to_s : (layout.euroc ? 1e-9 : 1.0);
+  seq.units = options.units;
+  seq.units.time_to_s = time_scale;
+  if (!options.units.time_explicit) seq.units.time_name = layout.euroc ? "ns" : "s";
 
   int line_no = 1;
   std::vector<std::string_view> fields;

@@ -11,6 +11,7 @@
 #ifndef PEMCAL_FRAMEWORK_SEQUENCE_H_
 #define PEMCAL_FRAMEWORK_SEQUENCE_H_
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,17 @@ struct SampleRange {
   int size() const { return end - begin; }
 };
 
+/// Units of the numbers in a log file; each is the factor to SI.
+struct DataUnits {
+  double time_to_s = 1.0;        ///< s: 1; ms: 1e-3; us: 1e-6; ns: 1e-9
+  double acc_to_mps2 = 1.0;      ///< m/s^2: 1; g: the configured gravity
+  double gyro_to_radps = 1.0;    ///< rad/s: 1; deg/s: pi/180
+  std::string acc_name = "m/s^2";  ///< as configured: a name or a factor's text
+  std::string gyro_name = "rad/s";
+  std::string time_name = "s";
+  bool time_explicit = false;    ///< false: s for plain CSV, ns for EuRoC
+};
+
 struct Sequence {
   std::string source;  ///< file the samples came from (for messages)
   std::vector<double> t;
@@ -32,9 +44,15 @@ struct Sequence {
   std::vector<Eigen::Vector3d> gyro;
   std::vector<Eigen::Vector3d> mag;  ///< empty when the log has no magnetometer
   std::vector<SampleRange> parts;    ///< at least one part when size() > 0
+  /// The units the file was read in (factors already applied to the
+  /// samples; kept for the unit checks' messages). SI for simulated logs.
+  DataUnits units;
 
   int size() const { return static_cast<int>(t.size()); }
   bool has_magnetometer() const { return !mag.empty(); }
+  /// Seconds from the log's first sample to sample k: the time messages
+  /// give (logs stamped from boot or the epoch start far from 0).
+  double Elapsed(int k) const { return t[k] - t.front(); }
   /// Median of t[k+1] - t[k] within parts (s).
   double MedianPeriod() const;
   /// Splits into parts wherever the step exceeds gap_factor * median period.
@@ -43,24 +61,20 @@ struct Sequence {
   Sequence Head(int n) const;
 };
 
-/// Units of the numbers in a log file; each is the factor to SI.
-struct DataUnits {
-  double time_to_s = 1.0;        ///< s: 1; ms: 1e-3; us: 1e-6; ns: 1e-9
-  double acc_to_mps2 = 1.0;      ///< m/s^2: 1; g: the configured gravity
-  double gyro_to_radps = 1.0;    ///< rad/s: 1; deg/s: pi/180
-  std::string acc_name = "m/s^2";
-  std::string gyro_name = "rad/s";
-  bool time_explicit = false;    ///< false: s for plain CSV, ns for EuRoC
-};
-
 struct LoadOptions {
   DataUnits units;
   double gap_factor = 5.0;
+  /// pemcal's column name (t, ax, ..., mz) -> the log header's name for it
+  /// (`data.columns`); a name not in the map is looked up as itself. With a
+  /// map the header is read as a plain CSV even if it starts with
+  /// '#timestamp'.
+  std::map<std::string, std::string> columns;
 };
 
 /// Loads a CSV log. Two layouts are recognised by the header line:
 ///  * plain: columns t, ax, ay, az, gx, gy, gz (and optionally mx, my, mz),
-///    found by name in any order; extra columns are ignored;
+///    found by name (or by the name options.columns maps them to) in any
+///    order; extra columns are ignored;
 ///  * EuRoC/ASL: "#timestamp [ns],w_RS_S_x [rad s^-1],...,a_RS_S_x [m s^-2],...".
 /// Throws Error naming the file, line and column for: a missing file, a
 /// folder, an empty file, a header without samples, missing or duplicated

@@ -81,8 +81,10 @@ py::dict LogToPython(const Sequence& s) {
 // and the result is only returned.
 py::dict PyCalibrate(const std::string& config_path, std::optional<std::string> data_path,
                      std::optional<std::string> output_path, std::optional<int> threads,
-                     std::optional<std::string> config_text, bool require_output_path) {
+                     std::optional<std::string> config_text, bool require_output_path,
+                     bool log_from_arrays) {
   CalibrateRequest request;
+  request.log_has_pemcal_columns = log_from_arrays;
   request.config_path = config_path;
   request.config_text = std::move(config_text);
   request.require_output_path = require_output_path;
@@ -102,11 +104,14 @@ py::dict PyCalibrate(const std::string& config_path, std::optional<std::string> 
   return r;
 }
 
-py::dict PyApply(const std::string& result_path, const std::string& data_path) {
+// The log is read as `pemcal apply` reads it: in the units (and, for a file,
+// the columns) the calibration used, the result's data_format.
+py::dict PyApply(const std::string& result_path, const std::string& data_path,
+                 bool log_from_arrays) {
   const ConfigNode result = ConfigNode::LoadFile(result_path);
   const auto plugin = ResultModel(result);
   const ConfigNode parameters = result.Section("parameters");
-  LoadOptions load;  // SI units, as `pemcal apply` reads a log
+  const LoadOptions load = ResultDataFormat(result, std::nullopt, !log_from_arrays);
   return LogToPython(plugin->Apply(parameters, LoadSequence(data_path, load)));
 }
 
@@ -137,8 +142,10 @@ PYBIND11_MODULE(_pemcal, m) {
   py::register_exception<pemcal::Error>(m, "Error", PyExc_ValueError);
   m.def("calibrate", &pemcal::PyCalibrate, py::arg("config_path"), py::arg("data_path") = py::none(),
         py::arg("output_path") = py::none(), py::arg("threads") = py::none(),
-        py::arg("config_text") = py::none(), py::arg("require_output_path") = true);
-  m.def("apply", &pemcal::PyApply, py::arg("result_path"), py::arg("data_path"));
+        py::arg("config_text") = py::none(), py::arg("require_output_path") = true,
+        py::arg("log_from_arrays") = false);
+  m.def("apply", &pemcal::PyApply, py::arg("result_path"), py::arg("data_path"),
+        py::arg("log_from_arrays") = false);
   m.def("simulate", &pemcal::PySimulate, py::arg("config_path"), py::arg("log_path"),
         py::arg("truth_path"), py::arg("seed") = py::none());
   m.def("load_log", &pemcal::PyLoadLog, py::arg("path"));

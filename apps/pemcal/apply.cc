@@ -1,3 +1,5 @@
+#include <filesystem>
+
 #include "apps/pemcal/commands.h"
 #include "framework/atomic_file.h"
 #include "framework/error.h"
@@ -17,6 +19,33 @@ std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result) {
   return Models().Create(model_name);
 }
 
+LoadOptions ResultDataFormat(const ConfigNode& result, const std::optional<std::string>& config_arg,
+                             bool with_columns) {
+  LoadOptions load;
+  if (!config_arg && result.Has("data_format")) {
+    load = ParseDataOptions(result.Section("data_format"));
+    result.ThrowIfErrors();
+  } else {
+    // A result written before data_format: the units are those of the
+    // configuration it was calibrated with (reproduce.config, or --config).
+    const ConfigNode reproduce = result.Section("reproduce");
+    const std::string config_path = config_arg.value_or(reproduce.GetString("config", ""));
+    std::error_code ec;
+    if (config_path.empty() || !std::filesystem::is_regular_file(config_path, ec)) {
+      throw Error(result.Where("data_format") +
+                  ": missing (the result predates it), and the configuration it was calibrated "
+                  "with" + (config_path.empty() ? std::string() : " ('" + config_path + "')") +
+                  " cannot be read, so the log's units are not known; give that configuration "
+                  "with --config FILE, or calibrate again");
+    }
+    const ConfigNode cfg = ConfigNode::LoadFile(config_path);
+    load = ParseDataOptions(cfg.Section("data"));
+    cfg.ThrowIfErrors();
+  }
+  if (!with_columns) load.columns.clear();
+  return load;
+}
+
 void ApplyCommand(const ApplyRequest& request) {
   const ConfigNode result = ConfigNode::LoadFile(request.result_path);
   const auto plugin = ResultModel(result);
@@ -24,7 +53,7 @@ void ApplyCommand(const ApplyRequest& request) {
   CheckWritable(request.output_path);
   CheckNotAnInput(request.output_path, "the calibrated log",
                   {request.result_path, request.data_path});
-  LoadOptions load;  // the log is read in SI units, as `calibrate` reads it by default
+  const LoadOptions load = ResultDataFormat(result, request.config_path, true);
   const Sequence log = LoadSequence(request.data_path, load);
   const Sequence calibrated = plugin->Apply(parameters, log);
   // The attitudes, before anything is written.

@@ -187,7 +187,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
                              ? ConfigNode::LoadString(*request.config_text, request.config_path)
                              : ConfigNode::LoadFile(request.config_path);
   const ConfigNode data = cfg.Section("data");
-  const LoadOptions load = ParseDataOptions(data);
+  LoadOptions load = ParseDataOptions(data);
+  if (request.log_has_pemcal_columns) load.columns.clear();
   const std::string data_path = ParseDataPath(data, request.config_path, request.data_path);
 
   const ModelChoice model = ParseModelSection(cfg.Section("model"));
@@ -375,6 +376,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const double period = out.log->MedianPeriod();
   result.Set("sample_rate_hz", period > 0 ? 1.0 / period : 0.0);
   result.Set("data", data_path);
+  // How the log was read (units, columns), for `apply` on another log.
+  for (const auto& [key, text] : DataFormatEntries(load)) result.Set("data_format." + key, text);
+  result.Set("data_format.gap_factor", load.gap_factor);
   result.SetAll("", extras);
   if (plan.enabled) {
     const SelectionResult& sel = out.selection;
@@ -403,7 +407,17 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     result.Set("robust.outer_iterations", static_cast<double>(refit.outer_iterations));
     result.SetBool("robust.weights_converged", refit.weights_converged);
   }
-  result.SetAll("parameters", out.problem->Report(out.theta));
+  const std::vector<NamedValue> reported = out.problem->Report(out.theta);
+  result.SetAll("parameters", reported);
+  // Each reported value's unit: its own, else its parameter block's.
+  for (const NamedValue& v : reported) {
+    std::string unit = v.unit;
+    if (unit.empty()) {
+      const ParameterBlock* block = layout.Find(v.name);
+      unit = block == nullptr || block->unit.empty() ? "1" : block->unit;
+    }
+    result.Set("units." + v.name, unit);
+  }
   result.SetMap("standard_errors");
   if (out.fisher_invertible) result.SetAll("standard_errors", StandardErrors(layout, out.covariance));
   if (!sandwich_bread.empty() && sandwich.allFinite()) {

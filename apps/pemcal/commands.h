@@ -28,8 +28,16 @@ const ModelRegistry& Models();
 const OptimizerRegistry& Optimizers();
 
 /// `data` section -> how to read a log. Keys: path, units {accelerometer:
-/// m/s^2|g, gyroscope: rad/s|deg/s, time: s|ms|us|ns}, gap_factor.
+/// m/s^2|g|factor, gyroscope: rad/s|deg/s|factor, time: s|ms|us|ns},
+/// columns {t|ax|...|mz: the header's name}, gap_factor. A result's
+/// `data_format` section has the same keys (but path and gap_factor).
 LoadOptions ParseDataOptions(const ConfigNode& data);
+/// pemcal's log column names: t, ax, ay, az, gx, gy, gz, mx, my, mz.
+const std::vector<std::string>& LogColumnNames();
+/// The (dotted key, text) pairs of a result's `data_format` section: the
+/// units and columns as configured, so that `apply` reads another log of
+/// the sensor as the calibration read its log.
+std::vector<std::pair<std::string, std::string>> DataFormatEntries(const LoadOptions& load);
 /// A path from a config, relative to the config file's folder.
 std::string ResolveConfigPath(const std::string& config_file, const std::string& path);
 
@@ -47,6 +55,9 @@ struct CalibrateRequest {
   /// false: output.path may be left out, and the result is then only
   /// returned (CalibrationOutcome::result_yaml), not written.
   bool require_output_path = true;
+  /// The log's header is pemcal's own (t, ax, ...: Python's arrays written
+  /// as CSV): data.columns is not applied to it; data.units still is.
+  bool log_has_pemcal_columns = false;
 };
 
 struct CalibrationOutcome {
@@ -98,6 +109,13 @@ struct ApplyRequest {
   std::optional<std::string> config_path;
 };
 void ApplyCommand(const ApplyRequest& request);
+/// How to read a log of the result's sensor: the result's `data_format`
+/// (units and columns as calibrated), or for a result without it the `data`
+/// section of config_arg or of reproduce.config; an Error naming the key
+/// when neither is there (a log's units are never assumed). Without
+/// with_columns the column map is dropped (a log written by pemcal itself).
+LoadOptions ResultDataFormat(const ConfigNode& result, const std::optional<std::string>& config_arg,
+                             bool with_columns);
 
 /// A result's problem rebuilt on a log (`report`, `apply --orientation`):
 /// the configuration of its `reproduce` section (or config_arg), the log of

@@ -61,10 +61,18 @@ int main(int argc, char** argv) {
 
   ApplyRequest apply;
   CLI::App* apply_cmd =
-      app.add_subcommand("apply", "Write calibrated samples: D^-1 (y_a - b_a), y_g - b_g");
+      app.add_subcommand("apply",
+                         "Write calibrated samples in SI units (t in s): accelerometer "
+                         "D^-1 (y_a - b_a) in m/s^2, gyroscope G^-1 (y_g - b_g) in rad/s (G = I "
+                         "when not estimated), magnetometer D_m^-1 (y_m - o_m) (unit norm) when "
+                         "calibrated");
   apply_cmd->add_option("result", apply.result_path, "result YAML of `pemcal calibrate`")
       ->required();
-  apply_cmd->add_option("--data", apply.data_path, "log CSV (SI units)")->required();
+  apply_cmd
+      ->add_option("--data", apply.data_path,
+                   "log CSV, read with the units and columns the calibration used (the "
+                   "result's data_format)")
+      ->required();
   apply_cmd->add_option("--output", apply.output_path, "calibrated CSV to write")->required();
   apply_cmd->add_option("--orientation", apply.orientation_path,
                         "also write the filtered attitude (t,qw,qx,qy,qz,sd_x_deg,...) to this CSV");
@@ -76,7 +84,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"north_west_up", "east_north_up"}));
   std::string apply_config;
   CLI::Option* apply_config_opt = apply_cmd->add_option(
-      "--config", apply_config, "the configuration calibrated with (default: the result's)");
+      "--config", apply_config,
+      "the configuration calibrated with: its data section then says how to read the log "
+      "(default: the result's data_format and reproduce.config)");
 
   ExportRequest exp;
   CLI::App* export_cmd = app.add_subcommand(

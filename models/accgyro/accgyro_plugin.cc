@@ -108,18 +108,19 @@ std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f, const ParameterLay
   std::vector<NamedValue> out = {
       {kBlockGain, 3, 3, theta.segment<9>(kGainOffset)},
       {kBlockAccBias, 3, 1, theta.segment<3>(kAccBiasOffset)},
-      {"accelerometer.noise_covariance", 3, 3, RowMajor(system.acc_noise_cov)},
+      {"accelerometer.noise_covariance", 3, 3, RowMajor(system.acc_noise_cov), "(m/s^2)^2"},
       {kBlockGyroBias, 3, 1, theta.segment<3>(kGyroBiasOffset)},
-      {"gyroscope.noise_covariance", 3, 3, RowMajor(system.gyro_noise_cov)}};
+      {"gyroscope.noise_covariance", 3, 3, RowMajor(system.gyro_noise_cov), "(rad/s)^2"}};
   if (layout.Find(kBlockGyroGain)->free) {
     out.push_back({kBlockGyroGain, 3, 3, theta.segment<9>(kGyroGainOffset)});
   }
   if (f.lever_arm_active) out.push_back({kBlockLeverArm, 3, 1, theta.segment<3>(kLeverArmOffset)});
   if (f.motion_noise_active) {
     out.push_back({"accelerometer.motion_noise_sd", 1, 1,
-                   Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset]))});
+                   Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset])), "m/s^2"});
   }
-  out.push_back({"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z())});
+  out.push_back(
+      {"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z()), "1"});
   return out;
 }
 
@@ -233,7 +234,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     if (setup_.knocks.empty()) return "";
     return "\n  knocks: " + std::to_string(setup_.knocks.size()) +
            " samples inside rests left out (framework/stationary.h), the first at " +
-           Fmt(setup_.filter->log->t[setup_.knocks.front()]) + " s";
+           Fmt(setup_.filter->log->Elapsed(setup_.knocks.front())) + " s";
   }
 
   // "\n  saturation: ..." for each sensor with clipped samples
@@ -248,8 +249,8 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
       for (std::size_t i = 0; i < s.levels.size(); ++i) {
         const ClipLevel& c = s.levels[i];
         out += (i ? "; " : "") + std::string(1, "xyz"[c.axis]) + " at " + Fmt(c.level) + " " +
-               unit + ", " + std::to_string(c.runs) + " run(s), the first at " + Fmt(t[c.first]) +
-               " s";
+               unit + ", " + std::to_string(c.runs) + " run(s), the first at " +
+               Fmt(t[c.first] - t.front()) + " s";
       }
       out += "): " + std::string(done);
     };
@@ -267,8 +268,8 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     const Sequence& log = *f.log;
     const Eigen::Vector3d bg = layout().BlockValues(kBlockGyroBias);
     std::ostringstream ss;
-    ss << "rest detected: " << Fmt(log.t[setup_.rest.begin]) << " s to "
-       << Fmt(log.t[setup_.rest.end - 1]) << " s (" << setup_.rest.size() << " samples, "
+    ss << "rest detected: " << Fmt(log.Elapsed(setup_.rest.begin)) << " s to "
+       << Fmt(log.Elapsed(setup_.rest.end - 1)) << " s (" << setup_.rest.size() << " samples, "
        << setup_.detection.segments.size() << " rest segments in the first part)\n"
        << "  gyroscope bias [rad/s]: " << Fmt(bg.x()) << " " << Fmt(bg.y()) << " " << Fmt(bg.z())
        << "\n  noise s.d. accelerometer [m/s^2]: " << Fmt(std::sqrt(f.acc_noise_cov(0, 0))) << " "

@@ -32,14 +32,11 @@ struct FirstRest {
 /// Detects the rests of the first part and estimates from them; checks that
 /// the log is long enough, that its first rest is one (not a steady turn),
 /// that the accelerometer reads about `gravity` there (else the unit is
-/// wrong) and that the gyroscope is in rad/s (CheckGyroscopeUnits).
+/// wrong) and that the gyroscope is in rad/s (models/imu/log_units.h); a
+/// time column whose sample period is implausible is reported first. Every
+/// unit problem found is in the one Error.
 FirstRest AnalyseFirstRest(const Sequence& seq, const StationaryOptions& options, bool pool_rests,
                            double gravity);
-
-/// Throws when the gyroscope of `part` does not look like rad/s given the
-/// rest `rest` and its mean rate `bias` (three tests, see the .cc).
-void CheckGyroscopeUnits(const Sequence& seq, const SampleRange& part, const SampleRange& rest,
-                         const Eigen::Vector3d& bias);
 
 /// "0.1234": v with `precision` significant digits, for messages.
 std::string FormatNumber(double v, int precision = 4);

@@ -154,8 +154,9 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     out.push_back({kBlockMagBias, 3, 1, theta.segment<3>(kMagBiasOffset)});
     out.push_back({kBlockDip, 1, 1, theta.segment<1>(kDipOffset)});
     out.push_back({"magnetometer.dip_angle_deg", 1, 1,
-                   Eigen::VectorXd::Constant(1, theta[kDipOffset] * 180.0 / M_PI)});
-    out.push_back({"magnetometer.noise_covariance", 3, 3, RowMajor(s.mag_noise_cov)});
+                   Eigen::VectorXd::Constant(1, theta[kDipOffset] * 180.0 / M_PI), "deg"});
+    out.push_back(
+        {"magnetometer.noise_covariance", 3, 3, RowMajor(s.mag_noise_cov), "(log unit)^2"});
     return out;
   }
 
@@ -246,8 +247,8 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   std::string Preamble() const override {
     const Sequence& log = setup_.filter->log();
     std::ostringstream ss;
-    ss << "rest detected: " << Fmt(log.t[setup_.inertial.rest.begin]) << " s to "
-       << Fmt(log.t[setup_.inertial.rest.end - 1]) << " s\n  magnetometer: "
+    ss << "rest detected: " << Fmt(log.Elapsed(setup_.inertial.rest.begin)) << " s to "
+       << Fmt(log.Elapsed(setup_.inertial.rest.end - 1)) << " s\n  magnetometer: "
        << setup_.fresh_samples << " fresh samples of " << log.size();
     if (config_.gate.norm_tolerance > 0.0) {
       ss << ", " << setup_.gated_samples << " set aside at the start (another field)";

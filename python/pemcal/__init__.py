@@ -143,7 +143,8 @@ def calibrate(config, log=None, threads=None, verbose=False):
             data_path = os.fspath(log)
         try:
             out = _pemcal.calibrate(config_path, data_path, None, threads, config_text=config_text,
-                                    require_output_path=config_text is None)
+                                    require_output_path=config_text is None,
+                                    log_from_arrays=isinstance(log, dict))
         except Error as e:
             if config_text is None and not isinstance(log, dict):
                 raise
@@ -158,13 +159,15 @@ def apply(result, log):
     """Calibrated samples, as `pemcal apply` writes them, as a dict of arrays.
 
     result: a result file's path or a result dict (as calibrate returns).
-    log: a log file's path or a dict of arrays, in m/s^2 and rad/s.
+    log: a log file's path, read with the units and columns the calibration
+        used (the result's data_format), or a dict of arrays in those units.
+    Returns SI: t in s, m/s^2, rad/s.
     """
     with tempfile.TemporaryDirectory(prefix="pemcal_") as folder:
         result_path = (_write_dict(result, folder, "result.yaml", absolute_paths=False)
                        if isinstance(result, dict) else os.fspath(result))
         data_path = _write_log(log, folder) if isinstance(log, dict) else os.fspath(log)
-        return _pemcal.apply(result_path, data_path)
+        return _pemcal.apply(result_path, data_path, log_from_arrays=isinstance(log, dict))
 
 
 def simulate(config, seed=None):

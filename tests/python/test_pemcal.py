@@ -143,3 +143,30 @@ def test_dict_config_errors_name_the_key_not_a_temporary_file(simulated):
         pemcal.calibrate(dict(SIM_CONFIG), log=backwards)
     assert temp not in str(e.value) and "log.csv" not in str(e.value), str(e.value)
     assert "log[10]" in str(e.value), str(e.value)
+
+
+def test_arrays_in_the_configured_units_calibrate_and_apply_as_si(simulated):
+    """Arrays in g, deg/s and ms with data.units saying so (and a column map
+    for the logger's file, which arrays do not need): the estimate is the SI
+    one, and apply() returns SI samples, as `pemcal apply` does."""
+    log, _ = simulated
+    si = pemcal.calibrate(SIM_CONFIG, log=log, threads=1)
+    g, deg = 9.80665, np.pi / 180.0
+    scaled = {"t": log["t"] * 1e3, "acc": log["acc"] / g, "gyro": log["gyro"] / deg}
+    config = dict(SIM_CONFIG, data={
+        "path": "unused.csv",
+        "units": {"accelerometer": "g", "gyroscope": "deg/s", "time": "ms"},
+        "columns": {"t": "timestamp_ms", "ax": "acc_x_g", "ay": "acc_y_g", "az": "acc_z_g",
+                    "gx": "gyr_x_dps", "gy": "gyr_y_dps", "gz": "gyr_z_dps"}})
+    result = pemcal.calibrate(config, log=scaled, threads=1)
+    assert result["data_format"]["units"]["accelerometer"] == "g"
+    D = np.array(result["parameters"]["accelerometer"]["gain_misalignment"])
+    D_si = np.array(si["parameters"]["accelerometer"]["gain_misalignment"])
+    se = np.array(si["standard_errors"]["accelerometer"]["gain_misalignment"])
+    # The unit conversions round at the last bits only: far below the noise.
+    assert np.all(np.abs(D - D_si) <= 1e-6 * (1 + se))
+    cal = pemcal.apply(result, scaled)
+    cal_si = pemcal.apply(si, log)
+    np.testing.assert_allclose(cal["t"], log["t"], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(cal["acc"], cal_si["acc"], rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(cal["gyro"], cal_si["gyro"], rtol=1e-5, atol=1e-7)
