@@ -14,6 +14,10 @@
 namespace pemcal {
 namespace {
 
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
 using result_nodes::Find;
 using result_nodes::Fmt;
 using result_nodes::Leaves;
@@ -64,6 +68,20 @@ std::vector<SummaryBlock> ReadBlocks(const ConfigNode& result) {
       for (const auto& f : free) names.push_back(f.Scalar());
     }
   }
+  // The biases and gains `apply` uses that the fit held (e.g. the
+  // gyroscope bias at its rest mean): part of the calibration the user
+  // gets, shown without a standard error and said to be held.
+  std::vector<std::pair<std::string, YAML::Node>> reported;
+  Leaves(params, "", &reported);
+  std::vector<std::string> held;
+  for (const auto& leaf : reported) {
+    const std::string& n = leaf.first;
+    const bool calibration = EndsWith(n, ".bias") || EndsWith(n, ".gain_misalignment");
+    if (calibration && std::find(names.begin(), names.end(), n) == names.end()) {
+      held.push_back(n);
+    }
+  }
+  names.insert(names.end(), held.begin(), held.end());
   std::vector<SummaryBlock> out;
   for (const std::string& name : names) {
     const YAML::Node value = Find(params, Split(name));
@@ -85,6 +103,7 @@ std::vector<SummaryBlock> ReadBlocks(const ConfigNode& result) {
     const YAML::Node u = Find(units, Split(name));
     if (u.IsDefined() && u.IsScalar()) b.unit = u.Scalar();
     b.decimals = DecimalsFor(b.errors);
+    b.held = std::find(held.begin(), held.end(), name) != held.end();
     out.push_back(std::move(b));
   }
   return out;
@@ -278,6 +297,7 @@ std::string SummaryText(const ResultSummary& s) {
       out << "  " << name << "  " << BlockRowText(b, r, false);
       if (!b.errors.empty()) out << " +- " << BlockRowText(b, r, true);
       if (r + 1 == b.rows && !unit.empty()) out << (b.unit == "1" ? " (" + unit + ")" : " " + unit);
+      if (r + 1 == b.rows && b.held) out << " (held, not fitted)";
       out << "\n";
     }
   }

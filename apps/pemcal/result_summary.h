@@ -6,7 +6,8 @@
 // The summary holds:
 //   - the calibrated blocks: every block of `parameters` that has standard
 //     errors (or, when the fit gave none, every free block of
-//     reproduce.free_blocks), with its values, standard errors and the unit
+//     reproduce.free_blocks), then the biases and gains the fit held (shown
+//     as held), with its values, standard errors and the unit
 //     of the result's `units:` section ("" when the result has none: an
 //     older file; never guessed);
 //   - the verdicts: status, identifiability, model fit (with the gate's
@@ -34,6 +35,9 @@ struct SummaryBlock {
   /// Digits after the point both are shown with: two significant digits of
   /// the smallest positive standard error; -1: none (6 significant digits).
   int decimals = -1;
+  /// Held at its start (no standard error): a bias or gain `apply` uses
+  /// that the fit did not estimate, e.g. the gyroscope bias at its rest mean.
+  bool held = false;
 };
 
 struct SummaryVerdict {

@@ -165,6 +165,23 @@ class ResultSummaryTest : public ::testing::Test {
     }
     return names;
   }
+  // The biases and gains `apply` uses that the fit held (no standard
+  // error: e.g. the gyroscope bias at the rests' mean), shown after them.
+  static std::vector<std::string> HeldBlocks() {
+    std::vector<std::string> params, se, held;
+    Leaves((*result_)["parameters"], "", &params);
+    Leaves((*result_)["standard_errors"], "", &se);
+    auto ends = [](const std::string& s, const std::string& t) {
+      return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
+    };
+    for (const std::string& name : params) {
+      if ((ends(name, ".bias") || ends(name, ".gain_misalignment")) &&
+          std::find(se.begin(), se.end(), name) == se.end()) {
+        held.push_back(name);
+      }
+    }
+    return held;
+  }
   // The unit the result gives a block, as shown; "-" when it gives none.
   static std::string ShownUnit(const std::string& name) {
     const YAML::Node u = At((*result_)["units"], name);
@@ -195,7 +212,15 @@ TEST_F(ResultSummaryTest, ReportHeadlineShowsTheResultsNumbersAndUnits) {
   // D and b_a always (free: auto adds what the log supports); all of them
   // in the box, nothing else.
   ASSERT_GE(blocks.size(), 2u);
-  ASSERT_EQ(rows.size(), blocks.size() + 1);
+  const std::vector<std::string> held = HeldBlocks();
+  ASSERT_EQ(rows.size(), blocks.size() + held.size() + 1);
+  for (std::size_t i = 0; i < held.size(); ++i) {
+    const std::vector<std::string>& row = rows[blocks.size() + 1 + i];
+    ASSERT_EQ(row.size(), 4u);
+    EXPECT_EQ(row[0], held[i]);
+    ExpectShown(row[1], Flat(At((*result_)["parameters"], held[i])), held[i] + " estimate");
+    EXPECT_EQ(row[2], "-") << held[i];
+  }
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     const std::vector<std::string>& row = rows[i + 1];
     ASSERT_EQ(row.size(), 4u);
@@ -259,6 +284,13 @@ TEST_F(ResultSummaryTest, TerminalSummaryShowsTheResultsNumbers) {
     }
     ExpectShown(shown_values, Flat(value), name + " estimate");
     ExpectShown(shown_errors, Flat(At((*result_)["standard_errors"], name)), name + " s.e.");
+  }
+  for (const std::string& name : HeldBlocks()) {
+    const std::size_t at = summary.find("\n  " + name + " ");
+    ASSERT_NE(at, std::string::npos) << name << " not in\n" << summary;
+    const std::string line = summary.substr(at + 1, summary.find('\n', at + 1) - at - 1);
+    EXPECT_EQ(line.find(" +- "), std::string::npos) << line;
+    EXPECT_NE(line.find("(held, not fitted)"), std::string::npos) << line;
   }
   ExpectRestNorm(summary, (*result_)["diagnostics"]["rest_norm"]);
   EXPECT_NE(summary.find("  pemcal apply " + *dir_ + "/result.yaml --data "), std::string::npos);
