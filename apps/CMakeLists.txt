@@ -1,5 +1,6 @@
 add_library(pemcal_app
   pemcal/calibrate.cc
+  pemcal/experiment_slurm.cc
   pemcal/compare.cc
   pemcal/simulate.cc
   pemcal/apply.cc
