@@ -2,6 +2,11 @@ add_library(pemcal_app
   pemcal/calibrate.cc
   pemcal/experiment_slurm.cc
   pemcal/compare.cc
+  pemcal/experiment.cc
+  pemcal/experiment_montecarlo.cc
+  pemcal/experiment_report.cc
+  pemcal/experiment_summary.cc
+  pemcal/experiment_table.cc
   pemcal/simulate.cc
   pemcal/apply.cc
   pemcal/export.cc
@@ -15,7 +20,7 @@ add_library(pemcal_app
 pemcal_target_defaults(pemcal_app)
 target_link_libraries(pemcal_app PUBLIC pemcal_models pemcal_optimizers)
 
-add_executable(pemcal pemcal/main.cc)
+add_executable(pemcal pemcal/main.cc pemcal/experiment_cli.cc)
 pemcal_target_defaults(pemcal)
 target_link_libraries(pemcal PRIVATE pemcal_app CLI11::CLI11)
 # The executable is build/pemcal (the documented contract).

@@ -6,6 +6,7 @@ add_subdirectory(framework)
 add_subdirectory(models)
 add_subdirectory(optimizers)
 add_subdirectory(apps)
+add_subdirectory(experiment)
 add_subdirectory(conformance)
 
 # The documentation's links and cited paths (scripts/check_docs.py: README.md

@@ -189,7 +189,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const ConfigNode data = cfg.Section("data");
   LoadOptions load = ParseDataOptions(data);
   if (request.log_has_pemcal_columns) load.columns.clear();
-  const std::string data_path = ParseDataPath(data, request.config_path, request.data_path);
+  if (request.log) data.Accept("path");  // the log is given
+  const std::string data_path = request.log ? request.log->source
+                                            : ParseDataPath(data, request.config_path, request.data_path);
 
   const ModelChoice model = ParseModelSection(cfg.Section("model"));
   const std::string& model_name = model.name;
@@ -233,7 +235,14 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     report_path = ResolveConfigPath(request.config_path, output.GetString("report", ""));
   }
   cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
+  cfg.Accept("experiment");  // read by `pemcal experiment` from the same file
   cfg.Finish();  // every configuration problem, at once, before any work
+  if (!request.write_files) {
+    for (std::string* path :
+         {&output_path, &calibrated_csv, &orientation_csv, &smoothed_csv, &report_path}) {
+      path->clear();
+    }
+  }
 
   // The outputs, before any work: writable, and none of them an input. The
   // folders are created only when the results are written.
@@ -267,7 +276,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   CalibrationOutcome out;
   out.model_name = model_name;
   out.output_path = output_path;
-  out.log = std::make_shared<const Sequence>(LoadSequence(data_path, load));
+  out.log = request.log ? request.log : std::make_shared<const Sequence>(LoadSequence(data_path, load));
   out.problem = CreateCalibrationProblem(model, out.log, cfg);
   const ModelPlugin* plugin = model.plugin.get();
   if (log) *log << out.problem->Preamble() << "\n";

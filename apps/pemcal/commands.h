@@ -58,6 +58,12 @@ struct CalibrateRequest {
   /// The log's header is pemcal's own (t, ax, ...: Python's arrays written
   /// as CSV): data.columns is not applied to it; data.units still is.
   bool log_has_pemcal_columns = false;
+  /// A log already in memory (e.g. simulated by `pemcal experiment`): the
+  /// data section's path is then neither required nor read.
+  std::shared_ptr<const Sequence> log;
+  /// false: no file is written (output.* and report_path are ignored); the
+  /// outcome is only returned.
+  bool write_files = true;
 };
 
 struct CalibrationOutcome {

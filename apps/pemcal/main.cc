@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/experiment_cli.h"
 #include "framework/error.h"
 
 int main(int argc, char** argv) {
@@ -128,6 +129,8 @@ int main(int argc, char** argv) {
                           "threads per evaluation (overrides each entry's threads; 0: one per core)")
           ->check(CLI::Range(0, 1024));
 
+  ExperimentCli experiment_cli(&app);  // `experiment` and `merge`
+
   CLI::App* list = app.add_subcommand("list", "List the models and optimizer backends");
 
   try {
@@ -164,6 +167,8 @@ int main(int argc, char** argv) {
       if (!cmp_prefix.empty()) cmp.output_prefix = cmp_prefix;
       if (cmp_threads_opt->count() > 0) cmp.threads = cmp_threads;
       CompareCommand(cmp, &std::cerr, &std::cout);
+    } else if (experiment_cli.parsed()) {
+      return experiment_cli.Run();
     } else if (list->parsed()) {
       std::cout << ListText();
     }

@@ -55,6 +55,8 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
   o.gain_sigma = spread.GetDouble("gain_sigma", 0.0, 0.0, 1.0);
   o.acc_bias_sigma = spread.GetDouble("acc_bias_sigma", 0.0, 0.0, 100.0);
   o.gyro_bias_sigma = spread.GetDouble("gyro_bias_sigma", 0.0, 0.0, 100.0);
+  o.acc_noise_log_sigma = spread.GetDouble("acc_noise_log_sigma", 0.0, 0.0, 3.0);
+  o.gyro_noise_log_sigma = spread.GetDouble("gyro_noise_log_sigma", 0.0, 0.0, 3.0);
   o.smooth_turns = sim.GetChoice("turn_shape", "constant", {"constant", "smooth"}) == "smooth";
   o.lever_arm = sim.GetVector("lever_arm_m", o.lever_arm, 3);
   const ConfigNode outliers = sim.Section("outliers");
@@ -87,6 +89,16 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   for (int i = 0; i < 9; ++i) truth.gain.data()[i] += o.gain_sigma * normal(rng);
   for (int i = 0; i < 3; ++i) truth.acc_bias[i] += o.acc_bias_sigma * normal(rng);
   for (int i = 0; i < 3; ++i) truth.gyro_bias[i] += o.gyro_bias_sigma * normal(rng);
+  // The noise spread draws from its own stream, so that with it off every
+  // sample of a seed is what it was before the spread existed.
+  truth.acc_noise_sd = Eigen::Vector3d::Constant(o.acc_sigma);
+  truth.gyro_noise_sd = Eigen::Vector3d::Constant(o.gyro_sigma);
+  if (o.acc_noise_log_sigma > 0.0 || o.gyro_noise_log_sigma > 0.0) {
+    std::mt19937_64 noise_rng(seed ^ 0x9e3779b97f4a7c15ULL);
+    std::normal_distribution<double> noise_normal(0.0, 1.0);
+    for (int i = 0; i < 3; ++i) truth.acc_noise_sd[i] *= std::exp(o.acc_noise_log_sigma * noise_normal(noise_rng));
+    for (int i = 0; i < 3; ++i) truth.gyro_noise_sd[i] *= std::exp(o.gyro_noise_log_sigma * noise_normal(noise_rng));
+  }
   const Eigen::Vector3d rpy = o.initial_rpy_deg * M_PI / 180.0;
   truth.initial_orientation = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
                               Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
@@ -142,8 +154,8 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   Eigen::Quaterniond q = truth.initial_orientation;
   for (std::size_t k = 0; k < omega.size(); ++k) {
     Eigen::Vector3d na, ng;
-    for (int i = 0; i < 3; ++i) na[i] = o.acc_sigma * normal(rng);
-    for (int i = 0; i < 3; ++i) ng[i] = o.gyro_sigma * normal(rng);
+    for (int i = 0; i < 3; ++i) na[i] = truth.acc_noise_sd[i] * normal(rng);
+    for (int i = 0; i < 3; ++i) ng[i] = truth.gyro_noise_sd[i] * normal(rng);
     // Irregular sampling: the step after sample k lasts dt_k; the rate
     // profile is per step, so a turn's angle varies a little with the jitter.
     const double dt_k =
@@ -167,6 +179,16 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   return seq;
 }
 
+namespace {
+
+// diag(sd^2); a truth made without the per-axis s.d. (zero) has `sigma`.
+Eigen::Matrix3d NoiseCovariance(const Eigen::Vector3d& sd, double sigma) {
+  if (sd.isZero()) return Eigen::Matrix3d::Identity() * sigma * sigma;
+  return sd.cwiseProduct(sd).asDiagonal();
+}
+
+}  // namespace
+
 std::vector<NamedValue> TruthValues(const SimulationOptions& o, const SimulatedTruth& truth) {
   auto mat = [](const Eigen::Matrix3d& m) {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = m;
@@ -176,11 +198,11 @@ std::vector<NamedValue> TruthValues(const SimulationOptions& o, const SimulatedT
   return {{"accelerometer.gain_misalignment", 3, 3, mat(truth.gain)},
           {"accelerometer.bias", 3, 1, truth.acc_bias},
           {"accelerometer.noise_covariance", 3, 3,
-           mat(Eigen::Matrix3d::Identity() * o.acc_sigma * o.acc_sigma)},
+           mat(NoiseCovariance(truth.acc_noise_sd, o.acc_sigma))},
           {"gyroscope.bias", 3, 1, truth.gyro_bias},
           {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
           {"gyroscope.noise_covariance", 3, 3,
-           mat(Eigen::Matrix3d::Identity() * o.gyro_sigma * o.gyro_sigma)},
+           mat(NoiseCovariance(truth.gyro_noise_sd, o.gyro_sigma))},
           {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())},
           {"accelerometer.lever_arm", 3, 1, o.lever_arm}};
 }

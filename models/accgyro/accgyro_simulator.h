@@ -23,8 +23,11 @@
 //   noise: {accelerometer_sigma: 0.3, gyroscope_sigma: 0.1}  # per axis; m/s^2, rad/s
 //   truth: {accelerometer: {gain_misalignment: [[..]], bias: [..]},
 //           gyroscope: {bias: [..], gain_misalignment: [[..]]}}
-//   random_truth: {gain_sigma: 0, acc_bias_sigma: 0, gyro_bias_sigma: 0}
-//     # per-run Gaussian spread added to `truth` (seeded)
+//   random_truth: {gain_sigma: 0, acc_bias_sigma: 0, gyro_bias_sigma: 0,
+//                  acc_noise_log_sigma: 0, gyro_noise_log_sigma: 0}
+//     # per-run Gaussian spread added to `truth` (seeded); the noise s.d. of
+//     # each axis is multiplied by exp(N(0, log_sigma^2)) (its own stream:
+//     # with 0 every other sample of a seed is unchanged)
 //   turn_shape: constant                              # constant | smooth
 //   rate_perturbation_sigma: 0                        # rad/s, random rate during turns
 //   lever_arm_m: [0, 0, 0]                            # body frame, m
@@ -66,6 +69,9 @@ struct SimulationOptions {
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   Eigen::Matrix3d gyro_gain = Eigen::Matrix3d::Identity();  ///< G in y_g = G omega + b_g + v
   double gain_sigma = 0.0, acc_bias_sigma = 0.0, gyro_bias_sigma = 0.0;
+  /// Per-run spread of each axis's noise s.d.: sigma_i = sigma exp(s n_i),
+  /// n_i ~ N(0, 1) (log-normal, so positive).
+  double acc_noise_log_sigma = 0.0, gyro_noise_log_sigma = 0.0;
   bool smooth_turns = false;
   Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();  ///< m, body frame
   double outlier_fraction = 0.0;
@@ -90,6 +96,8 @@ struct SimulatedTruth {
   Eigen::Matrix3d gain;
   Eigen::Vector3d acc_bias, gyro_bias;
   Eigen::Matrix3d gyro_gain;
+  /// Noise s.d. of each axis (acc_sigma, gyro_sigma times the random spread).
+  Eigen::Vector3d acc_noise_sd = Eigen::Vector3d::Zero(), gyro_noise_sd = Eigen::Vector3d::Zero();
   Eigen::Quaterniond initial_orientation;
   /// q_nb at every sample (what a sensor in the navigation frame sees there,
   /// e.g. a magnetometer channel added to the log).
