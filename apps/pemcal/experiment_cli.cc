@@ -26,6 +26,7 @@ ExperimentCli::ExperimentCli(CLI::App* app) {
       "runs at once, one thread each (overrides experiment.threads; 0: one per core); the "
       "tables are the same for any")->check(CLI::Range(0, 1024));
   experiment_->add_option("--report", report_, "also write an HTML page with the figures");
+  slurm_.AddTo(experiment_);
   experiment_->footer(
       "Run i simulates with the seed SplitMix64(SplitMix64(experiment.seed) + i), so the rows\n"
       "do not depend on --threads or --shard. A run that fails is a row with its status and\n"
@@ -55,6 +56,7 @@ int ExperimentCli::Run() {
     if (!shard_.empty()) request_.shard = ParseShard(shard_);
     if (!output_.empty()) request_.output_prefix = output_;
     if (!report_.empty()) request_.report_path = report_;
+    if (slurm_.requested()) return slurm_.Run(request_, shard_, &std::cout, &std::cerr);
     // The progress line only where someone watches it.
     if (isatty(STDERR_FILENO)) request_.progress = &std::cerr;
     ExperimentCommand(request_, &std::cerr);

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/pemcal/experiment.h"
+#include "apps/pemcal/experiment_slurm_cli.h"
 
 namespace pemcal {
 
@@ -30,6 +31,7 @@ class ExperimentCli {
   CLI::Option* threads_opt_ = nullptr;
   MergeRequest merge_request_;
   std::string merge_config_, merge_report_;
+  SlurmCli slurm_;  // --slurm N and its options (experiment_slurm_cli.h)
 };
 
 }  // namespace pemcal

@@ -28,3 +28,9 @@ pemcal_add_test(export_command_test SOURCES export_command_test.cc)
 add_dependencies(export_command_test pemcal)
 pemcal_add_test(result_summary_test SOURCES result_summary_test.cc)
 pemcal_add_test(experiment_slurm_test SOURCES experiment_slurm_test.cc)
+# The scripts of `pemcal experiment --slurm` on a real one-node Slurm started
+# by scripts/slurm_test.sh: as root with Debian's slurm-wlm and munge (.ci/run
+# installs them); otherwise it exits with 77, reported as skipped.
+add_test(NAME slurm_job_array
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:pemcal>)
+set_tests_properties(slurm_job_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
