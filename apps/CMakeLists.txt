@@ -16,6 +16,8 @@ add_library(pemcal_app
   pemcal/result_summary.cc
   pemcal/data_options.cc
   pemcal/result_yaml.cc
+  pemcal/check.cc
+  pemcal/check_compare.cc
 )
 pemcal_target_defaults(pemcal_app)
 target_link_libraries(pemcal_app PUBLIC pemcal_models pemcal_optimizers)

@@ -93,6 +93,9 @@ inline constexpr int kExitNotIdentifiable = 3;   ///< converged; some direction 
 inline constexpr int kExitMaxIterations = 4;     ///< result written, not converged
 inline constexpr int kExitStalled = 5;           ///< result written, not converged
 inline constexpr int kExitNumericalFailure = 6;  ///< no result written
+/// `pemcal check`: the stored calibration does not hold for the new log
+/// (apps/pemcal/check.h). 7 is reserved.
+inline constexpr int kExitCalibrationRejected = 8;
 /// 0 for a converged, identifiable estimate; else one of the above.
 int CalibrationExitStatus(const CalibrationOutcome& outcome);
 

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/pemcal/check.h"
 #include "apps/pemcal/commands.h"
 #include "apps/pemcal/experiment_cli.h"
 #include "framework/error.h"
@@ -129,6 +130,38 @@ int main(int argc, char** argv) {
                           "threads per evaluation (overrides each entry's threads; 0: one per core)")
           ->check(CLI::Range(0, 1024));
 
+  CheckRequest chk;
+  std::string chk_config, chk_output;
+  CLI::App* check_cmd = app.add_subcommand(
+      "check", "Test whether a stored calibration still holds for a new log of the sensor");
+  check_cmd
+      ->add_option("result", chk.result_path,
+                   "result YAML of `pemcal calibrate` (the stored calibration)")
+      ->required();
+  check_cmd->add_option("--data", chk.data_path,
+                        "the new log, read as the old calibration read its log (the result's "
+                        "data_format)")
+      ->required();
+  check_cmd->add_option("--level", chk.level,
+                        "reject when the overall p-value is below it, 0 < level < 1 (default 0.001)");
+  check_cmd->add_option("--config", chk_config,
+                        "experiment YAML it was calibrated with (default: the result's "
+                        "reproduce.config)");
+  check_cmd->add_option("--output", chk_output, "YAML of the check to write");
+  check_cmd->add_flag("--include-gyroscope-bias", chk.include_gyroscope_bias,
+                      "test gyroscope.bias too (by default reported only: MEMS gyroscope biases "
+                      "change at every power-on)");
+  int chk_threads = 0;
+  CLI::Option* chk_threads_opt =
+      check_cmd->add_option("--threads", chk_threads, "threads per evaluation (0: one per core)")
+          ->check(CLI::Range(0, 1024));
+  check_cmd->footer(
+      "The new log is fitted with the old result's configuration and free blocks; then\n"
+      "W = d^T (C_old + C_new)^-1 d (d: new - old estimate, C: inverse Fisher information) is\n"
+      "compared with chi-square per block and over the sensor's calibration blocks (not\n"
+      "initial_tilt, noise, magnetometer.dip_angle; gyroscope.bias only with\n"
+      "--include-gyroscope-bias). Exit status: 0 accepted, 8 rejected, 2 bad input.\n");
+
   ExperimentCli experiment_cli(&app);  // `experiment` and `merge`
 
   CLI::App* list = app.add_subcommand("list", "List the models and optimizer backends");
@@ -167,6 +200,11 @@ int main(int argc, char** argv) {
       if (!cmp_prefix.empty()) cmp.output_prefix = cmp_prefix;
       if (cmp_threads_opt->count() > 0) cmp.threads = cmp_threads;
       CompareCommand(cmp, &std::cerr, &std::cout);
+    } else if (check_cmd->parsed()) {
+      if (!chk_config.empty()) chk.config_path = chk_config;
+      if (!chk_output.empty()) chk.output_path = chk_output;
+      if (chk_threads_opt->count() > 0) chk.threads = chk_threads;
+      return CheckCommand(chk, &std::cerr).valid ? 0 : kExitCalibrationRejected;
     } else if (experiment_cli.parsed()) {
       return experiment_cli.Run();
     } else if (list->parsed()) {

@@ -28,6 +28,9 @@ pemcal_add_test(export_command_test SOURCES export_command_test.cc)
 add_dependencies(export_command_test pemcal)
 pemcal_add_test(result_summary_test SOURCES result_summary_test.cc)
 pemcal_add_test(experiment_slurm_test SOURCES experiment_slurm_test.cc)
+pemcal_add_test(check_simulated_test SOURCES check_simulated_test.cc)
+pemcal_add_test(check_test SOURCES check_test.cc)
+add_dependencies(check_test pemcal)
 # The scripts of `pemcal experiment --slurm` on a real one-node Slurm started
 # by scripts/slurm_test.sh: as root with Debian's slurm-wlm and munge (.ci/run
 # installs them); otherwise it exits with 77, reported as skipped.
