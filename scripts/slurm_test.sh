@@ -2,10 +2,11 @@
 # The Slurm scripts of `pemcal experiment --slurm` (docs/experiments.md,
 # "Slurm") on a real one-node Slurm cluster started here: munged, slurmctld
 # and slurmd on this machine with a private configuration, every address
-# 127.0.0.1, every file in a temporary folder (removed at the end, the
-# daemons stopped, also on failure). The generated job array and its merge
-# job run with one `sbatch`; the merged PREFIX.csv and PREFIX.md must equal,
-# byte for byte, those of one `pemcal experiment` process.
+# and listening socket 127.0.0.1 (free ports; munged on its own socket),
+# every file in a temporary folder (removed at the end, the daemons stopped,
+# also on failure). The generated job array and its merge job run with one
+# `sbatch`; the merged PREFIX.csv and PREFIX.md must equal, byte for byte,
+# those of one `pemcal experiment` process.
 #
 #   scripts/slurm_test.sh PEMCAL_BINARY [CONFIG [SHARDS]]   (ctest: slurm_job_array)
 #
@@ -51,9 +52,31 @@ chmod 755 "$work"   # munged refuses a socket folder others can write to
 pids=()
 cleanup() {
   local status=$?
-  # Only the daemons started here, by their process ids.
+  # Jobs still queued or running (a failed run) cancelled while the daemons
+  # are up, and their slurmstepd given up to 15 s to finish (their sockets,
+  # spool/HOST_JOB.STEP, gone); then the daemons started here, by their
+  # process ids (killed after 10 s if they have not stopped).
+  if [ -n "${SLURM_CONF:-}" ]; then
+    timeout 10 squeue -h -o %i 2>/dev/null | xargs -r timeout 10 scancel 2>/dev/null || true
+    for _ in $(seq 1 150); do
+      if [ -z "$(timeout 5 squeue -h -o %i 2>/dev/null)" ] &&
+         ! compgen -G "$work/spool/${host}_*" >/dev/null; then
+        break
+      fi
+      sleep 0.1
+    done
+  fi
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  for _ in $(seq 1 100); do
+    local alive=0
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 1 ] || break
+    sleep 0.1
+  done
+  for pid in "${pids[@]}"; do
+    kill -9 "$pid" 2>/dev/null || true
+    wait "$pid" 2>/dev/null || true
+  done
   if [ "$status" -ne 0 ] && [ "$status" -ne "$skip" ]; then
     for log in "$work"/*.stderr "$work"/*.log "$work/out dir"/*/*.log; do
       [ -f "$log" ] || continue
@@ -101,11 +124,14 @@ host="$(hostname -s)"
 # slurmd -C: this machine's CPUs, sockets, cores and memory, as a NodeName line.
 node="$(slurmd -C | head -n 1 | sed "s/^NodeName=[^ ]*/NodeName=$host NodeAddr=127.0.0.1/")"
 mkdir -p "$work/state" "$work/spool"
+ctld_port="$(free_port)"
+slurmd_port="$ctld_port"
+while [ "$slurmd_port" = "$ctld_port" ]; do slurmd_port="$(free_port)"; done
 cat >"$work/slurm.conf" <<EOF
 ClusterName=pemcaltest
 SlurmctldHost=$host(127.0.0.1)
-SlurmctldPort=$(free_port)
-SlurmdPort=$(free_port)
+SlurmctldPort=$ctld_port
+SlurmdPort=$slurmd_port
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -130,6 +156,8 @@ MpiDefault=none
 ReturnToService=2
 MinJobAge=600
 MailProg=/bin/true
+# Listen on 127.0.0.1 only (SlurmctldHost and NodeAddr), not on every address.
+CommunicationParameters=NoCtldInAddrAny,NoInAddrAny
 $node State=UNKNOWN
 PartitionName=pemcaltest Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF

@@ -36,4 +36,4 @@ add_dependencies(check_test pemcal)
 # installs them); otherwise it exits with 77, reported as skipped.
 add_test(NAME slurm_job_array
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:pemcal>)
-set_tests_properties(slurm_job_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+set_tests_properties(slurm_job_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
