@@ -153,7 +153,7 @@ std::string MergeScript(const SlurmRequest& r, const std::string& prefix,
   return "#!/bin/bash\n"
          "# The merge job of " + ShellQuote(array_path) + "\n"
          "# (its task 1 submits this script, to start when every shard has succeeded):\n"
-         "# PREFIX.csv and PREFIX.md from the " + n + " shards' CSVs.\n"
+         "# $prefix.csv and $prefix.md from the " + n + " shards' CSVs.\n"
          "#SBATCH --job-name=" + JobName(prefix) + "-merge\n"
          "#SBATCH --cpus-per-task=1\n" + CommonDirectives(r) +
          "#SBATCH --output=" + SbatchFileName(prefix, ".merge.log") + "\n"

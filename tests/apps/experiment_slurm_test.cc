@@ -2,7 +2,11 @@
 // without a cluster: their #SBATCH lines, bash's syntax check, and both
 // scripts run by bash with stand-ins for sbatch and pemcal that record their
 // arguments, in a folder whose name has a space and an apostrophe. The real
-// cluster run is scripts/slurm_test.sh (ctest slurm_job_array).
+// cluster run is scripts/slurm_test.sh (ctest slurm_job_array). Also the
+// program's --slurm: the sbatch command alone on stdout, the scripts running
+// the program itself, and --shard refused with it.
+#include <sys/wait.h>
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -159,6 +163,32 @@ TEST_F(ExperimentSlurmTest, RefusalsNameTheOption) {
   r = Request();
   r.pemcal_binary = dir_ + "/no-such-program";
   EXPECT_NE(message(r).find("no-such-program"), std::string::npos);
+}
+
+TEST_F(ExperimentSlurmTest, TheProgramWritesTheScriptsAndPrintsTheSbatchCommand) {
+  const char* env = std::getenv("PEMCAL_BINARY");
+  const std::string bin = fs::absolute(env ? env : "build/pemcal").string();
+  auto run = [&](const std::string& args) {
+    const std::string cmd = ShellQuote(bin) + " experiment " + ShellQuote(config_) + " " + args +
+                            " >" + ShellQuote(dir_ + "/out.txt") + " 2>" +
+                            ShellQuote(dir_ + "/err.txt") + " </dev/null";
+    const int raw = std::system(cmd.c_str());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  };
+  const std::string prefix = dir_ + "/s";
+  ASSERT_EQ(run("--slurm 2 --threads 4 --slurm-time 30 --output " + ShellQuote(prefix)), 0)
+      << Read(dir_ + "/err.txt");
+  EXPECT_EQ(Read(dir_ + "/out.txt"), "sbatch " + ShellQuote(prefix + ".slurm.sh") + "\n");
+  const std::string script = Read(prefix + ".slurm.sh");
+  EXPECT_NE(script.find("pemcal=" + ShellQuote(fs::canonical(bin).string()) + "\n"),
+            std::string::npos) << script;
+  EXPECT_NE(script.find("#SBATCH --cpus-per-task=4\n#SBATCH --ntasks=1\n#SBATCH --time=30\n"),
+            std::string::npos) << script;
+  EXPECT_FALSE(fs::exists(prefix + ".csv"));  // nothing run
+  EXPECT_EQ(run("--slurm 2 --shard 1/2 --output " + ShellQuote(prefix)), 2);
+  EXPECT_NE(Read(dir_ + "/err.txt").find("--shard: not with --slurm"), std::string::npos);
+  EXPECT_EQ(run("--slurm 2 --threads 0 --output " + ShellQuote(prefix)), 2);
+  EXPECT_NE(Read(dir_ + "/err.txt").find("--threads"), std::string::npos);
 }
 
 }  // namespace
