@@ -2,6 +2,11 @@ add_library(pemcal_app
   pemcal/calibrate.cc
   pemcal/experiment_slurm.cc
   pemcal/compare.cc
+  pemcal/compare_backends.cc
+  pemcal/experiment_compare.cc
+  pemcal/experiment_fleet.cc
+  pemcal/experiment_fleet_summary.cc
+  pemcal/experiment_logs.cc
   pemcal/experiment.cc
   pemcal/experiment_montecarlo.cc
   pemcal/experiment_report.cc

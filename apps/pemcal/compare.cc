@@ -11,22 +11,19 @@
 //       - {name: nlopt, algorithm: LD_LBFGS, label: lbfgs}
 // The `optimizer` and `output` sections of a calibration config may be
 // present and are ignored.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
 #include <sstream>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/compare_backends.h"
 #include "framework/atomic_file.h"
 #include "framework/error.h"
-#include "optimizers/frozen_weights.h"
 
 namespace pemcal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 std::string Fmt(const char* format, double v) {
   char buffer[64];
@@ -46,22 +43,6 @@ std::string MarkdownCell(const std::string& text) {
   for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
 }
-
-const NamedValue* FindValue(const std::vector<NamedValue>& values, const std::string& name) {
-  for (const auto& v : values) {
-    if (v.name == name) return &v;
-  }
-  return nullptr;
-}
-
-double RmsError(const Eigen::VectorXd& estimate, const Eigen::VectorXd& truth) {
-  return std::sqrt((estimate - truth).squaredNorm() / static_cast<double>(estimate.size()));
-}
-
-struct Entry {
-  std::string label;
-  OptimizerChoice choice;
-};
 
 // The table as rows of cells; the first row is the header.
 std::vector<std::vector<std::string>> Table(const CompareOutcome& o, bool with_message) {
@@ -168,24 +149,7 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
     cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
   }
 
-  std::vector<Entry> entries;
-  const YAML::Node raw_list = compare.Raw("optimizers");
-  const std::vector<ConfigNode> list = compare.List("optimizers");
-  if (list.empty()) {
-    compare.AddError("optimizers",
-                     "missing or empty; expected a list of optimizer sections, e.g. "
-                     "[{name: gauss_newton}, {name: nlopt, algorithm: LD_LBFGS}]");
-  }
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (!raw_list[i].IsMap()) {
-      list[i].AddError("", "expected an optimizer section, e.g. {name: gauss_newton}");
-      continue;
-    }
-    Entry e;
-    e.label = list[i].GetString("label", "");
-    e.choice = ParseOptimizerSection(list[i]);
-    entries.push_back(std::move(e));
-  }
+  const std::vector<CompareEntry> entries = ParseCompareEntries(compare, "optimizers");
 
   std::string prefix = request.output_prefix.value_or("");
   compare.Accept("output_prefix");  // known even when --output-prefix overrides it
@@ -228,38 +192,14 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
   if (log) *log << problem->Preamble() << "\n";
 
   // RMS-error columns: the free blocks whose true value the simulator knows.
-  const std::vector<NamedValue> reported_at_start = problem->Report(layout.values());
-  for (const auto& b : layout.blocks()) {
-    const NamedValue* t = FindValue(truth, b.name);
-    const NamedValue* r = FindValue(reported_at_start, b.name);
-    if (b.free && t && r && t->values.size() == r->values.size()) {
-      outcome.truth_blocks.push_back(b.name);
-    }
-  }
+  outcome.truth_blocks = TruthBlocks(*problem, truth);
 
-  const Eigen::VectorXd x0 = layout.FreeValues();
-  for (const Entry& e : entries) {
-    CompareRow row;
-    row.backend = e.choice.name;
-    row.derivatives = e.choice.derivatives;
-    const std::unique_ptr<Objective> objective = problem->MakeObjective(e.choice.derivatives);
-    objective->SetThreads(EffectiveThreads(request.threads, e.choice.threads));
-    Optimizer& optimizer = *e.choice.optimizer;
-    optimizer.set_log(iteration_log ? log : nullptr);
-    row.x = x0;
-    const auto start = Clock::now();
-    row.summary =
-        MinimizeWithFrozenWeights(*problem, optimizer, *objective, &row.x, nullptr).summary;
-    row.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-    row.label = e.label.empty() ? row.summary.optimizer : e.label;
+  for (const CompareEntry& e : entries) {
+    CompareRow row = RunCompareBackend(*problem, e, EffectiveThreads(request.threads, e.choice.threads),
+                                       iteration_log ? log : nullptr, outcome.truth_blocks, truth);
     if (log) {
       if (row.label != row.summary.optimizer) *log << row.label << ": ";
       *log << row.summary.BriefReport() << "\n";
-    }
-    const std::vector<NamedValue> reported = problem->Report(layout.Expand(row.x));
-    for (const auto& name : outcome.truth_blocks) {
-      row.rms_errors.push_back(
-          RmsError(FindValue(reported, name)->values, FindValue(truth, name)->values));
     }
     outcome.rows.push_back(std::move(row));
   }

@@ -4,8 +4,8 @@
 // experiment_<kind>.cc.
 //
 // YAML (section `experiment`):
-//   kind: montecarlo          # montecarlo (the kinds of ExperimentKinds())
-//   runs: 1000                # --runs overrides
+//   kind: montecarlo          # montecarlo | fleet | compare (ExperimentKinds())
+//   runs: 1000                # --runs overrides (not for a fleet: one run per log)
 //   seed: 1                   # run i simulates with RunSeed(seed, i)
 //   output: ../results/mc     # PREFIX of PREFIX.csv, PREFIX.md; --output overrides
 //   threads: 0                # runs at once (0: one per core); --threads overrides
@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/experiment_fleet.h"
 #include "framework/atomic_file.h"
 #include "framework/error.h"
 
@@ -96,7 +97,7 @@ std::vector<long> ExperimentContext::Indices() const {
 
 const std::vector<std::pair<std::string, ExperimentKind>>& ExperimentKinds() {
   static const std::vector<std::pair<std::string, ExperimentKind>> kinds = {
-      {"montecarlo", RunMonteCarlo}};
+      {"montecarlo", RunMonteCarlo}, {"fleet", RunFleet}, {"compare", RunCompareExperiment}};
   return kinds;
 }
 
@@ -173,7 +174,14 @@ std::string WriteExperimentOutputs(const ExperimentTable& table,
   const std::string csv = ExperimentCsv(table);
   // The summary is the parsed table's, as `pemcal merge` computes it.
   const ExperimentTable parsed = ParseExperimentCsv(csv, prefix + ".csv");
-  const std::string markdown = ExperimentMarkdown(parsed, reference);
+  const bool fleet = IsFleetTable(parsed), compare = IsCompareTable(parsed);
+  if ((fleet || compare) && !report_path.empty()) {
+    throw Error(prefix + ".csv: --report: the HTML report is for montecarlo tables; this is a " +
+                std::string(fleet ? "fleet" : "compare") + " table");
+  }
+  const std::string markdown = fleet     ? FleetMarkdown(parsed)
+                               : compare ? CompareExperimentMarkdown(parsed)
+                                         : ExperimentMarkdown(parsed, reference);
   const std::string html = report_path.empty() ? "" : ExperimentReportHtml(parsed, reference);
   WriteFileAtomically(prefix + ".csv", csv);
   WriteFileAtomically(prefix + ".md", markdown);
@@ -196,6 +204,7 @@ ExperimentOutcome ExperimentCommand(const ExperimentRequest& request, std::ostre
   ctx.seed = static_cast<std::uint64_t>(experiment.GetInt("seed", 1, 0, 2147483647));
   ctx.runs = experiment.GetInt("runs", 100, 1, 100000000);
   if (request.runs) ctx.runs = *request.runs;
+  ctx.runs_given = request.runs.has_value() || experiment.Has("runs");
   ctx.shard = request.shard;
   ctx.threads = EffectiveThreads(request.threads, experiment.GetInt("threads", 0, 0, 1024));
   ctx.progress = request.progress;
@@ -209,6 +218,11 @@ ExperimentOutcome ExperimentCommand(const ExperimentRequest& request, std::ostre
   }
   const ExperimentReference reference = ParseReference(experiment);
   const std::string report_path = request.report_path.value_or("");
+  ctx.output_prefix = prefix;
+  if (!report_path.empty() && kind_name != "montecarlo") {
+    throw Error("--report: the HTML report is for experiment.kind: montecarlo; a " + kind_name +
+                " table has PREFIX.md only");
+  }
   // Before any run: the outputs are writable and none of them the config.
   for (const std::string& path : {prefix + ".csv", prefix + ".md", report_path}) {
     if (path.empty()) continue;

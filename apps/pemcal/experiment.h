@@ -127,6 +127,8 @@ struct ExperimentContext {
   std::string config_path;
   std::uint64_t seed = 1;
   long runs = 0;        ///< of the whole experiment
+  bool runs_given = false;  ///< experiment.runs or --runs was given
+  std::string output_prefix;  ///< PREFIX (a fleet writes PREFIX/<sensor>.yaml)
   Shard shard;
   int threads = 1;      ///< runs at once
   std::ostream* progress = nullptr;

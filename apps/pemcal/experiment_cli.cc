@@ -9,7 +9,7 @@ namespace pemcal {
 ExperimentCli::ExperimentCli(CLI::App* app) {
   experiment_ = app->add_subcommand(
       "experiment",
-      "Run a study of many calibrations (experiment.kind: montecarlo); writes PREFIX.csv "
+      "Run a study of many calibrations (experiment.kind: montecarlo, fleet or compare); writes PREFIX.csv "
       "(one row per run) and PREFIX.md (per-block RMSE, Fisher bound, coverage, NEES)");
   experiment_->add_option("config", request_.config_path,
                           "experiment YAML (model, optimizer, simulation, experiment)")

@@ -8,22 +8,39 @@
 #include <string>
 
 #include "apps/pemcal/experiment.h"
+#include "apps/pemcal/experiment_fleet.h"
 #include "framework/error.h"
 
 namespace pemcal {
 
 namespace {
 
+// Fields split at commas outside quotes; "" in a quoted field is a quote.
 std::vector<std::string> SplitLine(const std::string& line) {
   std::vector<std::string> out(1);
-  for (char c : line) {
-    if (c == ',') {
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (c == '"' && quoted && i + 1 < line.size() && line[i + 1] == '"') {
+      out.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
       out.emplace_back();
     } else {
       out.back() += c;
     }
   }
   return out;
+}
+
+// A text field (fleet and compare tables) quoted when it holds a comma or a quote.
+std::string CsvText(const std::string& text) {
+  if (text.find_first_of(",\"") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
 }
 
 bool ParseLong(const std::string& text, long long* value) {
@@ -64,7 +81,7 @@ std::string ExperimentCsv(const ExperimentTable& table) {
            std::to_string(r.exit_status);
     for (std::size_t i = 0; i < table.columns.size(); ++i) {
       out += ",";
-      if (i < r.fields.size()) out += r.fields[i];
+      if (i < r.fields.size()) out += CsvText(r.fields[i]);
     }
     out += "\n";
   }
@@ -117,7 +134,8 @@ ExperimentTable ParseExperimentCsv(const std::string& text, const std::string& s
     row.exit_status = static_cast<int>(exit_status);
     row.fields.assign(cells.begin() + fixed, cells.end());
     for (std::size_t i = 0; i < row.fields.size(); ++i) {
-      if (!row.fields[i].empty() && !IsNumber(row.fields[i])) {
+      if (!row.fields[i].empty() && !IsNumber(row.fields[i]) &&
+          !IsExperimentTextColumn(table.columns[i])) {
         throw Error(where + "column '" + table.columns[i] + "': '" + row.fields[i] +
                     "' is not a number");
       }

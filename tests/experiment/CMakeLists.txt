@@ -1,3 +1,5 @@
 pemcal_add_test(experiment_runs_test SOURCES experiment_runs_test.cc)
 pemcal_add_test(experiment_table_test SOURCES experiment_table_test.cc)
 add_dependencies(experiment_table_test pemcal)
+pemcal_add_test(experiment_fleet_test SOURCES experiment_fleet_test.cc)
+add_dependencies(experiment_fleet_test pemcal_nlopt)
