@@ -38,7 +38,9 @@ struct NamedValue {
   Eigen::VectorXd values;
   /// Of every entry, for the result's `units` section ("1": dimensionless;
   /// "": not stated, then the unit of the parameter block of that name).
-  std::string unit;
+  /// The initializer keeps the four-member aggregate initializations free
+  /// of -Wmissing-field-initializers.
+  std::string unit = "";
 };
 
 /// Filter-consistency figures of a fit (docs/theory.md section 6.6), of one
