@@ -75,14 +75,15 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-// The comma-separated fields of a line, as views into it (this runs once
-// per line of logs with millions of lines: no copies).
-void SplitFieldsInto(const std::string& line, std::vector<std::string_view>* out) {
+// The fields of a line separated by `separator`, as views into it (this
+// runs once per line of logs with millions of lines: no copies).
+void SplitFieldsInto(const std::string& line, std::vector<std::string_view>* out,
+                     char separator = ',') {
   out->clear();
   const std::string_view view(line);
   std::size_t begin = 0;
   while (true) {
-    const std::size_t comma = view.find(',', begin);
+    const std::size_t comma = view.find(separator, begin);
     const std::size_t end = comma == std::string_view::npos ? view.size() : comma;
     out->push_back(view.substr(begin, end - begin));
     if (comma == std::string_view::npos) break;
@@ -90,10 +91,23 @@ void SplitFieldsInto(const std::string& line, std::vector<std::string_view>* out
   }
 }
 
-std::vector<std::string> SplitFields(const std::string& line) {
+std::vector<std::string> SplitFields(const std::string& line, char separator) {
   std::vector<std::string_view> views;
-  SplitFieldsInto(line, &views);
+  SplitFieldsInto(line, &views, separator);
   return std::vector<std::string>(views.begin(), views.end());
+}
+
+// The header line tells the separator: a comma, or where the header has no
+// comma and one of them only, a tab or a semicolon (spreadsheet exports in
+// locales whose decimal mark is the comma). A number written with a decimal
+// comma is then refused by the number parser, with a hint.
+char SeparatorOf(const std::string& header) {
+  if (header.find(',') != std::string::npos) return ',';
+  const bool tab = header.find('\t') != std::string::npos;
+  const bool semicolon = header.find(';') != std::string::npos;
+  if (tab && !semicolon) return '\t';
+  if (semicolon && !tab) return ';';
+  return ',';
 }
 
 bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '"'; }
@@ -217,11 +231,14 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
     throw Error(path + ":1: the file is empty; expected a CSV header line such as "
                        "t,ax,ay,az,gx,gy,gz");
   }
-  const std::vector<std::string> header = SplitFields(line);
+  const char separator = SeparatorOf(line);
+  const std::vector<std::string> header = SplitFields(line, separator);
   if (header.size() == 1 && line.find_first_of(";\t") != std::string::npos) {
-    throw Error(path + ":1: the header has no commas; fields must be separated by commas (not "
-                       "semicolons or tabs), e.g. t,ax,ay,az,gx,gy,gz");
+    throw Error(path + ":1: the header mixes tabs and semicolons; fields must be separated by "
+                       "one of commas, tabs or semicolons, e.g. t,ax,ay,az,gx,gy,gz");
   }
+  const char* separator_name =
+      separator == ',' ? "comma" : separator == ';' ? "semicolon" : "tab";
   const Layout layout = ParseHeader(path, header, options.columns);
   const double time_scale =
       options.units.time_explicit ? options.units.time_to_s : (layout.euroc ? 1e-9 : 1.0);
@@ -249,13 +266,14 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
         seq.gyro.reserve(estimate);
       }
     }
-    SplitFieldsInto(line, &fields);
+    SplitFieldsInto(line, &fields, separator);
     if (fields.size() != header.size()) {
       // Too many fields: the column of the first one the header does not have.
       const std::string column =
           fields.size() > header.size() ? ":" + std::to_string(header.size() + 1) : "";
       throw Error(path + ":" + std::to_string(line_no) + column + ": expected " +
-                  std::to_string(header.size()) + " comma-separated fields as in the header, got " +
+                  std::to_string(header.size()) + " " + separator_name +
+                  "-separated fields as in the header, got " +
                   std::to_string(fields.size()));
     }
     // Reads column col and converts it to SI with the factor to_si. The
@@ -286,7 +304,11 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
       }
       auto text = [&] { return std::string(begin, stop); };
       if (begin == stop || ec != std::errc() || end != stop) {
-        throw Error(where(col) + ": expected a number, got '" + text() + "'");
+        const bool decimal_comma = separator != ',' && std::find(begin, stop, ',') != stop;
+        throw Error(where(col) + ": expected a number, got '" + text() + "'" +
+                    (decimal_comma ? "; numbers need a decimal point, not a decimal comma "
+                                     "(export the log with '.' as the decimal mark)"
+                                   : ""));
       }
       if (!std::isfinite(v)) throw Error(where(col) + ": value '" + text() + "' is not finite");
       if (!std::isfinite(v * to_si)) {

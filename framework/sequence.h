@@ -71,7 +71,9 @@ struct LoadOptions {
   std::map<std::string, std::string> columns;
 };
 
-/// Loads a CSV log. Two layouts are recognised by the header line:
+/// Loads a CSV log: fields separated by commas or, when the header line has
+/// no comma, by tabs or by semicolons (one of them; numbers always with a
+/// decimal point). Two layouts are recognised by the header line:
 ///  * plain: columns t, ax, ay, az, gx, gy, gz (and optionally mx, my, mz),
 ///    found by name (or by the name options.columns maps them to) in any
 ///    order; extra columns are ignored;

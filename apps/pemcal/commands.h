@@ -51,7 +51,7 @@ struct CalibrateRequest {
   /// The configuration's YAML (or JSON) text instead of a file: config_path
   /// then only names it in messages ("config"), and its relative paths are
   /// relative to the working folder.
-  std::optional<std::string> config_text;
+  std::optional<std::string> config_text = std::nullopt;
   /// false: output.path may be left out, and the result is then only
   /// returned (CalibrationOutcome::result_yaml), not written.
   bool require_output_path = true;
@@ -60,7 +60,7 @@ struct CalibrateRequest {
   bool log_has_pemcal_columns = false;
   /// A log already in memory (e.g. simulated by `pemcal experiment`): the
   /// data section's path is then neither required nor read.
-  std::shared_ptr<const Sequence> log;
+  std::shared_ptr<const Sequence> log = nullptr;
   /// false: no file is written (output.* and report_path are ignored); the
   /// outcome is only returned.
   bool write_files = true;

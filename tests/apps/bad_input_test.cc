@@ -270,13 +270,21 @@ TEST_F(BadInput, LineWithTooFewFields) {
                     {"in/log.csv:12: expected 7 comma-separated fields as in the header, got 3"});
 }
 
-TEST_F(BadInput, SemicolonSeparatedFile) {
+// A semicolon-separated spreadsheet export is read (log_format_test), but
+// one with decimal commas is refused with the reason, not misread.
+TEST_F(BadInput, SemicolonSeparatedFileWithDecimalCommas) {
   std::vector<std::string> lines = GoodLog();
   for (auto& l : lines) {
-    for (auto& c : l) c = c == ',' ? ';' : c;
+    for (auto& c : l) c = c == ',' ? ';' : c == '.' ? ',' : c;
   }
   ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
-                    {"in/log.csv:1: the header has no commas"});
+                    {"in/log.csv:2:2: column 'ax': expected a number, got '",
+                     "numbers need a decimal point, not a decimal comma"});
+}
+
+TEST_F(BadInput, HeaderMixingTabsAndSemicolons) {
+  ExpectLogRejected(Write("in/log.csv", "t;ax\tay\n0;1\t2\n"), 2,
+                    {"in/log.csv:1: the header mixes tabs and semicolons"});
 }
 
 TEST_F(BadInput, MissingLogFile) {

@@ -232,6 +232,37 @@ TEST_F(LogFormatTest, EveryUnitProblemOfALogInOneMessage) {
   EXPECT_NE(ms.find("set data.units.time: s (a period of 0.01 s"), std::string::npos) << ms;
 }
 
+// Tab- and semicolon-separated exports (the header has no comma): read as
+// the comma-separated log, to the bit.
+TEST_F(LogFormatTest, TabAndSemicolonSeparatedLogsAreReadAsCommaSeparated) {
+  const std::string text = ReadFile(dir_ + "/sim.csv");
+  for (const char separator : {'\t', ';'}) {
+    std::string other = text;
+    for (char& c : other) c = c == ',' ? separator : c;
+    const Sequence log = LoadSequence(Write("separated.csv", other), LoadOptions{});
+    ASSERT_EQ(log.size(), si_.size());
+    for (int k = 0; k < log.size(); ++k) {
+      ASSERT_EQ(log.t[k], si_.t[k]);
+      ASSERT_EQ(log.acc[k], si_.acc[k]);
+      ASSERT_EQ(log.gyro[k], si_.gyro[k]);
+    }
+  }
+  // A row with a comma in a tab-separated log is one field too few, named.
+  std::string broken = text;
+  for (char& c : broken) c = c == ',' ? '\t' : c;
+  const std::size_t third_line = broken.find('\n', broken.find('\n') + 1) + 1;
+  broken[broken.find('\t', third_line)] = ',';
+  try {
+    LoadSequence(Write("broken.csv", broken), LoadOptions{});
+    ADD_FAILURE() << "read a row with a comma among tabs";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.csv:3: expected 7 tab-separated fields as in the "
+                                         "header, got 6"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // Raw counts with a numeric factor (an MPU-6050 at +-2 g and +-250 deg/s,
 // millis() stamps): the calibration is that of the SI log to the rounding
 // of the counts.

@@ -33,7 +33,7 @@ TEST(AccGyroSimulator, NoiseSpreadScalesEachAxisAndKeepsTheStream) {
   EXPECT_EQ(tp.gyro_noise_sd, Eigen::Vector3d::Constant(0.1));
   EXPECT_NE(ts.acc_noise_sd[0], ts.acc_noise_sd[1]);
   const Eigen::Vector3d g(0.0, 0.0, plain.gravity);
-  for (std::size_t k = 0; k < a.size(); k += 97) {
+  for (int k = 0; k < a.size(); k += 97) {
     for (int i = 0; i < 3; ++i) {
       // Relative 1e-12: the noise is recovered from g + noise (|g| / 0.3 ~ 33
       // times the rounding of a double).
