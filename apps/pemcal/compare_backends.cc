@@ -9,14 +9,22 @@
 
 namespace pemcal {
 
-namespace {
-
-const NamedValue* FindValue(const std::vector<NamedValue>& values, const std::string& name) {
+const NamedValue* FindNamedValue(const std::vector<NamedValue>& values,
+                                 const std::string& name) {
   for (const auto& v : values) {
     if (v.name == name) return &v;
   }
   return nullptr;
 }
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+namespace {
 
 double RmsError(const Eigen::VectorXd& estimate, const Eigen::VectorXd& truth) {
   return std::sqrt((estimate - truth).squaredNorm() / static_cast<double>(estimate.size()));
@@ -52,8 +60,8 @@ std::vector<std::string> TruthBlocks(const CalibrationProblem& problem,
   const std::vector<NamedValue> reported_at_start = problem.Report(layout.values());
   std::vector<std::string> blocks;
   for (const auto& b : layout.blocks()) {
-    const NamedValue* t = FindValue(truth, b.name);
-    const NamedValue* r = FindValue(reported_at_start, b.name);
+    const NamedValue* t = FindNamedValue(truth, b.name);
+    const NamedValue* r = FindNamedValue(reported_at_start, b.name);
     if (b.free && t && r && t->values.size() == r->values.size()) blocks.push_back(b.name);
   }
   return blocks;
@@ -80,7 +88,7 @@ CompareRow RunCompareBackend(CalibrationProblem& problem, const CompareEntry& en
   const std::vector<NamedValue> reported = problem.Report(layout.Expand(row.x));
   for (const auto& name : truth_blocks) {
     row.rms_errors.push_back(
-        RmsError(FindValue(reported, name)->values, FindValue(truth, name)->values));
+        RmsError(FindNamedValue(reported, name)->values, FindNamedValue(truth, name)->values));
   }
   return row;
 }

@@ -1,7 +1,8 @@
 // The pieces of an optimizer comparison shared by `pemcal compare` (one log,
 // compare.cc) and `pemcal experiment` with experiment.kind: compare (many
 // logs, experiment_compare.cc): the list of optimizer sections, the blocks
-// with a known truth, one backend's run from the layout's start.
+// with a known truth, one backend's run from the layout's start; and two
+// small helpers the experiments' tables use too.
 #ifndef PEMCAL_APPS_PEMCAL_COMPARE_BACKENDS_H_
 #define PEMCAL_APPS_PEMCAL_COMPARE_BACKENDS_H_
 
@@ -12,6 +13,13 @@
 #include "apps/pemcal/commands.h"
 
 namespace pemcal {
+
+/// The value named `name` among `values`; null when absent.
+const NamedValue* FindNamedValue(const std::vector<NamedValue>& values, const std::string& name);
+
+/// A CSV field: quoted (with inner quotes doubled) when it holds a comma, a
+/// quote or a line break; the tables of `pemcal compare` and of experiments.
+std::string CsvField(const std::string& text);
 
 /// One entry of an optimizer list: its label ("" when not given) and backend.
 struct CompareEntry {

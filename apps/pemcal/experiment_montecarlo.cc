@@ -12,19 +12,13 @@
 #include <Eigen/Cholesky>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/compare_backends.h"
 #include "apps/pemcal/experiment.h"
 #include "framework/error.h"
 
 namespace pemcal {
 
 namespace {
-
-const NamedValue* FindTruth(const std::vector<NamedValue>& truth, const std::string& name) {
-  for (const NamedValue& v : truth) {
-    if (v.name == name) return &v;
-  }
-  return nullptr;
-}
 
 bool EndsWith(const std::string& text, const std::string& suffix) {
   return text.size() >= suffix.size() &&
@@ -59,7 +53,7 @@ bool CholeskyParametersOf(const NamedValue& cov, Eigen::VectorXd* p) {
 Eigen::VectorXd TruthTheta(const ParameterLayout& layout, const std::vector<NamedValue>& truth) {
   Eigen::VectorXd t = Eigen::VectorXd::Constant(layout.size(), std::numeric_limits<double>::quiet_NaN());
   for (const ParameterBlock& b : layout.blocks()) {
-    const NamedValue* v = FindTruth(truth, b.name);
+    const NamedValue* v = FindNamedValue(truth, b.name);
     if (v != nullptr && v->values.size() == b.size()) {
       t.segment(b.offset, b.size()) = v->values;
       continue;
@@ -67,7 +61,7 @@ Eigen::VectorXd TruthTheta(const ParameterLayout& layout, const std::vector<Name
     for (const std::string suffix : {".noise_log_sd", ".noise_cholesky_offdiag"}) {
       if (!EndsWith(b.name, suffix)) continue;
       const std::string prefix = b.name.substr(0, b.name.size() - suffix.size());
-      const NamedValue* cov = FindTruth(truth, prefix + ".noise_covariance");
+      const NamedValue* cov = FindNamedValue(truth, prefix + ".noise_covariance");
       Eigen::VectorXd p;
       if (cov == nullptr || !CholeskyParametersOf(*cov, &p)) continue;
       const int n = cov->rows;

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "apps/pemcal/compare_backends.h"
 #include "apps/pemcal/experiment.h"
 #include "apps/pemcal/experiment_fleet.h"
 #include "framework/error.h"
@@ -33,14 +34,6 @@ std::vector<std::string> SplitLine(const std::string& line) {
     }
   }
   return out;
-}
-
-// A text field (fleet and compare tables) quoted when it holds a comma or a quote.
-std::string CsvText(const std::string& text) {
-  if (text.find_first_of(",\"") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
 }
 
 bool ParseLong(const std::string& text, long long* value) {
@@ -81,7 +74,7 @@ std::string ExperimentCsv(const ExperimentTable& table) {
            std::to_string(r.exit_status);
     for (std::size_t i = 0; i < table.columns.size(); ++i) {
       out += ",";
-      if (i < r.fields.size()) out += CsvText(r.fields[i]);
+      if (i < r.fields.size()) out += CsvField(r.fields[i]);
     }
     out += "\n";
   }
