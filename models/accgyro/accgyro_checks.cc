@@ -1,21 +1,18 @@
 // The accgyro model's fit checks (CalibrationProblem::FitChecks): the rest
 // norms of models/imu/rest_norm.h at theta, over the rests of every part as
-// the set-up detected them (the same rests the report's norm figures shade).
+// the set-up detected them (setup.rests: the same rests the report's norm
+// figures shade).
 #include "models/accgyro/accgyro_plugin.h"
 #include "models/imu/rest_norm.h"
 
 namespace pemcal {
 namespace accgyro {
 
-std::vector<SampleRange> AccGyroRests(const AccGyroSetup& setup, const AccGyroConfig& config) {
-  return imu::RestsOfEveryPart(*setup.filter->log, setup.detection, config.stationary);
-}
-
 std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup, const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta) {
   const imu::RestNorms norms =
       imu::ComputeRestNorms(*setup.filter->log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
-                            config.gravity, AccGyroRests(setup, config));
+                            config.gravity, setup.rests);
   return imu::RestNormChecks(norms);
 }
 

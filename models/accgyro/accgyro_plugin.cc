@@ -128,7 +128,7 @@ std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyr
                                          const Eigen::VectorXd& theta) {
   const Sequence& log = *setup.filter->log;
   return imu::AccelerometerFigures(log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
-                                   config.gravity, AccGyroRests(setup, config));
+                                   config.gravity, setup.rests);
 }
 
 namespace {
@@ -566,6 +566,7 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     setup.knocks.insert(setup.knocks.end(), detections[p].knocks.begin(),
                         detections[p].knocks.end());
   }
+  setup.rests = all_rests;
   setup.acc_saturation = DetectSaturation(seq.acc, all_rests, config.saturation);
   setup.gyro_saturation = DetectSaturation(seq.gyro, all_rests, config.saturation);
   // The filter integrates the repaired gyroscope readings (and its

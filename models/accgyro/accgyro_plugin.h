@@ -123,6 +123,9 @@ struct AccGyroSetup {
   std::string start_note;
   /// Samples taken out of rests as knocks (framework/stationary.h), of every part.
   std::vector<int> knocks;
+  /// The rests of every part (the first part's is `detection`): the static
+  /// start's poses, the report's norm figures and the rest-norm checks.
+  std::vector<SampleRange> rests;
   /// The clipped samples of each sensor.
   Saturation acc_saturation, gyro_saturation;
 };
@@ -163,9 +166,6 @@ std::string AccGyroAdvice(const std::vector<std::string>& entries);
 /// with the rests of every part of the set-up's log.
 std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta);
-/// The rests of every part of the set-up's log (the first part's as the
-/// set-up detected them).
-std::vector<SampleRange> AccGyroRests(const AccGyroSetup& setup, const AccGyroConfig& config);
 /// The fit checks at theta (accgyro_checks.cc): the rest norms before and
 /// after calibration (models/imu/rest_norm.h), as rest_norm.* entries.
 std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup, const AccGyroConfig& config,

@@ -39,17 +39,6 @@ RestNorms ComputeRestNorms(const Sequence& log, const Eigen::Matrix3d& D,
   return out;
 }
 
-std::vector<SampleRange> RestsOfEveryPart(const Sequence& log, const StationaryResult& first,
-                                          const StationaryOptions& options) {
-  std::vector<SampleRange> rests = first.segments;
-  for (std::size_t p = 1; p < log.parts.size(); ++p) {
-    if (log.parts[p].size() < 2) continue;
-    const StationaryResult det = DetectStationary(log, log.parts[p], options);
-    rests.insert(rests.end(), det.segments.begin(), det.segments.end());
-  }
-  return rests;
-}
-
 std::vector<NamedValue> RestNormChecks(const RestNorms& norms) {
   if (norms.rests == 0) return {};
   auto scalar = [](const char* name, double v) {

@@ -44,11 +44,6 @@ RestNorms ComputeRestNorms(const Sequence& log, const Eigen::Matrix3d& D,
                            const Eigen::Vector3d& b_a, double gravity,
                            const std::vector<SampleRange>& rests);
 
-/// The rests of every part of `log`: `first` (the detection on the first
-/// part, as the set-up ran it) and the detector's on every later part.
-std::vector<SampleRange> RestsOfEveryPart(const Sequence& log, const StationaryResult& first,
-                                          const StationaryOptions& options);
-
 /// The figures as the result's diagnostics entries: rest_norm.rms_raw,
 /// rest_norm.rms_calibrated (m/s^2) and rest_norm.rests; none without a rest.
 std::vector<NamedValue> RestNormChecks(const RestNorms& norms);
