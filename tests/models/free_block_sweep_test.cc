@@ -1,18 +1,19 @@
-// Every combination of free blocks on every bundled log ends honestly.
+// Every combination of free blocks on every bundled log ends as listed.
 //
 // For each log (the bundled MPU-9150 example with configs/accgyro.yaml,
 // every real log with its own config in configs/real/, and one simulated log
 // of the poster's protocol with configs/accgyro_sim.yaml), D and b_a are
 // freed with each of the 8 subsets of {gyroscope bias}, {gyroscope gain}
-// and {both noise covariances}. About 4 minutes of CPU in all (the Xsens log
-// with the noise free is 1.5 of them); under 2 minutes with ctest -j 2. Each run must either
-//   * report `converged`, and then the scaled gradient recomputed here from
-//     the objective at the returned estimate is below the tolerance, and the
-//     exit status is 0 or 3; or
-//   * report max_iterations / stalled with a reason and exit status 4 / 5; or
-//   * refuse with an Error that says why (no result file).
-// None may report `converged` with a large gradient (the defect this guards:
-// "converged after 2 iterations" on a cost decrease alone, gradient 5e38).
+// and {both noise covariances}: 64 runs, 21 s of CPU in all (the Xsens log
+// with the noise free, 28-34 iterations, is 6 s of them). Every run must
+// report `converged`, and the scaled gradient recomputed here from the
+// objective at the returned estimate must be below the tolerance (the defect
+// this guards: "converged after 2 iterations" on a cost decrease alone,
+// gradient 5e38). Its exit status must be the one of the table kLogs: 0, or
+// 3 (not identifiable) with the gyroscope gain among the weak directions
+// named, on imucal's session (every turn about the vertical) and the
+// simulated poster log with G free: 8 of the 64. A run that stops early
+// (max_iterations, stalled: exit 4 / 5) or is refused fails.
 #include <gtest/gtest.h>
 
 #include <yaml-cpp/yaml.h>
@@ -27,6 +28,7 @@
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
+#include "framework/identifiability.h"
 #include "tests/test_utils/test_utils.h"
 
 namespace pemcal {
@@ -36,17 +38,21 @@ struct SweepLog {
   const char* label;
   const char* config;  ///< relative to the repository root
   bool simulate;       ///< simulate the config's log first (then --data)
+  /// The exit status of each subset, indexed by the mask of the test (1: b_g,
+  /// 2: G, 4: the noise covariances; D and b_a always free). As measured.
+  int exit_status[8];
 };
 
 const SweepLog kLogs[] = {
-    {"mpu9150_imu0", "configs/accgyro.yaml", false},
-    {"mpu9150_imu1", "configs/real/mpu9150_imu1.yaml", false},
-    {"mpu9150_imu2", "configs/real/mpu9150_imu2.yaml", false},
-    {"mpu9150_imu3", "configs/real/mpu9150_imu3.yaml", false},
-    {"mpu9150_imu4", "configs/real/mpu9150_imu4.yaml", false},
-    {"xsens", "configs/real/xsens.yaml", false},
-    {"imucal_ferraris", "configs/real/imucal_ferraris.yaml", false},
-    {"poster_simulated", "configs/accgyro_sim.yaml", true},
+    // exit_status: D,b_a; +b_g; +G; +b_g,G; then the same four with the noise free.
+    {"mpu9150_imu0", "configs/accgyro.yaml", false, {0, 0, 0, 0, 0, 0, 0, 0}},
+    {"mpu9150_imu1", "configs/real/mpu9150_imu1.yaml", false, {0, 0, 0, 0, 0, 0, 0, 0}},
+    {"mpu9150_imu2", "configs/real/mpu9150_imu2.yaml", false, {0, 0, 0, 0, 0, 0, 0, 0}},
+    {"mpu9150_imu3", "configs/real/mpu9150_imu3.yaml", false, {0, 0, 0, 0, 0, 0, 0, 0}},
+    {"mpu9150_imu4", "configs/real/mpu9150_imu4.yaml", false, {0, 0, 0, 0, 0, 0, 0, 0}},
+    {"xsens", "configs/real/xsens.yaml", false, {0, 0, 0, 0, 0, 0, 0, 0}},
+    {"imucal_ferraris", "configs/real/imucal_ferraris.yaml", false, {0, 0, 3, 3, 0, 0, 3, 3}},
+    {"poster_simulated", "configs/accgyro_sim.yaml", true, {0, 0, 3, 3, 0, 0, 3, 3}},
 };
 
 std::ostream& operator<<(std::ostream& out, const SweepLog& l) { return out << l.label; }
@@ -56,7 +62,7 @@ std::ostream& operator<<(std::ostream& out, const SweepLog& l) { return out << l
 // the rests) or free.
 class FreeBlockSweep : public ::testing::TestWithParam<std::tuple<SweepLog, bool>> {};
 
-TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
+TEST_P(FreeBlockSweep, EveryCombinationEndsAsListed) {
   const SweepLog& log = std::get<0>(GetParam());
   const bool noise_free = std::get<1>(GetParam());
   const std::string dir = testing::MakeTempDir("sweep");
@@ -72,7 +78,6 @@ TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
   } else {
     data_path = (config_dir / base["data"]["path"].as<std::string>()).string();
   }
-  int converged = 0, stopped = 0, refused = 0;
   for (int mask = noise_free ? 4 : 0; mask < (noise_free ? 8 : 4); ++mask) {
     std::vector<std::string> free = {"accelerometer.gain_misalignment", "accelerometer.bias"};
     std::string label = "D,b_a";
@@ -99,6 +104,7 @@ TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
     request.config_path = config_path;
     request.output_path = dir + "/result.yaml";
     std::filesystem::remove(*request.output_path);
+    const int expected = log.exit_status[mask];
     const auto start = std::chrono::steady_clock::now();
     try {
       const CalibrationOutcome out = Calibrate(request, nullptr);
@@ -106,44 +112,37 @@ TEST_P(FreeBlockSweep, EveryCombinationConvergesOrSaysWhy) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const Summary& s = out.summary;
       const int status = CalibrationExitStatus(out);
-      ASSERT_TRUE(std::filesystem::exists(*request.output_path));
-      if (s.IsConverged()) {
-        ++converged;
-        // The claim, checked independently of the optimizer's bookkeeping.
-        const auto objective = out.problem->MakeObjective(DerivativeMethod::kAutoDiff);
-        const Eigen::VectorXd x = out.problem->layout().FreeValues(out.theta);
-        double cost;
-        Eigen::VectorXd g;
-        Eigen::MatrixXd fisher;
-        ASSERT_TRUE(objective->Evaluate(x, &cost, &g, &fisher));
-        EXPECT_LE(ScaledGradient(g, fisher), s.scaled_gradient_tolerance) << s.BriefReport();
-        EXPECT_TRUE(status == 0 || status == kExitNotIdentifiable) << status;
-      } else {
-        ++stopped;
-        EXPECT_TRUE(s.termination == TerminationType::kMaxIterations ||
-                    s.termination == TerminationType::kStalled)
-            << s.BriefReport();
-        EXPECT_GT(s.scaled_gradient, s.scaled_gradient_tolerance) << s.BriefReport();
-        EXPECT_FALSE(s.message.empty());
-        EXPECT_EQ(status, s.termination == TerminationType::kMaxIterations ? kExitMaxIterations
-                                                                           : kExitStalled);
-        EXPECT_FALSE(out.identifiability.identifiable);
-      }
       std::printf("%-16s %-22s %-15s exit %d  nu %.2e  %3d iterations  %6.2f s\n", log.label,
                   label.c_str(), ToString(s.termination).c_str(), status, s.scaled_gradient,
                   s.iterations, seconds);
+      std::fflush(stdout);
+      ASSERT_TRUE(std::filesystem::exists(*request.output_path));
+      EXPECT_EQ(status, expected) << s.BriefReport();
+      ASSERT_TRUE(s.IsConverged()) << s.BriefReport();
+      // The claim, checked independently of the optimizer's bookkeeping.
+      const auto objective = out.problem->MakeObjective(DerivativeMethod::kAutoDiff);
+      const Eigen::VectorXd x = out.problem->layout().FreeValues(out.theta);
+      double cost;
+      Eigen::VectorXd g;
+      Eigen::MatrixXd fisher;
+      ASSERT_TRUE(objective->Evaluate(x, &cost, &g, &fisher));
+      EXPECT_LE(ScaledGradient(g, fisher), s.scaled_gradient_tolerance) << s.BriefReport();
+      EXPECT_EQ(out.identifiability.identifiable, expected == 0);
+      if (expected == kExitNotIdentifiable) {
+        // The weak directions are named, and the gyroscope gain is among them.
+        ASSERT_FALSE(out.identifiability.weak.empty());
+        bool names_gain = false;
+        for (const WeakDirection& w : out.identifiability.weak) {
+          for (const auto& entry : w.involved) {
+            names_gain |= entry.first.find("gyroscope.gain") != std::string::npos;
+          }
+        }
+        EXPECT_TRUE(names_gain);
+      }
     } catch (const Error& e) {
-      ++refused;
-      EXPECT_NE(e.exit_status(), 0);
-      EXPECT_GT(std::string(e.what()).size(), 20u);
-      EXPECT_FALSE(std::filesystem::exists(*request.output_path));
-      std::printf("%-16s %-22s refused (exit %d): %s\n", log.label, label.c_str(),
-                  e.exit_status(), e.what());
+      ADD_FAILURE() << "refused (exit " << e.exit_status() << "): " << e.what();
     }
-    std::fflush(stdout);
   }
-  std::printf("%s (noise %s): %d converged, %d stopped early, %d refused\n", log.label,
-              noise_free ? "free" : "fixed", converged, stopped, refused);
   std::filesystem::remove_all(dir);
 }
 
