@@ -9,9 +9,20 @@
 // b_a minimising the RMS over the rests of |D^-1 (rest mean - b_a)| - g, the
 // very figure compared; no calibration from the same rests does better by
 // it, and with 9 parameters on 15-40 rests it also fits part of the rests'
-// own noise. Measured: MPU-9150 #2 1.46x (24 rests), Xsens 1.08x (40),
-// imucal 1.06x (15); each bound is the measured ratio with some 10 % room
-// (imucal's from before its knocks left the rests, 1.28x).
+// own noise.
+//
+// Asserted per log, from the values measured on this release (the table at
+// the end):
+// the ratio to the static fit below 1.1 times the measured one (MPU-9150 #2
+// 1.46x on 24 rests, Xsens 1.08x on 40, imucal 1.06x on 15); the mean NIS
+// within a factor 1.1 of the measured one (3.04, 3.05, 3.00); the blocks
+// chosen, exactly; and the misfit gate's verdict, good on all three. The
+// calibration and the static fit are deterministic, so the factor 1.1 is room
+// for a change of the model that moves these figures by a few per cent, not
+// for noise. What it catches: with the knock detector off
+// (framework/stationary.cc, RemoveKnocks) imucal's session keeps 12 rests,
+// its mean NIS is 7.09 (above 3.00 x 1.1), its ratio 1.26x (above 1.06 x 1.1;
+// the former bound of 1.4 let it pass) and the selection leaves b_g out.
 // (The target of 1.05x is not reached on the MPU-9150 and imucal logs; their
 // published or peer calibrations are 1.3-1.4x the static fit as well, see
 // the "Real recordings" table of docs/results.md. Where rest means scatter by noise
@@ -25,6 +36,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
@@ -136,8 +148,12 @@ double StaticFitSpread(const std::vector<Eigen::Vector3d>& means, double g) {
 struct Case {
   const char* name;
   const char* real_config;  ///< where the data path, units and gravity come from
-  double bound;             ///< on spread / static spread
+  double ratio;             ///< measured: spread / static spread
+  double mean_nis;          ///< measured
+  const char* chosen;       ///< the blocks the selection frees, in its order
 };
+
+std::ostream& operator<<(std::ostream& out, const Case& c) { return out << c.name; }
 
 class DefaultConfigOnRealLogs : public ::testing::TestWithParam<Case> {};
 
@@ -180,14 +196,29 @@ TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
   std::printf("  noise of the rest means' calibrated norm (batch means of %d samples): %.4f m/s^2\n",
               block, RestMeanNoise(*out.log, rests, D.inverse(),
                                    out.theta.segment<3>(accgyro::kAccBiasOffset), block));
-  EXPECT_LT(ours, c.bound * fit);
+  EXPECT_LT(ours, 1.1 * c.ratio * fit);
+  const double nis = out.diagnostics.front().mean_nis;
+  EXPECT_GT(nis, c.mean_nis / 1.1);
+  EXPECT_LT(nis, c.mean_nis * 1.1);
+  EXPECT_EQ(chosen, c.chosen);
+  EXPECT_FALSE(AssessModelFit(out.diagnostics.front()).poor);
 }
+
+constexpr const char* kAllButTilt =
+    "accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, "
+    "accelerometer.lever_arm, gyroscope.gain_misalignment, accelerometer.motion_noise_log_sd";
 
 INSTANTIATE_TEST_SUITE_P(
     EveryLog, DefaultConfigOnRealLogs,
-    ::testing::Values(Case{"mpu9150_1", "configs/real/mpu9150_imu1.yaml", 1.6},
-                      Case{"xsens", "configs/real/xsens.yaml", 1.2},
-                      Case{"imucal", "configs/real/imucal_ferraris.yaml", 1.4}),
+    ::testing::Values(
+        Case{"mpu9150_1", "configs/real/mpu9150_imu1.yaml", 1.46, 3.04,
+             "accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, initial_tilt, "
+             "accelerometer.lever_arm, gyroscope.gain_misalignment, "
+             "accelerometer.motion_noise_log_sd"},
+        Case{"xsens", "configs/real/xsens.yaml", 1.08, 3.05, kAllButTilt},
+        Case{"imucal", "configs/real/imucal_ferraris.yaml", 1.06, 3.00,
+             "accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, "
+             "accelerometer.lever_arm, accelerometer.motion_noise_log_sd"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace
