@@ -96,14 +96,16 @@ TEST(AccGyroConformance, NoiseFreeLogIsRecovered) {
   ExpectNoiseFreeRecovery(JointCase());
 }
 
-// Slack 1.3 on the chi-square interval: the bound treats the rest estimates
-// of b_g, Sigma_a and Sigma_g as known (docs/theory.md section 5.3).
+// Slacks 1.3 on each entry's chi-square interval and kPooledSlack (1.06) on
+// the pooled NEES's: the bound treats the rest estimates of b_g, Sigma_a and
+// Sigma_g as known (docs/theory.md section 5.3). Measured at 200 runs: NEES
+// / dof 1.033 (accepted [0.861, 1.157]) and 1.031 ([0.881, 1.133]).
 TEST(AccGyroConformance, MonteCarloSpreadMatchesTheFisherBound) {
-  ExpectSpreadMatchesFisher(AccelerometerCase(), 1.3);
+  ExpectSpreadMatchesFisher(AccelerometerCase(), 1.3, kPooledSlack);
 }
 
 TEST(AccGyroConformance, JointMonteCarloSpreadMatchesTheFisherBound) {
-  ExpectSpreadMatchesFisher(JointCase(), 1.3);
+  ExpectSpreadMatchesFisher(JointCase(), 1.3, kPooledSlack);
 }
 
 TEST(AccGyroConformance, BadConfigsAreRefused) { ExpectBadConfigsRefused(AccelerometerCase()); }

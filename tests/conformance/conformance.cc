@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <Eigen/Cholesky>
+
 #include "apps/pemcal/commands.h"
 #include "framework/config.h"
 #include "framework/error.h"
@@ -61,6 +63,7 @@ Eigen::VectorXd ReadBlock(const ConfigNode& section, const std::string& dotted, 
 struct Run {
   bool converged = false;
   Eigen::VectorXd error, predicted_variance;
+  Eigen::MatrixXd predicted_covariance;  ///< of the compared entries (inverse Fisher)
   Eigen::VectorXd scale;  ///< max(1, largest |truth| of its block) of each compared entry
 };
 
@@ -74,6 +77,7 @@ Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std:
   const ParameterLayout& layout = out.problem->layout();
   const std::vector<int> free = layout.FreeIndices();
   std::vector<double> error, variance, scale;
+  std::vector<int> rows;
   for (const std::string& name : c.compared_blocks) {
     const ParameterBlock* b = layout.Find(name);
     EXPECT_TRUE(b && b->free) << name << " is not a free block of " << c.name;
@@ -86,11 +90,17 @@ Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std:
       error.push_back(out.theta[index] - t[i]);
       scale.push_back(std::max(1.0, t.cwiseAbs().maxCoeff()));
       variance.push_back(out.fisher_invertible ? out.covariance(row, row) : NAN);
+      rows.push_back(row);
     }
   }
   run.error = Eigen::Map<const Eigen::VectorXd>(error.data(), error.size());
   run.predicted_variance = Eigen::Map<const Eigen::VectorXd>(variance.data(), variance.size());
   run.scale = Eigen::Map<const Eigen::VectorXd>(scale.data(), scale.size());
+  const int n = static_cast<int>(rows.size());
+  run.predicted_covariance = Eigen::MatrixXd::Constant(n, n, NAN);
+  for (int i = 0; out.fisher_invertible && i < n; ++i) {
+    for (int j = 0; j < n; ++j) run.predicted_covariance(i, j) = out.covariance(rows[i], rows[j]);
+  }
   std::filesystem::remove_all(e.dir);
   return run;
 }
@@ -119,7 +129,22 @@ void ExpectNoiseFreeRecovery(const ConformanceCase& c) {
       << run.error.transpose();
 }
 
-void ExpectSpreadMatchesFisher(const ConformanceCase& c, double slack) {
+namespace {
+// The NEES e^T P^-1 e of every run over the compared entries (P: its
+// inverse Fisher times `scale`), summed over the runs and divided by the
+// degrees of freedom runs x entries.
+double PooledNees(const std::vector<Run>& runs, double scale) {
+  double sum = 0.0;
+  for (const Run& r : runs) {
+    const Eigen::LDLT<Eigen::MatrixXd> p((scale * r.predicted_covariance).eval());
+    sum += r.error.dot(p.solve(r.error));
+  }
+  return sum / (static_cast<double>(runs.size()) * runs.front().error.size());
+}
+}  // namespace
+
+void ExpectSpreadMatchesFisher(const ConformanceCase& c, double entry_slack,
+                               double pooled_slack) {
   const int R = c.monte_carlo_runs;
   std::vector<Run> runs;
   for (int m = 1; m <= R; ++m) {
@@ -129,8 +154,8 @@ void ExpectSpreadMatchesFisher(const ConformanceCase& c, double slack) {
   const int n = static_cast<int>(runs.front().error.size());
   ASSERT_GT(n, 0);
   // (R - 1) s^2 / sigma^2 is chi-square with R - 1 degrees of freedom.
-  const double low = ChiSquareQuantile(0.001, R - 1) / (R - 1) / slack;
-  const double high = ChiSquareQuantile(0.999, R - 1) / (R - 1) * slack;
+  const double low = ChiSquareQuantile(0.001, R - 1) / (R - 1) / entry_slack;
+  const double high = ChiSquareQuantile(0.999, R - 1) / (R - 1) * entry_slack;
   double lowest = 1e300, highest = 0.0;
   for (int i = 0; i < n; ++i) {
     double mean = 0.0, predicted = 0.0;
@@ -147,9 +172,23 @@ void ExpectSpreadMatchesFisher(const ConformanceCase& c, double slack) {
     EXPECT_LT(ratio, high) << c.name << " entry " << i << ": spread above the bound";
     EXPECT_LT(std::abs(mean), 4.0 * std::sqrt(var / R)) << c.name << " entry " << i << ": biased";
   }
+  // The runs' NEES sum is chi-square with R n degrees of freedom.
+  const int dof = R * n;
+  const double nees_low = ChiSquareQuantile(0.001, dof) / dof / pooled_slack;
+  const double nees_high = ChiSquareQuantile(0.999, dof) / dof * pooled_slack;
+  const double nees = PooledNees(runs, 1.0);
+  EXPECT_GT(nees, nees_low) << c.name << ": the inverse Fisher is larger than the spread";
+  EXPECT_LT(nees, nees_high) << c.name << ": the inverse Fisher is smaller than the spread";
+  // The band's power on these runs: standard errors 1.2 times too small or
+  // too large (the covariance off by 1.44) fall outside it.
+  const double too_small = PooledNees(runs, 1.0 / 1.44), too_large = PooledNees(runs, 1.44);
+  EXPECT_GT(too_small, nees_high) << c.name;
+  EXPECT_LT(too_large, nees_low) << c.name;
   std::printf("%s: Monte Carlo variance / bound in [%.2f, %.2f] over %d entries, %d runs "
-              "(accepted: [%.2f, %.2f])\n",
-              c.name.c_str(), lowest, highest, n, R, low, high);
+              "(accepted: [%.2f, %.2f]); NEES / dof %.3f over %d degrees of freedom (accepted: "
+              "[%.3f, %.3f]; with the standard errors off by 1.2x: %.3f, %.3f)\n",
+              c.name.c_str(), lowest, highest, n, R, low, high, nees, dof, nees_low, nees_high,
+              too_small, too_large);
 }
 
 void ExpectBadConfigsRefused(const ConformanceCase& c) {
