@@ -9,6 +9,14 @@ component is a top-level entry of the repository; paths under results/ and build
 running), URLs, placeholders (FILE, CONFIG.yaml, my.yaml, <name>, ...) are skipped, and a glob
 (`configs/real/*.yaml`) must match something. Fenced code blocks are not read.
 
+Measured tables: in docs/*.md (outside fenced code) every `<!-- table: NAME; command: COMMAND -->` marker (see
+scripts/regenerate_docs.py) must be closed by `<!-- end table -->` and name a program that exists:
+the first word of COMMAND after any VAR=value (after python3 or bash, the script it runs), and every
+scripts/ path in it; build/pemcal stands for apps/pemcal/, build/bench/NAME for bench/NAME.cc and
+build/tests/DIR/NAME for tests/DIR/NAME.cc. README.md carries no measured figure: no table marker,
+and no table row with a number followed by a unit of time or memory (ns, us, ms, s, min, KiB, MiB,
+GiB) or a speed-up ("2.5x", "x faster").
+
 Prints each missing target as FILE:LINE: ... and exits 1 if there is any.
 
     python3 scripts/check_docs.py [REPO_ROOT]
@@ -146,6 +154,83 @@ def check_file(md_path, tops):
     return problems
 
 
+TABLE_OPEN = re.compile(r"^<!-- table: ([A-Za-z0-9_.-]+); command: (.+?)(?:; select: \d+)? -->\s*$")
+TABLE_CLOSE = re.compile(r"^<!-- end table -->\s*$")
+MEASURED = re.compile(r"\d\s*(ns|us|ms|s|min|KiB|MiB|GiB)\b|\d(\.\d+)?x\b|x faster")
+
+
+def program_path(word):
+    """The repository path that a command's program stands for."""
+    parts = word.split("/")
+    if parts[0] != "build":
+        return word
+    if parts[1:] == ["pemcal"]:
+        return "apps/pemcal"
+    if len(parts) == 3 and parts[1] == "bench":
+        return "bench/%s.cc" % parts[2]
+    if len(parts) == 4 and parts[1] == "tests":
+        return "tests/%s/%s.cc" % (parts[2], parts[3])
+    return word
+
+
+def check_table_markers(md_path):
+    """Every measured-table marker is closed and names a program of the repository."""
+    problems = []
+    shown = os.path.relpath(md_path, ROOT)
+    open_at = None
+    in_fence = False
+    with open(md_path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if FENCE.match(line):
+                in_fence = not in_fence
+            if in_fence:
+                continue
+            m = TABLE_OPEN.match(line)
+            if m:
+                if open_at:
+                    problems.append("%s:%d: table marker inside the table of line %d" %
+                                    (shown, number, open_at))
+                open_at = number
+                words = [w for w in m.group(2).split() if not re.match(r"^[A-Z_]+=", w)]
+                if words and words[0] in ("python3", "bash", "sh") and len(words) > 1:
+                    words = words[1:]
+                cited = [words[0]] if words else []
+                cited += [w for w in words[1:] if w.startswith("scripts/")]
+                for word in cited:
+                    if not os.path.exists(os.path.join(ROOT, program_path(word))):
+                        problems.append("%s:%d: table %s: program %s does not exist" %
+                                        (shown, number, m.group(1), word))
+            elif TABLE_CLOSE.match(line):
+                if not open_at:
+                    problems.append("%s:%d: <!-- end table --> without a marker" % (shown, number))
+                open_at = None
+            elif line.startswith("<!-- table"):
+                problems.append("%s:%d: malformed table marker" % (shown, number))
+    if open_at:
+        problems.append("%s:%d: table marker without <!-- end table -->" % (shown, open_at))
+    return problems
+
+
+def check_readme_has_no_figures(md_path):
+    """README.md: no table marker, no measured figure (a time, a size, a speed-up) in a table."""
+    problems = []
+    in_fence = False
+    with open(md_path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if FENCE.match(line):
+                in_fence = not in_fence
+                continue
+            if line.startswith("<!-- table") or line.startswith("<!-- end table"):
+                problems.append("README.md:%d: a measured table belongs in docs/" % number)
+            elif not in_fence and line.startswith("|"):
+                text = CODE.sub("", line)
+                m = MEASURED.search(text)
+                if m:
+                    problems.append("README.md:%d: measured figure %r in a table: it belongs in docs/"
+                                    % (number, m.group(0)))
+    return problems
+
+
 def main():
     tops = top_level_entries()
     files = [os.path.join(ROOT, "README.md")]
@@ -154,6 +239,10 @@ def main():
     for md in files:
         if os.path.exists(md):
             problems += check_file(md, tops)
+            if os.path.basename(md) == "README.md":
+                problems += check_readme_has_no_figures(md)
+            else:
+                problems += check_table_markers(md)
         else:
             problems.append("%s: missing" % os.path.relpath(md, ROOT))
     for p in problems:
@@ -161,7 +250,8 @@ def main():
     if problems:
         print("%d broken link(s) or path(s) in the documentation" % len(problems))
         return 1
-    print("documentation links: %d files, every link and cited path exists" % len(files))
+    print("documentation links: %d files, every link and cited path exists; every measured table "
+          "names an existing program; README.md has no measured figure" % len(files))
     return 0
 
 

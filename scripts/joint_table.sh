@@ -3,7 +3,8 @@
 # each bundled real log and thread count, the median whole-process time (of 5) of
 # the joint fit (33 parameters) and of the same config with only D and b_a
 # free (written to a temporary folder: the joint config without its other
-# free blocks), with the joint fit's status and iterations.
+# free blocks), with the joint fit's status and iterations; printed as the
+# table's Markdown (scripts/regenerate_docs.py puts it into the document).
 #
 #   scripts/joint_table.sh [THREADS...]      (default: 1 2)
 set -euo pipefail
@@ -17,8 +18,21 @@ trap 'rm -rf "$work"' EXIT
 awk '/- gyroscope.bias/ {skip = 1} /# Hand-held turns add/ {skip = 0} !skip' \
   configs/accgyro_joint.yaml >"$work/dba.yaml"
 median() { scripts/time_process.sh -n 5 -- "$@" | sed -n 's/.*median wall \([0-9.]*\) s.*/\1/p'; }
+header="| log | joint: status, iterations"
+rule="|---|---"
+for t in "${threads[@]}"; do
+  header="$header | joint, $t thread(s) | D, b_a, $t thread(s) | ratio"
+  rule="$rule|---|---|---"
+done
+echo "$header |"
+echo "$rule|"
+names=("MPU-9150 #1 (\`imu0.csv\`)" "MPU-9150 #2" "MPU-9150 #3" "MPU-9150 #4" "MPU-9150 #5" \
+       "Xsens (imu_tk)" "imucal session")
+i=0
 for log in data/mikoff_mpu9150/imu{0,1,2,3,4}.csv data/imu_tk_xsens/xsens.csv \
            data/imucal_annotated/annotated_session_canonical.csv; do
+  row="| ${names[$i]}"
+  i=$((i + 1))
   for t in "${threads[@]}"; do
     joint=$(median calibrate configs/accgyro_joint.yaml --data "$log" --threads "$t" \
             --output "$work/joint.yaml")
@@ -26,6 +40,8 @@ for log in data/mikoff_mpu9150/imu{0,1,2,3,4}.csv data/imu_tk_xsens/xsens.csv \
     iterations=$(sed -n 's/^iterations: //p' "$work/joint.yaml")
     dba=$(median calibrate "$work/dba.yaml" --data "$log" --threads "$t" --output "$work/dba_result.yaml")
     ratio=$(awk -v a="$joint" -v b="$dba" 'BEGIN {printf "%.2f", a / b}')
-    echo "$log threads=$t joint=${joint}s ($status, $iterations iterations) d_ba=${dba}s ratio=${ratio}x"
+    [ "$t" = "${threads[0]}" ] && row="$row | $status, $iterations"
+    row="$row | ${joint} s | ${dba} s | ${ratio}x"
   done
+  echo "$row |"
 done
