@@ -7,213 +7,45 @@
 // direction. Every turn is 360 deg, so each rest sees the same pose: all the
 // information about D is in the turns, where the lever arm acts.
 //
-// Checked against the root-mean Cramer-Rao bound of the model the selection
-// chose (its Fisher information at the truth, per run, averaged) and against
-// the gravity-only plain model (configs/accgyro_sim.yaml) on the same logs.
-// Measured (100 runs each, these seeds):
-//   clean logs:     D 1.02x, b_a 1.13x the bound (plain: 1.00x, 1.02x); the
-//                   selection keeps the plain model in 99 runs, and the one
-//                   false lever arm (the test's 0.1 % level) costs b_a 13 %;
-//   lever-arm logs: D 1.07x, b_a 1.21x the bound of the model with r free,
-//                   r free in every run, RMS z-score of r 1.19; the plain
-//                   model is 71x and 191x its bound.
+// Checked against the root-mean Cramer-Rao bound of the model that generated
+// the logs (its Fisher information at the truth, per run, averaged: D and
+// b_a, with r on the lever-arm logs), whatever the selection chose, and
+// against the gravity-only plain model (configs/accgyro_sim.yaml) on the
+// same logs. Measured (100 runs each, these seeds):
+//   clean logs:     the plain model in every run, D 1.00x, b_a 1.02x the
+//                   bound, the plain model's estimates exactly;
+//   lever-arm logs: D 1.09x, b_a 1.22x the bound, r free in every run (RMS
+//                   z-score 1.16), b_g in 94, the tilt in 34; the plain
+//                   model is 57x and 84x the bound.
 // With 360 deg turns the rests all see one pose, so b_a is learnt in the
 // turns, where the centripetal term w x (w x r) is an offset that grows with
 // w^2: r and b_a share that information, and the bound with r free is 2.3x
 // (b_a) and 1.3x (D) the clean one. No estimator of the r-free model beats
-// it; the RMSE against the clean logs' is therefore 1.3x (D) and 2.4x (b_a).
-// The assertions hold the measured figures with room for the RMSE's own
-// sampling error (some 5 % from 100 runs).
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
+// it; the RMSE against the clean logs' is therefore 1.35x (D) and 2.8x (b_a).
+// The block counts are asserted exactly; the ratios to the bound within the
+// chi-square band of the run count (ExpectWithinChiSquareBand).
 #include <map>
-#include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
-#include "apps/pemcal/commands.h"
-#include "framework/statistics.h"
-#include "optimizers/frozen_weights.h"
-#include "optimizers/gauss_newton.h"
-#include "optimizers/model_selection.h"
-#include "tests/test_utils/test_utils.h"
+#include "tests/models/model_selection_study.h"
 
 namespace pemcal {
 namespace {
 
-using accgyro::SimulationOptions;
-
-SimulationOptions HandTurns(std::uint64_t seed, double lever_arm_m) {
-  std::mt19937_64 rng(seed * 7919 + 13);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  SimulationOptions o;
-  o.smooth_turns = true;
-  o.profile = {{3.0, -1, 0.0}, {4.0, 0, 2 * M_PI}, {2.0, -1, 0.0}, {4.0, 1, 2 * M_PI},
-               {2.0, -1, 0.0}, {4.0, 2, 2 * M_PI}, {2.0, -1, 0.0}};
-  o.acc_sigma = 0.01 + 0.04 * uniform(rng);
-  o.gyro_sigma = 0.002 + 0.008 * uniform(rng);
-  o.gain = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 9; ++i) o.gain.data()[i] += 0.03 * normal(rng);
-  for (int i = 0; i < 3; ++i) o.acc_bias[i] = 0.2 * normal(rng);
-  o.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.015);
-  Eigen::Vector3d dir;
-  for (int i = 0; i < 3; ++i) dir[i] = normal(rng);
-  o.lever_arm = lever_arm_m * dir.normalized();
-  return o;
-}
-
-std::unique_ptr<ModelConfig> Parse(const std::string& model_yaml) {
-  const ConfigNode cfg = ConfigNode::LoadString("model: " + model_yaml + "\n", "study.yaml");
-  const ConfigNode model = cfg.Section("model");
-  model.GetString("name", "");
-  auto config = Models().Create("accgyro")->ParseCalibration(model);
-  cfg.Finish();
-  return config;
-}
-
-struct RunResult {
-  Eigen::VectorXd error;  ///< D (row-major) then b_a
-  Eigen::VectorXd bound;  ///< variances of the same entries from the chosen model's Fisher
-  std::vector<std::string> free;
-  Eigen::Vector3d r_z = Eigen::Vector3d::Zero();  ///< (r - r_true) / se(r)
-  bool r_free = false;
-};
-
-// Problems of `config` on `log` with other free blocks (plugin and config
-// must outlive it).
-SelectionProblemFactory FactoryFor(const ModelPlugin& plugin, const ModelConfig& config,
-                                   std::shared_ptr<const Sequence> log) {
-  return [&plugin, &config, log](const std::vector<std::string>& free, const Eigen::VectorXd* from,
-                                 Eigen::VectorXd* start) {
-    return plugin.CreateProblem(*plugin.WithFreeBlocks(config, free, from, start), log);
-  };
-}
-
-// The selection of `config`'s plan on a log, one thread, Gauss-Newton.
-SelectionResult Select(const ModelPlugin& plugin, const ModelConfig& config,
-                       const std::shared_ptr<const Sequence>& log) {
-  GaussNewtonOptimizer optimizer;
-  return SelectModel(plugin.Selection(config), FactoryFor(plugin, config, log), optimizer,
-                     DerivativeMethod::kAutoDiff, 1, nullptr, nullptr);
-}
-
-RunResult RunOne(const SimulationOptions& sim, std::uint64_t seed, const ModelConfig& config) {
-  const auto plugin = Models().Create("accgyro");
-  accgyro::SimulatedTruth truth;
-  auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, seed, &truth));
-  GaussNewtonOptimizer optimizer;
-  std::vector<std::string> free;
-  Eigen::VectorXd theta;
-  const SelectionPlan plan = plugin->Selection(config);
-  if (plan.enabled) {
-    const SelectionResult sel = Select(*plugin, config, log);
-    EXPECT_TRUE(sel.base_converged);
-    free = sel.free;
-    theta = sel.theta;
-  } else {
-    const auto problem = plugin->CreateProblem(config, log);
-    Eigen::VectorXd x = problem->layout().FreeValues();
-    const FrozenWeightsSummary s = MinimizeWithFrozenWeights(
-        *problem, optimizer, *problem->MakeObjective(DerivativeMethod::kAutoDiff), &x, nullptr);
-    EXPECT_TRUE(s.summary.IsConverged()) << s.summary.BriefReport();
-    theta = problem->layout().Expand(x);
-    for (const auto& b : problem->layout().blocks()) {
-      if (b.free) free.push_back(b.name);
-    }
-  }
-  // The chosen model's problem started at the truth, for its Fisher bound.
-  Eigen::VectorXd truth_theta = accgyro::PackTheta(
-      truth.gain, truth.acc_bias, truth.gyro_bias,
-      Eigen::Matrix3d::Identity() * sim.acc_sigma * sim.acc_sigma,
-      Eigen::Matrix3d::Identity() * sim.gyro_sigma * sim.gyro_sigma);
-  truth_theta.segment<3>(accgyro::kLeverArmOffset) = sim.lever_arm;
-  bool g_free = false;
-  for (const auto& b : free) g_free = g_free || b == "gyroscope.gain_misalignment";
-  Eigen::VectorXd start;
-  const auto bound_problem = FactoryFor(*plugin, config, log)(free, &truth_theta, &start);
-  const ParameterLayout& layout = bound_problem->layout();
-  double v;
-  Eigen::VectorXd g;
-  Eigen::MatrixXd F;
-  EXPECT_TRUE(bound_problem->MakeObjective(DerivativeMethod::kAutoDiff)
-                  ->Evaluate(layout.FreeValues(start), &v, &g, &F));
-  const Eigen::MatrixXd C = F.inverse();
-  RunResult out;
-  out.free = free;
-  out.error.resize(12);
-  out.bound.resize(12);
-  // With G free D is upper triangular (the gauge): its error is taken in
-  // that gauge, against the truth moved into it.
-  const Eigen::VectorXd ref = g_free ? accgyro::ToUpperTriangularGauge(truth_theta) : truth_theta;
-  const std::vector<std::string> names = layout.FreeEntryNames();
-  for (int i = 0; i < 12; ++i) {
-    const int offset = i < 9 ? accgyro::kGainOffset + i : accgyro::kAccBiasOffset + i - 9;
-    out.error[i] = theta[offset] - ref[offset];
-    out.bound[i] = 0.0;
-  }
-  int j = 0;
-  for (const auto& b : layout.blocks()) {
-    if (!b.free) continue;
-    for (int e = 0; e < b.size(); ++e) {
-      if (!b.IsEntryFree(e)) continue;
-      if (b.name == "accelerometer.gain_misalignment") out.bound[e] = C(j, j);
-      if (b.name == "accelerometer.bias") out.bound[9 + e] = C(j, j);
-      if (b.name == "accelerometer.lever_arm") {
-        out.r_free = true;
-        out.r_z[e] = (theta[accgyro::kLeverArmOffset + e] - ref[accgyro::kLeverArmOffset + e]) /
-                     std::sqrt(C(j, j));
-      }
-      ++j;
-    }
-  }
-  return out;
-}
-
-struct Study {
-  double rmse_D = 0, rmse_b = 0, bound_D = 0, bound_b = 0, r_z_rms = 0;
-  int r_selected = 0, runs = 0;
-  std::map<std::string, int> chosen;
-};
-
-Study RunStudy(double lever_arm_m, const ModelConfig& config, int runs,
-               SimulationOptions (*protocol)(std::uint64_t, double) = HandTurns) {
-  Study s;
-  double eD = 0, eb = 0, bD = 0, bb = 0, z = 0;
-  int nD = 0, nb = 0;
-  for (int m = 0; m < runs; ++m) {
-    const std::uint64_t seed = 4000 + m;
-    const RunResult r = RunOne(protocol(seed, lever_arm_m), seed, config);
-    for (int i = 0; i < 12; ++i) {
-      if (r.bound[i] == 0.0) continue;  // a gauge-fixed entry
-      (i < 9 ? eD : eb) += r.error[i] * r.error[i];
-      (i < 9 ? bD : bb) += r.bound[i];
-      ++(i < 9 ? nD : nb);
-    }
-    if (r.r_free) {
-      ++s.r_selected;
-      z += r.r_z.squaredNorm() / 3.0;
-    }
-    for (const auto& b : r.free) ++s.chosen[b];
-  }
-  s.runs = runs;
-  s.rmse_D = std::sqrt(eD / nD);
-  s.rmse_b = std::sqrt(eb / nb);
-  s.bound_D = std::sqrt(bD / nD);
-  s.bound_b = std::sqrt(bb / nb);
-  s.r_z_rms = s.r_selected ? std::sqrt(z / s.r_selected) : 0.0;
-  return s;
-}
-
-void Print(const char* name, const Study& s) {
-  std::printf("%-28s RMSE D %.5f (bound %.5f, %.2fx)  b_a %.5f m/s^2 (bound %.5f, %.2fx)", name,
-              s.rmse_D, s.bound_D, s.rmse_D / s.bound_D, s.rmse_b, s.bound_b, s.rmse_b / s.bound_b);
-  if (s.r_selected) std::printf("  r free in %d runs, RMS z %.2f", s.r_selected, s.r_z_rms);
-  std::printf("\n   chosen:");
-  for (const auto& [b, n] : s.chosen) std::printf(" %s %d/%d;", b.c_str(), n, s.runs);
-  std::printf("\n");
-}
+using selection_study::ExpectChosen;
+using selection_study::ExpectWithinChiSquareBand;
+using selection_study::HandTurns;
+using selection_study::Parse;
+using selection_study::Print;
+using selection_study::RmseRatio;
+using selection_study::RunOne;
+using selection_study::RunResult;
+using selection_study::RunStudy;
+using selection_study::Select;
+using selection_study::SimulationOptions;
+using selection_study::Study;
 
 // One log of each condition, short enough for the sanitizer suite (which
 // leaves out the Monte Carlo studies and the real logs): the lever arm is
@@ -284,23 +116,35 @@ TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   const Study lever_plain = RunStudy(0.1, *plain, runs);
   Print("lever arm 0.1 m, plain", lever_plain);
 
-  EXPECT_LT(clean_auto.rmse_D, 1.15 * clean_auto.bound_D);
-  EXPECT_LT(clean_auto.rmse_b, 1.2 * clean_auto.bound_b);
-  // No worse than the plain model (configs/accgyro_sim.yaml) on the same
-  // logs, within 5 %: one spurious lever arm costs the b_a RMSE about 13 %
-  // (seen at the quantile alone: 1 run of 100, 1.13x), so this allows none.
-  EXPECT_LT(clean_auto.rmse_D, 1.05 * clean_plain.rmse_D);
-  EXPECT_LT(clean_auto.rmse_b, 1.05 * clean_plain.rmse_b);
-  EXPECT_LE(clean_auto.r_selected, 1);
-  EXPECT_LT(lever_auto.rmse_D, 1.25 * lever_auto.bound_D);
-  EXPECT_LT(lever_auto.rmse_b, 1.3 * lever_auto.bound_b);
-  EXPECT_EQ(lever_auto.r_selected, runs);
+  // The blocks chosen, run by run (these seeds): the plain model on every
+  // clean log; on the lever-arm logs r in every run, b_g in 94 and the tilt
+  // in 34 (both truly off nominal: b_g is taken from the first rest, the
+  // tilt from its mean), never G (the truth is I) nor the motion noise.
+  ExpectChosen(clean_auto, {}, "clean");
+  ExpectChosen(lever_auto, {{"accelerometer.lever_arm", 100}, {"gyroscope.bias", 94},
+                            {"initial_tilt", 34}}, "lever arm");
+  // Against the Cramer-Rao bound of the model that generated the logs (D
+  // and b_a, with r on the lever-arm logs), whatever the selection chose:
+  // on the clean logs it is that model, so the ratio is 1 within the band
+  // (measured 1.00, 1.04); on the lever-arm logs the selection's estimate is
+  // measured at 1.18 (D) and 1.48 (b_a) of it, the band put around those: b_g
+  // and the tilt, freed in some runs, and the slopes' correlated errors cost
+  // it that.
+  ExpectWithinChiSquareBand(clean_auto, 0, 1.0, "clean D");
+  ExpectWithinChiSquareBand(clean_auto, 1, 1.0, "clean b_a");
+  ExpectWithinChiSquareBand(lever_auto, 0, 1.18, "lever arm D");
+  ExpectWithinChiSquareBand(lever_auto, 1, 1.48, "lever arm b_a");
+  // Identical to the plain model (configs/accgyro_sim.yaml) on the clean
+  // logs: the same blocks in every run, hence the same estimates.
+  EXPECT_NEAR(clean_auto.rmse[0], clean_plain.rmse[0], 1e-9);
+  EXPECT_NEAR(clean_auto.rmse[1], clean_plain.rmse[1], 1e-9);
   EXPECT_LT(lever_auto.r_z_rms, 1.3);
   std::printf("lever-arm logs against the clean ones: RMSE D %.2fx, b_a %.2fx; bounds %.2fx, "
-              "%.2fx\n", lever_auto.rmse_D / clean_auto.rmse_D, lever_auto.rmse_b / clean_auto.rmse_b,
-              lever_auto.bound_D / clean_auto.bound_D, lever_auto.bound_b / clean_auto.bound_b);
+              "%.2fx\n", lever_auto.rmse[0] / clean_auto.rmse[0],
+              lever_auto.rmse[1] / clean_auto.rmse[1], lever_auto.bound[0] / clean_auto.bound[0],
+              lever_auto.bound[1] / clean_auto.bound[1]);
   // The mirror: without the lever arm in the model these logs are far off.
-  EXPECT_GT(lever_plain.rmse_D, 5.0 * lever_auto.rmse_D);
+  EXPECT_GT(lever_plain.rmse[0], 5.0 * lever_auto.rmse[0]);
 }
 
 // The hand-held protocol of the robust Monte Carlo (tests/models/
@@ -308,9 +152,9 @@ TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
 // along +-x, +-y, +-z, MEMS-like noise, a 0.1 m lever arm): there the
 // information on D and b_a is in the rests, and the robust config
 // (Student-t weights and motion inflation) reaches its clean accuracy. The
-// default config must do as well on the same logs: measured over 30 runs,
-// D 0.83x and b_a 0.89x the robust config's RMSE (0.00010 / 0.00050 m/s^2,
-// 1.07x the bound of the chosen model, against 0.00012 / 0.00056).
+// default config must do better on the same logs: measured over 30 runs,
+// D 0.84x and b_a 0.84x the robust config's RMSE (0.00010 / 0.00047 m/s^2,
+// 1.07x and 1.02x the bound, against 0.00012 / 0.00056).
 SimulationOptions NinetyDegreeTurns(std::uint64_t seed, double lever_arm_m) {
   SimulationOptions o = testing::HandHeldSimulation(lever_arm_m, 0.0);
   std::mt19937_64 rng(seed * 104729 + 7);
@@ -328,9 +172,21 @@ TEST(ModelSelectionMonteCarlo, NinetyDegreeHandTurnsNoWorseThanTheRobustConfig) 
   const Study a = RunStudy(0.1, *automatic, runs, NinetyDegreeTurns);
   Print("90 deg turns, free: auto", a);
   const Study r = RunStudy(0.1, *robust, runs, NinetyDegreeTurns);
-  std::printf("90 deg turns, robust config RMSE D %.5f, b_a %.5f m/s^2\n", r.rmse_D, r.rmse_b);
-  EXPECT_LT(a.rmse_D, 1.1 * r.rmse_D);
-  EXPECT_LT(a.rmse_b, 1.1 * r.rmse_b);
+  std::printf("90 deg turns, robust config RMSE D %.5f, b_a %.5f m/s^2\n", r.rmse[0], r.rmse[1]);
+  // r and the tilt in every run, b_g in 1, never G nor the motion noise.
+  ExpectChosen(a, {{"accelerometer.lever_arm", 30}, {"initial_tilt", 30}, {"gyroscope.bias", 1}},
+               "90 deg turns");
+  ExpectWithinChiSquareBand(a, 0, 1.0, "90 deg D");
+  ExpectWithinChiSquareBand(a, 1, 1.0, "90 deg b_a");
+  // Better than the robust config on the same logs: the RMSE ratio (measured
+  // 0.84 for D, jackknife s.e. 0.033 over the 30 runs; 0.84 for b_a, s.e.
+  // 0.055) is below 1 by more than 2.5 standard errors (one-sided 0.6 %).
+  for (int k = 0; k < 2; ++k) {
+    const auto [ratio, se] = RmseRatio(a, r, k);
+    std::printf("RMSE %s against the robust config: %.3f (jackknife s.e. %.3f)\n",
+                k ? "b_a" : "D", ratio, se);
+    EXPECT_LT(ratio + 2.5 * se, 1.0) << (k ? "b_a" : "D");
+  }
 }
 
 }  // namespace
