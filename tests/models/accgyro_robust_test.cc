@@ -1,7 +1,7 @@
-// Robust estimation on hand-held-like logs: the simulator's lever arm,
-// smooth turns and outliers; the robust weights and the calibrated motion
-// detector; and a Monte Carlo showing that the robust variant stays near its
-// clean-data accuracy where the plain Gaussian one does not.
+// Robust estimation on hand-held-like logs: the robust weights and the
+// calibrated motion detector, and a Monte Carlo showing that the robust
+// variants stay near their clean-data accuracy where the plain Gaussian one
+// does not (weights' formulas, simulator: accgyro_robust_simulator_test.cc).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,93 +28,6 @@ namespace {
 using accgyro::AccGyroConfig;
 using accgyro::ProfileSegment;
 using accgyro::SimulationOptions;
-
-TEST(RobustWeight, FormulasAndTheirLimits) {
-  RobustOptions t;
-  t.loss = RobustLoss::kStudentT;
-  t.dof = 4.0;
-  EXPECT_DOUBLE_EQ(RobustWeight(t, 3.0, 3), 1.0);          // d2 = m: weight 1
-  EXPECT_DOUBLE_EQ(RobustWeight(t, 0.0, 3), 7.0 / 4.0);    // more peaked than N
-  EXPECT_NEAR(RobustWeight(t, 100.0, 3), 7.0 / 104.0, 1e-15);  // a 10-sigma spike
-  RobustOptions h;
-  h.loss = RobustLoss::kHuber;
-  h.huber_threshold = 3.0;
-  EXPECT_DOUBLE_EQ(RobustWeight(h, 8.99, 3), 1.0);
-  EXPECT_NEAR(RobustWeight(h, 36.0, 3), 0.5, 1e-15);       // d = 6 = 2c
-  EXPECT_DOUBLE_EQ(RobustWeight(RobustOptions{}, 1e6, 3), 1.0);  // gaussian
-  // Student-t tends to the Gaussian as nu grows.
-  t.dof = 1e9;
-  EXPECT_NEAR(RobustWeight(t, 50.0, 3), 1.0, 1e-6);
-}
-
-SimulationOptions Quiet() {
-  SimulationOptions o;
-  o.acc_sigma = 0.0;
-  o.gyro_sigma = 0.0;
-  return o;
-}
-
-// The centripetal acceleration points from the sensor to the centre of
-// rotation: with r along +y and a turn about z, the sensor reads -w^2 r on y.
-// A sign error (or omega x r x omega) would read +w^2 r.
-TEST(RobustSimulator, LeverArmAddsCentripetalAccelerationTowardsTheCentre) {
-  SimulationOptions o = Quiet();
-  o.profile = {{1.0, -1, 0.0}, {2.0, 2, M_PI}};  // half a turn about z in 2 s
-  o.lever_arm = Eigen::Vector3d(0.0, 0.1, 0.0);
-  const Sequence s = accgyro::Simulate(o, 1, nullptr);
-  const double w = M_PI / 2.0;
-  const int k = 150;  // inside the turn
-  EXPECT_NEAR(s.acc[k].y(), -w * w * 0.1, 1e-12);
-  EXPECT_NEAR(s.acc[k].x(), 0.0, 1e-12);  // constant rate: no tangential part
-  EXPECT_NEAR(s.acc[k].z(), o.gravity, 1e-12);
-  EXPECT_NEAR(s.acc[50].y(), 0.0, 1e-15);  // at rest
-}
-
-// A smooth turn ends at its angle and has angular acceleration alpha: the
-// tangential term alpha x r. After a smooth +90 deg turn about x from level,
-// gravity in the body frame is f_b = R^T (0,0,g) = (0, g, 0).
-TEST(RobustSimulator, SmoothTurnEndsAtItsAngleWithTangentialAcceleration) {
-  SimulationOptions o = Quiet();
-  o.smooth_turns = true;
-  o.profile = {{0.5, -1, 0.0}, {1.0, 0, M_PI / 2.0}, {0.5, -1, 0.0}};
-  o.lever_arm = Eigen::Vector3d(0.0, 0.0, 0.2);
-  const Sequence s = accgyro::Simulate(o, 1, nullptr);
-  const Eigen::Vector3d last = s.acc.back();
-  EXPECT_NEAR(last.x(), 0.0, 1e-9);
-  EXPECT_NEAR(last.y(), o.gravity, 1e-9);
-  EXPECT_NEAR(last.z(), 0.0, 1e-9);
-  // At a quarter of the turn the rate is (A/T)(1 - cos(pi/2)) = A/T and
-  // alpha = (A/T)(2 pi/T): tangential alpha x r with r = 0.2 z, about x is
-  // (alpha, 0, 0) x (0, 0, 0.2) = (0, -0.2 alpha, 0) on top of gravity and
-  // the centripetal -w^2 r along z.
-  const int k = 50 + 25;
-  const double A = M_PI / 2.0, T = 1.0, w = A / T, alpha = A / T * 2.0 * M_PI / T;
-  SimulationOptions no_arm = o;
-  no_arm.lever_arm.setZero();
-  const Sequence s0 = accgyro::Simulate(no_arm, 1, nullptr);
-  const Eigen::Vector3d dyn = s.acc[k] - s0.acc[k];
-  EXPECT_NEAR(dyn.y(), -0.2 * alpha, 1e-9);
-  EXPECT_NEAR(dyn.z(), -w * w * 0.2, 1e-9);
-  EXPECT_NEAR(dyn.x(), 0.0, 1e-12);
-}
-
-TEST(RobustSimulator, OutliersHitTheirShareOfSamplesAndNothingElse) {
-  SimulationOptions o;  // noisy: outliers must not shift the other samples
-  o.profile = SimulationOptions::PosterProfile();
-  SimulationOptions dirty = o;
-  dirty.outlier_fraction = 0.05;
-  dirty.outlier_sigma = 5.0;
-  const Sequence a = accgyro::Simulate(o, 7, nullptr), b = accgyro::Simulate(dirty, 7, nullptr);
-  ASSERT_EQ(a.size(), b.size());
-  int hit = 0;
-  for (int k = 0; k < a.size(); ++k) {
-    hit += (a.acc[k] - b.acc[k]).norm() > 0.0;
-    EXPECT_EQ(a.gyro[k], b.gyro[k]);
-  }
-  // Binomial(n, 0.05): mean 0.05 n, s.d. sqrt(0.0475 n); 4 s.d. either way.
-  const double n = a.size(), sd = std::sqrt(0.0475 * n);
-  EXPECT_NEAR(hit, 0.05 * n, 4.0 * sd);
-}
 
 // The hand-held protocol of the test utilities (tests/test_utils/test_utils.h).
 SimulationOptions HandHeld(double lever_arm_m, double outlier_fraction) {
@@ -351,13 +264,16 @@ int Runs() {
 }
 
 // The robustness experiment (docs/model.md, "Robust estimation"): hand-held logs
-// with a lever arm of 0.05-0.15 m and 1-5 % outliers. The robust variant
-// (Student-t weights with the calibrated motion inflation) keeps its RMSE of
-// D and b_a within 2x of its own clean-data RMSE in every condition; the plain
+// with a lever arm of 0.05-0.15 m and 1-5 % outliers. The robust variants
+// (Student-t or Huber weights with the calibrated motion inflation) keep
+// their RMSE of D within 2x and of b_a within 1.5x of their own clean-data
+// RMSE in every condition (measured at 8 runs: D at most 1.5x (Student-t),
+// 1.6x (Huber), b_a 1.1x; at 50 runs 1.5x and 1.1x for both); the plain
 // Gaussian variant's grows past 2x with the 0.1 m lever arm and with outliers.
 // 8 runs per cell by default (PEMCAL_ROBUST_MC_RUNS for more): the RMSE over
-// 8 x 9 entries has a relative s.d. of about 1/sqrt(2 x 72) = 8 %, small
-// against the factors tested.
+// 8 x 9 entries has a relative s.d. of about 1/sqrt(2 x 72) = 8 %, a ratio of
+// two of them 12 %, so the bounds are 2.5 (D) and 3 (b_a) of those above the
+// measured ratios.
 TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
   const int runs = Runs();
   struct Condition {
@@ -372,14 +288,14 @@ TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
     const char* name;
     AccGyroConfig config;
   };
-  // The asserted pair first; with PEMCAL_ROBUST_MC_RUNS set (the table of
-  // docs/model.md, "Robust estimation") the other two variants are run as well.
+  // With PEMCAL_ROBUST_MC_RUNS set (the table of docs/model.md, "Robust
+  // estimation") the Gaussian variant with motion inflation is run as well.
   std::vector<Variant> variants = {{"gaussian", Gaussian()},
                                    {"student_t + motion inflation", Robust(RobustLoss::kStudentT)}};
   if (std::getenv("PEMCAL_ROBUST_MC_RUNS")) {
     variants.push_back({"gaussian + motion inflation", Robust(RobustLoss::kGaussian)});
-    variants.push_back({"huber + motion inflation", Robust(RobustLoss::kHuber)});
   }
+  variants.push_back({"huber + motion inflation", Robust(RobustLoss::kHuber)});
   const int nv = static_cast<int>(variants.size());
   std::vector<McResult> clean(nv);
   std::printf("%d runs per cell; RMSE of D (dimensionless) / b_a (m/s^2)\n", runs);
@@ -394,10 +310,10 @@ TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
       if (cond.arm == 0.0 && cond.outliers == 0.0) clean[v] = r;
       std::printf(" | %.5f / %.5f (%.1fx %.1fx)", r.d_rmse, r.b_rmse, r.d_rmse / clean[v].d_rmse,
                   r.b_rmse / clean[v].b_rmse);
-      const bool robust = v == 1;
+      const bool robust = variants[v].config.robust.loss != RobustLoss::kGaussian;
       if (robust) {
-        EXPECT_LT(r.d_rmse, 2.0 * clean[v].d_rmse) << cond.name;
-        EXPECT_LT(r.b_rmse, 2.0 * clean[v].b_rmse) << cond.name;
+        EXPECT_LT(r.d_rmse, 2.0 * clean[v].d_rmse) << cond.name << ", " << variants[v].name;
+        EXPECT_LT(r.b_rmse, 1.5 * clean[v].b_rmse) << cond.name << ", " << variants[v].name;
       }
       const bool gaussian = v == 0;
       if (gaussian && (cond.arm >= 0.1 || cond.outliers >= 0.05)) {
