@@ -1,4 +1,4 @@
-add_library(pemcal_test_utils test_utils/test_utils.cc)
+add_library(pemcal_test_utils test_utils/test_utils.cc test_utils/magnetometer_study.cc)
 pemcal_target_defaults(pemcal_test_utils)
 target_link_libraries(pemcal_test_utils PUBLIC pemcal_app GTest::gtest)
 
