@@ -8,7 +8,7 @@
 // the comments at the assertions):
 //   - Gaussian fit: the Fisher SEs are far too small (the model's Sigma_a,
 //     from the quiet rests, knows nothing of the spikes); the sandwich SEs
-//     cover.
+//     cover, leaning wide.
 //   - Student-t fit: the sandwich with the Fisher information of the frozen
 //     weights as bread is too narrow, by about the factor that the weights'
 //     own derivative explains. A bread that includes it (the derivative of
@@ -40,9 +40,13 @@ namespace {
 using accgyro::SimulationOptions;
 
 // The hand-held protocol of the test utilities without a lever arm, with a
-// share of the accelerometer samples hit by a spike of 100 sigma.
+// share of the accelerometer samples hit by a spike of 100 sigma, at
+// kRateHz.
+constexpr double kRateHz = 50.0;
 SimulationOptions HandHeld(double outlier_fraction) {
-  return testing::HandHeldSimulation(0.0, outlier_fraction);
+  SimulationOptions sim = testing::HandHeldSimulation(0.0, outlier_fraction);
+  sim.sample_rate_hz = kRateHz;
+  return sim;
 }
 
 std::unique_ptr<Optimizer> GaussNewton() {
@@ -85,6 +89,7 @@ Eigen::MatrixXd FrozenWeightsBread(CalibrationProblem& problem, const Objective&
 // Standard errors of one fit, D and b_a entries only (the first 12 free
 // entries, row-major D then b_a), and their errors against the truth.
 struct Fit {
+  bool converged = false;
   Eigen::VectorXd error;
   Eigen::VectorXd se_fisher, se_sandwich;
   Eigen::VectorXd se_weights_bread;  ///< sandwich with FrozenWeightsBread (robust fits)
@@ -100,8 +105,13 @@ Fit Calibrate(const std::shared_ptr<const Sequence>& log, const accgyro::Simulat
   Eigen::VectorXd x = layout.FreeValues();
   const FrozenWeightsSummary s =
       MinimizeWithFrozenWeights(*problem, optimizer, *objective, &x, nullptr);
-  EXPECT_TRUE(s.summary.IsUsable()) << s.summary.BriefReport();
   EXPECT_EQ(problem->MaxOuterIterations() > 0, robust);
+  Fit fit;
+  fit.converged = s.summary.IsConverged();
+  if (!fit.converged) {
+    std::printf("not converged: %s\n", s.summary.BriefReport().c_str());
+    return fit;
+  }
 
   Eigen::VectorXd theta_true = layout.values();
   const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> D = truth.gain;
@@ -109,7 +119,6 @@ Fit Calibrate(const std::shared_ptr<const Sequence>& log, const accgyro::Simulat
       Eigen::Map<const Eigen::Matrix<double, 9, 1>>(D.data());
   theta_true.segment<3>(accgyro::kAccBiasOffset) = truth.acc_bias;
   theta_true.segment<3>(accgyro::kGyroBiasOffset) = truth.gyro_bias;
-  Fit fit;
   fit.error = (x - layout.FreeValues(theta_true)).head(kChecked);
 
   double V;
@@ -143,49 +152,83 @@ struct Coverage {
   double mean_z2() const { return sum_z2 / entries; }
 };
 
-// Runs: one costs about 0.95 s of CPU in a Release build, most of it the
-// Student-t fit's bread (30 refreezes to a fixed point and gradients); 50
-// runs took 45-47 s.
-constexpr int kRuns = 50;
+// Runs: at 50 Hz (2430 samples) one costs about 0.31 s of CPU in a Release
+// build, most of it the Student-t fit's bread (30 refreezes to a fixed point
+// and gradients). 400 runs give the coverage band of +-0.033 below. A run
+// whose log has no rest for the detector, or one of whose two fits does not
+// converge, is skipped and replaced by the next seed; at most 3 may be.
+constexpr int kRuns = 400;
+constexpr int kMaxSkipped = 3;
 
-TEST(SandwichMonteCarlo, SandwichCoversOnOutlierLogsWhereFisherDoesNot) {
-  const std::clock_t start = std::clock();
+// The coverages of the runs, with what the test prints.
+struct Study {
+  Coverage g_fisher, g_sandwich, t_fisher, t_sandwich, t_weights;
+  // Student-t: frozen-bread over weights-bread sandwich SE, mean over the
+  // entries of a run; its sum and range over the runs.
+  double se_ratio_sum = 0.0, se_ratio_min = 1e9, se_ratio_max = 0.0;
+  int runs = 0, skipped = 0;
+  std::vector<double> run_coverage;  ///< per run, of the reported Student-t sandwich
+};
+
+// kRuns logs from seed 5000 on, skipping those that cannot be calibrated or
+// whose fits do not converge (until more than kMaxSkipped are).
+Study RunStudy() {
   const auto optimizer = GaussNewton();
   const auto gaussian = ModelConfigFromYaml("gaussian");
   const auto student_t = ModelConfigFromYaml("student_t");
-  Coverage g_fisher, g_sandwich, t_fisher, t_sandwich, t_weights;
-  // Student-t: frozen-bread over weights-bread sandwich SE, mean over the
-  // entries of a run; its mean and range over the runs.
-  double se_ratio_sum = 0.0, se_ratio_min = 1e9, se_ratio_max = 0.0;
-  int runs = 0, skipped = 0;
-  for (std::uint64_t seed = 5000; runs < kRuns && seed < 5000 + 2 * kRuns; ++seed) {
+  Study st;
+  for (std::uint64_t seed = 5000; st.runs < kRuns && st.skipped <= kMaxSkipped; ++seed) {
     accgyro::SimulatedTruth truth;
     auto log = std::make_shared<const Sequence>(accgyro::Simulate(HandHeld(0.05), seed, &truth));
     Fit g, t;
     try {
       g = Calibrate(log, truth, *gaussian, *optimizer, false);
     } catch (const Error& e) {
-      // The spikes can leave no window quiet enough for the rest detector
-      // (about one log in 40): such a log cannot be calibrated at all.
+      // The spikes can leave no window quiet enough for the rest detector:
+      // such a log cannot be calibrated at all.
       std::printf("seed %d skipped: %s\n", static_cast<int>(seed), e.what());
-      ++skipped;
+      ++st.skipped;
       continue;
     }
-    t = Calibrate(log, truth, *student_t, *optimizer, true);
-    g_fisher.Add(g.error, g.se_fisher);
-    g_sandwich.Add(g.error, g.se_sandwich);
-    t_fisher.Add(t.error, t.se_fisher);
-    t_sandwich.Add(t.error, t.se_sandwich);
-    t_weights.Add(t.error, t.se_weights_bread);
+    if (g.converged) t = Calibrate(log, truth, *student_t, *optimizer, true);
+    if (!g.converged || !t.converged) {
+      std::printf("seed %d skipped: a fit did not converge\n", static_cast<int>(seed));
+      ++st.skipped;
+      continue;
+    }
+    st.g_fisher.Add(g.error, g.se_fisher);
+    st.g_sandwich.Add(g.error, g.se_sandwich);
+    st.t_fisher.Add(t.error, t.se_fisher);
+    st.t_sandwich.Add(t.error, t.se_sandwich);
+    st.t_weights.Add(t.error, t.se_weights_bread);
+    Coverage one;
+    one.Add(t.error, t.se_weights_bread);
+    st.run_coverage.push_back(one.rate());
     const double ratio = (t.se_sandwich.array() / t.se_weights_bread.array()).mean();
-    se_ratio_sum += ratio;
-    se_ratio_min = std::min(se_ratio_min, ratio);
-    se_ratio_max = std::max(se_ratio_max, ratio);
-    ++runs;
+    st.se_ratio_sum += ratio;
+    st.se_ratio_min = std::min(st.se_ratio_min, ratio);
+    st.se_ratio_max = std::max(st.se_ratio_max, ratio);
+    ++st.runs;
   }
+  return st;
+}
+
+TEST(SandwichMonteCarlo, SandwichCoversOnOutlierLogsWhereFisherDoesNot) {
+  const std::clock_t start = std::clock();
+  const Study st = RunStudy();
+  const int runs = st.runs, skipped = st.skipped;
+  EXPECT_LE(skipped, kMaxSkipped);
   ASSERT_EQ(runs, kRuns) << skipped << " logs skipped";
+  const Coverage &g_fisher = st.g_fisher, &g_sandwich = st.g_sandwich, &t_fisher = st.t_fisher,
+                 &t_sandwich = st.t_sandwich, &t_weights = st.t_weights;
   const double cpu = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
-  const double se_ratio = se_ratio_sum / runs;
+  const double se_ratio = st.se_ratio_sum / runs;
+  double mean_run = 0.0, var_run = 0.0;
+  for (double c : st.run_coverage) mean_run += c / runs;
+  for (double c : st.run_coverage) var_run += (c - mean_run) * (c - mean_run) / (runs - 1);
+  std::printf("s.d. over the runs of a run's coverage (student_t, the weights' derivative): "
+              "%.3f (12 independent entries would give %.3f, one entry %.3f)\n",
+              std::sqrt(var_run), std::sqrt(0.95 * 0.05 / 12), std::sqrt(0.95 * 0.05));
   std::printf("%d runs (%d logs skipped), 5 %% outliers, D and b_a entries, %.1f s CPU\n", runs,
               skipped, cpu);
   std::printf("coverage of +-1.96 SE (mean (error/SE)^2):\n");
@@ -196,42 +239,44 @@ TEST(SandwichMonteCarlo, SandwichCoversOnOutlierLogsWhereFisherDoesNot) {
               t_fisher.rate(), t_fisher.mean_z2(), t_sandwich.rate(), t_sandwich.mean_z2(),
               t_weights.rate(), t_weights.mean_z2());
   std::printf("  student_t  frozen-bread / weights-bread sandwich SE: %.3f (runs: %.3f-%.3f)\n",
-              se_ratio, se_ratio_min, se_ratio_max);
+              se_ratio, st.se_ratio_min, st.se_ratio_max);
 
   // The tolerance on a coverage: the 12 entries of one run share the log and
-  // are correlated, so the count is treated as if each run gave one
-  // Bernoulli(0.95) outcome: s.d. sqrt(0.95 0.05 / runs) = 0.031 at 50 runs
-  // (runs x 12 independent entries would give 0.009). Three of these s.d.:
-  // the lower limit is 0.858; the upper one is above 1, so the coverage
-  // cannot show a too-wide SE. The mean of z^2 = (error / SE)^2, 1 for a
-  // right SE, guards that side: z^2 has variance 2, so with the same
-  // conservative count its mean has s.d. sqrt(2 / runs) = 0.2, and three of
-  // them allow [0.4, 1.6]: an SE too wide by 1.6x or too narrow by 1.27x
+  // could be correlated, so the count is treated as if each run gave one
+  // Bernoulli(0.95) outcome: s.d. sqrt(0.95 0.05 / runs) = 0.0109 at 400
+  // runs, and three of them give the band 0.95 +- 0.033, [0.917, 0.983].
+  // (Conservative: the measured s.d. of a run's coverage, 0.079, is near the
+  // 0.063 of 12 independent entries, so the coverage's own s.d. is about
+  // 0.004.) The mean of z^2 = (error / SE)^2, 1 for a right SE, has variance
+  // 2; with the same count its s.d. is sqrt(2 / runs) = 0.071 and three of
+  // them allow [0.79, 1.21]: an SE too wide by 1.13x or too narrow by 1.1x
   // fails.
   const double p = 0.95;
   const double sd = std::sqrt(p * (1.0 - p) / runs), z2_sd = std::sqrt(2.0 / runs);
-  auto expect_covers = [&](const Coverage& c, const char* what) {
+  auto expect_coverage = [&](const Coverage& c, const char* what) {
     EXPECT_GT(c.rate(), p - 3.0 * sd) << what;
     EXPECT_LT(c.rate(), p + 3.0 * sd) << what;
-    EXPECT_GT(c.mean_z2(), 1.0 - 3.0 * z2_sd) << what;
-    EXPECT_LT(c.mean_z2(), 1.0 + 3.0 * z2_sd) << what;
   };
-  // Gaussian fit: the sandwich covers. (Measured: 0.975, mean z^2 0.70. It
-  // leans wide because the spikes also pull the filter's state, and the
-  // innovations after a spike partly undo it: the scores of this misstated
-  // filter are negatively correlated over a few dozen samples, which
-  // sum_t s_t s_t^T does not see. A lag-window (Newey-West) meat with 100
-  // lags brought it to 0.94 in an experiment; the white-score meat is kept,
-  // as it is exact for a correctly specified filter.)
-  expect_covers(g_sandwich, "gaussian, sandwich");
+  // Gaussian fit: the sandwich covers (measured: 0.975) but leans wide, mean
+  // z^2 0.69, outside the band for a right SE. It does because the spikes
+  // also pull the filter's state, and the innovations after a spike partly
+  // undo it: the scores of this misstated filter are negatively correlated
+  // over a few dozen samples, which sum_t s_t s_t^T does not see (a 100-lag
+  // Newey-West meat gave 0.94 in an experiment; the white-score meat is exact
+  // for a correctly specified filter). Its mean z^2 is held to the measured
+  // 0.69 +- 3 s.d. (z^2 of variance 2 x 0.69^2: 0.049 at 400 runs).
+  expect_coverage(g_sandwich, "gaussian, sandwich");
+  EXPECT_GT(g_sandwich.mean_z2(), 0.54);
+  EXPECT_LT(g_sandwich.mean_z2(), 0.84);
   // Gaussian fit, Fisher: the likelihood believes Sigma_a from the quiet
-  // rests, so SEs are an order of magnitude too small (measured: 0.108, mean
-  // z^2 350).
+  // rests, so SEs are an order of magnitude too small (measured: 0.096, mean
+  // z^2 335).
   EXPECT_LT(g_fisher.rate(), p - 3.0 * sd);
   EXPECT_GT(g_fisher.mean_z2(), 1.0 + 3.0 * z2_sd);
-  // Student-t fit: the sandwich with the weights' derivative in the bread
-  // covers (measured: 0.940, mean z^2 1.04; the Fisher SEs gave 0.935, 1.09).
-  expect_covers(t_weights, "student_t, sandwich with the weights' derivative");
+  // Student-t, the weights' derivative in the bread: covers (measured 0.938, mean z^2 1.09).
+  expect_coverage(t_weights, "student_t, sandwich with the weights' derivative");
+  EXPECT_GT(t_weights.mean_z2(), 1.0 - 3.0 * z2_sd);
+  EXPECT_LT(t_weights.mean_z2(), 1.0 + 3.0 * z2_sd);
   // The frozen-weights Fisher information as bread leaves out dw/dx and is
   // too large: the weights fall as an innovation grows, so the estimating
   // equation changes more slowly with x than at frozen weights. (The Fisher
@@ -241,10 +286,10 @@ TEST(SandwichMonteCarlo, SandwichCoversOnOutlierLogsWhereFisherDoesNot) {
   // breads is E[w + e_1 dw/de_1] / E[w] = 0.79 (w = 7 / (4 + d2), d2 ~
   // chi2(3)), and the sandwich SEs shrink by that factor; in the filter,
   // where the frozen weights scale R but not the state's part of S, the
-  // measured ratio is 0.845 (0.835-0.862 over the runs). The coverage then
-  // falls to 0.89 (measured), still inside the band above at this run
-  // count, which is why it is the SE ratio that is checked: it varies little
-  // from run to run, and 0.9 is far from both 0.845 and 1.
+  // measured ratio is 0.846 (0.832-0.858 over the runs). The coverage
+  // then falls to 0.887 (measured, mean z^2 1.52), below the band.
+  EXPECT_LT(t_sandwich.rate(), p - 3.0 * sd);
+  EXPECT_GT(t_sandwich.mean_z2(), 1.0 + 3.0 * z2_sd);
   EXPECT_LT(se_ratio, 0.9);
   EXPECT_GT(se_ratio, 0.7);
 }
