@@ -115,7 +115,9 @@ TEST(Saturation, NoiseFreeConstantRatesAreNoClips) {
 
 // The repair of a clipped raised-cosine pulse (clipped at 55-87 % of its
 // peak): within a tenth of what the clip took, well inside the repair's
-// s.d., and never inside the level.
+// s.d., and never inside the level. Measured: what the repair leaves is at
+// most 0.038 of what the clip took and 0.056 of the repair's s.d. (level 11,
+// the second pulse); the bounds are 1.45x and 1.43x these.
 TEST(Saturation, RepairRecoversTheLostArea) {
   for (const double level : {7.0, 8.73, 11.0}) {
     PulseLog log = MakePulseLog(12.6, 2);
@@ -140,8 +142,8 @@ TEST(Saturation, RepairRecoversTheLostArea) {
       sd[pulse] += r.error_sd[k][0];
     }
     for (int p = 0; p < 2; ++p) {
-      EXPECT_LT(std::abs(left[p]), 0.1 * lost[p]) << "level " << level << ", pulse " << p;
-      EXPECT_LT(std::abs(left[p]), 0.5 * sd[p]) << "level " << level << ", pulse " << p;
+      EXPECT_LT(std::abs(left[p]), 0.055 * lost[p]) << "level " << level << ", pulse " << p;
+      EXPECT_LT(std::abs(left[p]), 0.08 * sd[p]) << "level " << level << ", pulse " << p;
       std::printf("level %.2f, pulse %d: lost %.3f, left after the repair %.4f, its s.d. %.3f "
                   "(sums over its samples)\n", level, p, lost[p], left[p], sd[p]);
     }

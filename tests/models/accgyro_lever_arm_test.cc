@@ -167,7 +167,9 @@ TEST(LeverArm, FastHandTurnsFitToTheNoise) {
   ASSERT_TRUE(s.IsConverged()) << s.BriefReport();
   const Eigen::VectorXd theta = problem->layout().Expand(x);
   const Diagnostics d = problem->Diagnose(theta);
-  EXPECT_NEAR(d.mean_nis, 3.0, 0.15);
+  // 4 sampling s.d. of a mean of chi-square(3) values (variance 6): 0.170
+  // over the 3310 samples (measured: 3.00).
+  EXPECT_NEAR(d.mean_nis, 3.0, 4.0 * std::sqrt(6.0 / d.samples)) << d.samples << " samples";
   EXPECT_FALSE(AssessModelFit(d).poor) << AssessModelFit(d).reason;
   // Every free entry within 4 standard errors of the truth. The truth's D is
   // upper triangular (the frame gauge with G free), so the entries compare
@@ -239,7 +241,11 @@ TEST(MisfitGate, FlagsTheGravityOnlyModelOnALeverArmLog) {
   const Diagnostics lever = fit(
       {"accelerometer.gain_misalignment", "accelerometer.bias", "accelerometer.lever_arm"});
   EXPECT_FALSE(AssessModelFit(lever).poor) << AssessModelFit(lever).reason;
-  EXPECT_NEAR(lever.mean_nis, 3.0, 0.5);
+  // 4 sampling s.d. of a mean of chi-square(3) values (variance 6): 0.245
+  // over the 1600 samples (measured: 2.941).
+  std::printf("mean NIS with the lever arm free: %.3f (%ld samples)\n", lever.mean_nis,
+              lever.samples);
+  EXPECT_NEAR(lever.mean_nis, 3.0, 4.0 * std::sqrt(6.0 / lever.samples));
 }
 
 TEST(MisfitGate, ThresholdsOnTheDiagnostics) {

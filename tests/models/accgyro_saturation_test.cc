@@ -125,20 +125,22 @@ Fit FitTrueModel(const ClippedLog& c, const SimulationOptions& sim,
 // left-out samples' NIS is about 0), D and b_a within 1.9 standard errors,
 // every entry within 2.2 (24 entries). Taken at face value the clips leave
 // a mean NIS of 517, D and b_a 245 standard errors off and G 1740. Bounds:
-// the measured values with some 30 % room.
+// the mean NIS within 4 sampling s.d. of the measured 2.77 (NIS of dimension
+// 3 has variance 6: s.d. sqrt(6 / 3317) = 0.043 for the mean), the largest
+// |z| at 1.35x and 1.37x the measured ones, the mirror's at 1/1.5 of its
+// measured values.
 TEST(Saturation, GyroscopeClipsOnFastTurns) {
   const SimulationOptions sim = FastTurns();
   const ClippedLog c = Clipped(sim, 7, 1e9, kGyroRange);
   const Fit on = FitTrueModel(c, sim, SaturationOptions());
   EXPECT_EQ(on.gyro_clipped, 126);
   EXPECT_EQ(on.acc_clipped, 0);
-  EXPECT_GT(on.mean_nis, 2.5);
-  EXPECT_LT(on.mean_nis, 3.1);
+  EXPECT_NEAR(on.mean_nis, 2.77, 4.0 * std::sqrt(6.0 / 3317));
   EXPECT_LT(on.largest_z_acc, 2.5);
   EXPECT_LT(on.largest_z, 3.0);
   const Fit off = FitTrueModel(c, sim, Off());
-  EXPECT_GT(off.mean_nis, 100.0);
-  EXPECT_GT(off.largest_z_acc, 15.0);
+  EXPECT_GT(off.mean_nis, 517.0 / 1.5);
+  EXPECT_GT(off.largest_z_acc, 245.0 / 1.5);
   std::printf("gyroscope clipped at %.2f rad/s (%d samples): mean NIS %.2f, largest |z| of D, b_a "
               "%.2f, of every entry %.2f; taken at face value %.2f, %.2f, %.2f\n",
               kGyroRange, on.gyro_clipped, on.mean_nis, on.largest_z_acc, on.largest_z,
@@ -147,18 +149,21 @@ TEST(Saturation, GyroscopeClipsOnFastTurns) {
 
 // The accelerometer clipped at 15 m/s^2 (38 samples at the turns' peaks):
 // left out, the fit is as good as on the unclipped log (mean NIS 3.14, D and
-// b_a within 2.2 s.e.); taken at face value, NIS 27.7 and 23 s.e.
+// b_a within 2.2 s.e.); taken at face value, NIS 27.7 and 23 s.e. Bounds:
+// the mean NIS within 4 sampling s.d. of 3 (sqrt(6 / 3317) = 0.043 each),
+// the largest |z| at 1.38x the measured one, the mirror's at 1/1.5 of its
+// measured values.
 TEST(Saturation, AccelerometerClipsAreLeftOut) {
   const SimulationOptions sim = FastTurns();
   const ClippedLog c = Clipped(sim, 7, 15.0, 1e9);
   const Fit on = FitTrueModel(c, sim, SaturationOptions());
   EXPECT_EQ(on.acc_clipped, 38);
   EXPECT_EQ(on.gyro_clipped, 0);
-  EXPECT_NEAR(on.mean_nis, 3.0, 0.25);
+  EXPECT_NEAR(on.mean_nis, 3.0, 4.0 * std::sqrt(6.0 / 3317));
   EXPECT_LT(on.largest_z_acc, 3.0);
   const Fit off = FitTrueModel(c, sim, Off());
-  EXPECT_GT(off.mean_nis, 10.0);
-  EXPECT_GT(off.largest_z_acc, 10.0);
+  EXPECT_GT(off.mean_nis, 27.7 / 1.5);
+  EXPECT_GT(off.largest_z_acc, 23.4 / 1.5);
   std::printf("accelerometer clipped at 15 m/s^2 (%d samples): mean NIS %.2f, largest |z| of D, "
               "b_a %.2f; taken at face value %.2f, %.2f\n",
               on.acc_clipped, on.mean_nis, on.largest_z_acc, off.mean_nis, off.largest_z_acc);
@@ -211,7 +216,8 @@ TEST(Saturation, GradientMatchesCentralDifferences) {
 // runs it: converged, D D^T within 0.002 and b_a within 0.0011 m/s^2 of the
 // truth; the result says how many samples were clipped. With detection off
 // it converges too, but G absorbs the clips (15 % off) and D D^T is 0.055
-// off, b_a 0.146 m/s^2.
+// off, b_a 0.146 m/s^2. Bounds: 1.5x the measured 0.00194 and 0.0011, and
+// the mirror's 1/1.5 of its measured 0.055 and 0.152.
 TEST(Saturation, DefaultConfigOnClippedTurns) {
   const SimulationOptions sim = FastTurns();
   const ClippedLog c = Clipped(sim, 7, 1e9, kGyroRange);
@@ -241,10 +247,10 @@ TEST(Saturation, DefaultConfigOnClippedTurns) {
   EXPECT_NE(result.find("gyroscope_samples: 126"), std::string::npos) << result;
   const TerminationType off = run(false, &dd_off, &b_off, &gg_off);
   std::filesystem::remove_all(dir);
-  EXPECT_LT(dd, 0.004);
-  EXPECT_LT(b, 0.005);
-  EXPECT_TRUE(off != TerminationType::kConverged || dd_off > 0.01);
-  EXPECT_TRUE(off != TerminationType::kConverged || gg_off > 0.05);
+  EXPECT_LT(dd, 1.5 * 0.00194);
+  EXPECT_LT(b, 1.5 * 0.0011);
+  EXPECT_TRUE(off != TerminationType::kConverged || dd_off > 0.055 / 1.5);
+  EXPECT_TRUE(off != TerminationType::kConverged || gg_off > 0.152 / 1.5);
   std::printf("default config: D D^T error %.5f, b_a error %.4f m/s^2, G error %.4f; detection "
               "off: %s, %.5f, %.4f, %.4f\n", dd, b, gg, ToString(off).c_str(), dd_off, b_off, gg_off);
 }

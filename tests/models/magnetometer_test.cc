@@ -4,6 +4,7 @@
 // the sphere), the misalignment and dip from the vertical, held samples
 // counted once, the checks of the magnetometer columns, and apply.
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -317,10 +318,14 @@ TEST(ModelFit, EachChannelIsAssessedOnItsOwnInnovations) {
   EXPECT_EQ(good[1].channel, "magnetometer");
   EXPECT_EQ(good[0].samples, log->size());
   EXPECT_EQ(good[1].samples, (log->size() + 1) / 2);  // every other sample is held
-  // Means of 2,450 and 1,225 chi-square(3) values (s.d. 0.05 and 0.07), correlated
-  // within the rests: 0.5 either way.
-  EXPECT_NEAR(good[0].mean_nis, 3.0, 0.5);
-  EXPECT_NEAR(good[1].mean_nis, 3.0, 0.5);
+  // Means of 2,450 and 1,225 chi-square(3) values, of variance 6: sampling
+  // s.d. sqrt(6 / samples) = 0.049 and 0.070, and 4 of them either way
+  // (measured: 3.016 and 3.105; with the magnetometer's s.d. taken 1.1x too
+  // large, 2.567, which the former 0.5 either way let pass).
+  std::printf("mean NIS at the truth: accelerometer %.3f (%ld samples), magnetometer %.3f (%ld)\n",
+              good[0].mean_nis, good[0].samples, good[1].mean_nis, good[1].samples);
+  EXPECT_NEAR(good[0].mean_nis, 3.0, 4.0 * std::sqrt(6.0 / good[0].samples));
+  EXPECT_NEAR(good[1].mean_nis, 3.0, 4.0 * std::sqrt(6.0 / good[1].samples));
   EXPECT_FALSE(AssessModelFit(good).poor) << AssessModelFit(good).reason;
 
   SetTrueParameters(o, truth, mag_truth, o.sigma / 4, &theta);
