@@ -53,24 +53,30 @@ def slug(heading):
 _anchors = {}
 
 
+def unfenced_lines(path):
+    """(line number, line) of each line of a Markdown file outside its fenced code blocks."""
+    in_fence = False
+    with open(path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if FENCE.match(line):
+                in_fence = not in_fence
+            elif not in_fence:
+                yield number, line
+
+
 def anchors(path):
     """The anchors of a Markdown file's headings (duplicates numbered as GitHub does)."""
     if path not in _anchors:
         seen = {}
         out = set()
-        in_fence = False
-        with open(path, encoding="utf-8") as f:
-            for line in f:
-                if FENCE.match(line):
-                    in_fence = not in_fence
-                    continue
-                m = None if in_fence else re.match(r"^(#{1,6})\s+(.*?)\s*#*\s*$", line)
-                if not m:
-                    continue
-                s = slug(m.group(2))
-                n = seen.get(s, 0)
-                seen[s] = n + 1
-                out.add(s if n == 0 else "%s-%d" % (s, n))
+        for _, line in unfenced_lines(path):
+            m = re.match(r"^(#{1,6})\s+(.*?)\s*#*\s*$", line)
+            if not m:
+                continue
+            s = slug(m.group(2))
+            n = seen.get(s, 0)
+            seen[s] = n + 1
+            out.add(s if n == 0 else "%s-%d" % (s, n))
         _anchors[path] = out
     return _anchors[path]
 
@@ -134,23 +140,16 @@ def check_link(target, md_path):
 def check_file(md_path, tops):
     problems = []
     shown = os.path.relpath(md_path, ROOT)
-    in_fence = False
-    with open(md_path, encoding="utf-8") as f:
-        for number, line in enumerate(f, 1):
-            if FENCE.match(line):
-                in_fence = not in_fence
-                continue
-            if in_fence:
-                continue
-            for m in LINK.finditer(line):
-                why = check_link(m.group(1), md_path)
+    for number, line in unfenced_lines(md_path):
+        for m in LINK.finditer(line):
+            why = check_link(m.group(1), md_path)
+            if why:
+                problems.append("%s:%d: link %s: %s" % (shown, number, m.group(1), why))
+        for m in CODE.finditer(line):
+            for token in m.group(2).split():
+                why = check_cited_path(token, tops)
                 if why:
-                    problems.append("%s:%d: link %s: %s" % (shown, number, m.group(1), why))
-            for m in CODE.finditer(line):
-                for token in m.group(2).split():
-                    why = check_cited_path(token, tops)
-                    if why:
-                        problems.append("%s:%d: path %s: %s" % (shown, number, token, why))
+                    problems.append("%s:%d: path %s: %s" % (shown, number, token, why))
     return problems
 
 
@@ -173,39 +172,37 @@ def program_path(word):
     return word
 
 
+def marker_programs(command):
+    """The programs a table marker's command runs: its first word (after an interpreter and
+    VAR=value settings) and every scripts/ path among its arguments."""
+    words = [w for w in command.split() if not re.match(r"^[A-Z_]+=", w)]
+    if words and words[0] in ("python3", "bash", "sh") and len(words) > 1:
+        words = words[1:]
+    return ([words[0]] if words else []) + [w for w in words[1:] if w.startswith("scripts/")]
+
+
 def check_table_markers(md_path):
     """Every measured-table marker is closed and names a program of the repository."""
     problems = []
     shown = os.path.relpath(md_path, ROOT)
     open_at = None
-    in_fence = False
-    with open(md_path, encoding="utf-8") as f:
-        for number, line in enumerate(f, 1):
-            if FENCE.match(line):
-                in_fence = not in_fence
-            if in_fence:
-                continue
-            m = TABLE_OPEN.match(line)
-            if m:
-                if open_at:
-                    problems.append("%s:%d: table marker inside the table of line %d" %
-                                    (shown, number, open_at))
-                open_at = number
-                words = [w for w in m.group(2).split() if not re.match(r"^[A-Z_]+=", w)]
-                if words and words[0] in ("python3", "bash", "sh") and len(words) > 1:
-                    words = words[1:]
-                cited = [words[0]] if words else []
-                cited += [w for w in words[1:] if w.startswith("scripts/")]
-                for word in cited:
-                    if not os.path.exists(os.path.join(ROOT, program_path(word))):
-                        problems.append("%s:%d: table %s: program %s does not exist" %
-                                        (shown, number, m.group(1), word))
-            elif TABLE_CLOSE.match(line):
-                if not open_at:
-                    problems.append("%s:%d: <!-- end table --> without a marker" % (shown, number))
-                open_at = None
-            elif line.startswith("<!-- table"):
-                problems.append("%s:%d: malformed table marker" % (shown, number))
+    for number, line in unfenced_lines(md_path):
+        m = TABLE_OPEN.match(line)
+        if m:
+            if open_at:
+                problems.append("%s:%d: table marker inside the table of line %d" %
+                                (shown, number, open_at))
+            open_at = number
+            for word in marker_programs(m.group(2)):
+                if not os.path.exists(os.path.join(ROOT, program_path(word))):
+                    problems.append("%s:%d: table %s: program %s does not exist" %
+                                    (shown, number, m.group(1), word))
+        elif TABLE_CLOSE.match(line):
+            if not open_at:
+                problems.append("%s:%d: <!-- end table --> without a marker" % (shown, number))
+            open_at = None
+        elif line.startswith("<!-- table"):
+            problems.append("%s:%d: malformed table marker" % (shown, number))
     if open_at:
         problems.append("%s:%d: table marker without <!-- end table -->" % (shown, open_at))
     return problems
@@ -214,20 +211,14 @@ def check_table_markers(md_path):
 def check_readme_has_no_figures(md_path):
     """README.md: no table marker, no measured figure (a time, a size, a speed-up) in a table."""
     problems = []
-    in_fence = False
-    with open(md_path, encoding="utf-8") as f:
-        for number, line in enumerate(f, 1):
-            if FENCE.match(line):
-                in_fence = not in_fence
-                continue
-            if line.startswith("<!-- table") or line.startswith("<!-- end table"):
-                problems.append("README.md:%d: a measured table belongs in docs/" % number)
-            elif not in_fence and line.startswith("|"):
-                text = CODE.sub("", line)
-                m = MEASURED.search(text)
-                if m:
-                    problems.append("README.md:%d: measured figure %r in a table: it belongs in docs/"
-                                    % (number, m.group(0)))
+    for number, line in unfenced_lines(md_path):
+        if line.startswith("<!-- table") or line.startswith("<!-- end table"):
+            problems.append("README.md:%d: a measured table belongs in docs/" % number)
+        elif line.startswith("|"):
+            m = MEASURED.search(CODE.sub("", line))
+            if m:
+                problems.append("README.md:%d: measured figure %r in a table: it belongs in docs/"
+                                % (number, m.group(0)))
     return problems
 
 
