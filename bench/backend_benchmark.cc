@@ -1,10 +1,10 @@
 // Whole minimisations per optimizer backend on the same simulated log
 // (the poster's protocol, 1600 samples, 12 free parameters: D and b_a),
 // from the same start. Counters: iterations and objective evaluations.
+#include <benchmark/benchmark.h>
+
 #include <memory>
 #include <string>
-
-#include <benchmark/benchmark.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/config.h"
@@ -43,8 +43,7 @@ void RunBackend(benchmark::State& state, const std::string& yaml) {
 
 using pemcal::RunBackend;
 
-BENCHMARK_CAPTURE(RunBackend, gauss_newton, "{name: gauss_newton}")
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(RunBackend, gauss_newton, "{name: gauss_newton}")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(RunBackend, nlopt_LD_LBFGS, "{name: nlopt, algorithm: LD_LBFGS}")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(RunBackend, nlopt_LD_SLSQP, "{name: nlopt, algorithm: LD_SLSQP}")

@@ -21,6 +21,9 @@
 // removed at exit. Counters: samples, iterations, Fisher (curvature)
 // evaluations and cost-only evaluations of the optimizer; items_per_second
 // is samples per second of the whole calibration.
+#include <benchmark/benchmark.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -28,9 +31,6 @@
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
@@ -61,21 +61,27 @@ void WriteText(const std::string& path, const std::string& text) {
 
 // A simulation + calibration config; the log path and result path are
 // relative to the config's folder.
-std::string SimulatedConfig(double rate_hz, int repeat, const std::string& profile,
-                            const std::string& free =
-                                "[accelerometer.gain_misalignment, accelerometer.bias]") {
+std::string SimulatedConfig(
+    double rate_hz,
+    int repeat,
+    const std::string& profile,
+    const std::string& free = "[accelerometer.gain_misalignment, accelerometer.bias]") {
   return "data:\n"
          "  path: sim.csv\n"
          "  units: {accelerometer: m/s^2, gyroscope: rad/s}\n"
          "model:\n"
          "  name: accgyro\n"
          "  gravity: 9.81\n"
-         "  free: " + free + "\n"
+         "  free: " +
+         free +
+         "\n"
          "simulation:\n"
          "  seed: 1\n"
-         "  sample_rate_hz: " + std::to_string(rate_hz) + "\n"
-         "  repeat: " + std::to_string(repeat) + "\n" +
-         profile +
+         "  sample_rate_hz: " +
+         std::to_string(rate_hz) +
+         "\n"
+         "  repeat: " +
+         std::to_string(repeat) + "\n" + profile +
          "  noise: {accelerometer_sigma: 0.3, gyroscope_sigma: 0.1}\n"
          "  truth:\n"
          "    accelerometer:\n"
@@ -93,12 +99,16 @@ std::string SimulatedConfig(double rate_hz, int repeat, const std::string& profi
 
 // Writes the config and its simulated log into a new folder; returns the
 // config path.
-std::string PrepareSimulated(const std::string& tag, double rate_hz, int repeat,
-                             const std::string& profile, const std::string& free = "") {
+std::string PrepareSimulated(const std::string& tag,
+                             double rate_hz,
+                             int repeat,
+                             const std::string& profile,
+                             const std::string& free = "") {
   const std::string dir = NewTempDir(tag);
   const std::string config = dir + "/config.yaml";
-  WriteText(config, free.empty() ? SimulatedConfig(rate_hz, repeat, profile)
-                                 : SimulatedConfig(rate_hz, repeat, profile, free));
+  WriteText(config,
+            free.empty() ? SimulatedConfig(rate_hz, repeat, profile)
+                         : SimulatedConfig(rate_hz, repeat, profile, free));
   SimulateRequest sim;
   sim.config_path = config;
   sim.output_path = dir + "/sim.csv";
@@ -182,7 +192,9 @@ void BM_Calibrate_Sim21s_100Hz(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_Calibrate_Sim21s_100Hz)
-    ->ArgName("threads")->Arg(1)->Arg(2)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("min", Fastest);
@@ -194,7 +206,9 @@ void BM_Calibrate_RealLog(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_Calibrate_RealLog)
-    ->ArgName("threads")->Arg(1)->Arg(2)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("min", Fastest);
@@ -210,10 +224,13 @@ void BM_Calibrate_OneHour_1kHz(benchmark::State& state) {
 // D upper triangular).
 void BM_Calibrate_OneHour_1kHz_FourBlocks(benchmark::State& state) {
   RunCalibrate(state, [] {
-    static const std::string config = PrepareSimulated(
-        "bench_1h_g", 1000.0, 225, kPosterProfile,
-        "[accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, "
-        "gyroscope.gain_misalignment]");
+    static const std::string config =
+        PrepareSimulated("bench_1h_g",
+                         1000.0,
+                         225,
+                         kPosterProfile,
+                         "[accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, "
+                         "gyroscope.gain_misalignment]");
     return config;
   });
 }
@@ -235,13 +252,17 @@ bool LongRunRequested(int argc, char** argv) {
 int main(int argc, char** argv) {
   if (pemcal::LongRunRequested(argc, argv)) {
     benchmark::RegisterBenchmark("BM_Calibrate_OneHour_1kHz", pemcal::BM_Calibrate_OneHour_1kHz)
-        ->ArgName("threads")->Arg(1)->Arg(2)
+        ->ArgName("threads")
+        ->Arg(1)
+        ->Arg(2)
         ->UseRealTime()
         ->Iterations(1)
         ->Unit(benchmark::kSecond);
     benchmark::RegisterBenchmark("BM_Calibrate_OneHour_1kHz_FourBlocks",
                                  pemcal::BM_Calibrate_OneHour_1kHz_FourBlocks)
-        ->ArgName("threads")->Arg(1)->Arg(2)
+        ->ArgName("threads")
+        ->Arg(1)
+        ->Arg(2)
         ->UseRealTime()
         ->Iterations(1)
         ->Unit(benchmark::kSecond);

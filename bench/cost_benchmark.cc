@@ -24,24 +24,22 @@
 // Filter one N with --benchmark_filter='/samples:1000000/' to measure, e.g.,
 // the process's maximum RSS (/usr/bin/time -v) at that N alone. With
 // --benchmark_repetitions=K a "min" row is reported besides mean and median.
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <map>
 #include <memory>
 #include <utility>
 
-#include <benchmark/benchmark.h>
-
 // framework/prediction_error_cost.h uses SampleRange without including its
 // header, so that header has to come first.
-#include "framework/sequence.h"
-
-#include "models/accgyro/accgyro_filter.h"
-#include "models/accgyro/accgyro_plugin.h"
-#include "models/accgyro/accgyro_simulator.h"
-
 #include "bench/alloc_counter.h"
 #include "framework/autodiff_objective.h"
 #include "framework/numeric_diff_objective.h"
+#include "framework/sequence.h"
+#include "models/accgyro/accgyro_filter.h"
+#include "models/accgyro/accgyro_plugin.h"
+#include "models/accgyro/accgyro_simulator.h"
 #include "tests/test_utils/test_utils.h"
 
 namespace pemcal {
@@ -89,8 +87,10 @@ const Problem& GetProblem(int samples, int num_free) {
   if (num_free >= 15) config.free.push_back("gyroscope.bias");
   if (num_free >= 21) config.free.push_back("gyroscope.gain_misalignment");
   if (num_free >= 33) {
-    for (const char* block : {"accelerometer.noise_log_sd", "accelerometer.noise_cholesky_offdiag",
-                              "gyroscope.noise_log_sd", "gyroscope.noise_cholesky_offdiag"}) {
+    for (const char* block : {"accelerometer.noise_log_sd",
+                              "accelerometer.noise_cholesky_offdiag",
+                              "gyroscope.noise_log_sd",
+                              "gyroscope.noise_cholesky_offdiag"}) {
       config.free.push_back(block);
     }
   }
@@ -100,8 +100,8 @@ const Problem& GetProblem(int samples, int num_free) {
   p->setup = accgyro::SetUpAccGyro(config, p->log);
   p->cost = std::make_shared<accgyro::AccGyroCost>(p->setup.filter);
   // Fixed entries (b_g with 12 free) keep the rest estimate of the set-up.
-  p->x = p->setup.layout.FreeValues(
-      accgyro::PackTheta(truth.gain, truth.acc_bias, truth.gyro_bias));
+  p->x =
+      p->setup.layout.FreeValues(accgyro::PackTheta(truth.gain, truth.acc_bias, truth.gyro_bias));
   slot = std::move(p);
   return *slot;
 }
@@ -114,7 +114,8 @@ void RunEvaluation(benchmark::State& state, Kind kind) {
   const Problem& p = GetProblem(samples, num_free);
   std::unique_ptr<Objective> objective;
   if (kind == Kind::kNumericGradient) {
-    objective = std::make_unique<NumericDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
+    objective =
+        std::make_unique<NumericDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
   } else {
     objective = std::make_unique<AutoDiffObjective<accgyro::AccGyroCost>>(p.cost, p.setup.layout);
   }
@@ -131,8 +132,8 @@ void RunEvaluation(benchmark::State& state, Kind kind) {
   Eigen::MatrixXd fisher;
   auto evaluate = [&] {
     objective->ForgetCache();  // time a whole pass, not the remembered last one
-    return objective->Evaluate(p.x, &cost, want_gradient ? &gradient : nullptr,
-                               want_fisher ? &fisher : nullptr);
+    return objective->Evaluate(
+        p.x, &cost, want_gradient ? &gradient : nullptr, want_fisher ? &fisher : nullptr);
   };
 
   // One evaluation under the heap meter (outputs start empty, so their own
@@ -179,9 +180,8 @@ void Sizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond);
   // With --benchmark_repetitions, the fastest repetition is the least
   // disturbed by other load on the machine.
-  b->ComputeStatistics("min", [](const std::vector<double>& v) {
-    return *std::min_element(v.begin(), v.end());
-  });
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
 }
 
 BENCHMARK(BM_Cost)->Apply(Sizes)->UseRealTime();

@@ -45,8 +45,9 @@ std::string NotAFileName(const std::string& path) {
   const fs::file_status st = fs::status(path, ec);
   if (fs::is_directory(st)) return path + ": is a folder; expected a file name for the output";
   if (fs::exists(st) && !fs::is_regular_file(st)) {
-    return path + ": exists and is not a regular file (a device, pipe or socket); expected a file "
-                  "name for the output";
+    return path +
+           ": exists and is not a regular file (a device, pipe or socket); expected a file "
+           "name for the output";
   }
   return "";
 }
@@ -117,8 +118,8 @@ void CheckWritable(const std::string& requested_path) {
   // instead a probe folder is made and removed in the deepest existing one.
   const fs::path ancestor = ExistingAncestor(folder);
   if (!fs::is_directory(ancestor, ec)) {
-    throw Error(path + ": cannot create the output folder '" + folder + "' ('" +
-                ancestor.string() + "' is a file, not a folder)");
+    throw Error(path + ": cannot create the output folder '" + folder + "' ('" + ancestor.string() +
+                "' is a file, not a folder)");
   }
   const fs::path probe =
       ancestor / (".pemcal_probe." + std::to_string(static_cast<long>(::getpid())));

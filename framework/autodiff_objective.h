@@ -28,12 +28,11 @@
 #include <vector>
 
 #include "framework/dual.h"
-
 #include "framework/error.h"
 #include "framework/fisher_sink.h"
+#include "framework/lockstep_gram.h"
 #include "framework/objective.h"
 #include "framework/parameter_layout.h"
-#include "framework/lockstep_gram.h"
 #include "framework/prediction_error_cost.h"
 #include "framework/score_sink.h"
 
@@ -54,9 +53,10 @@ class AutoDiffObjective : public Objective {
   AutoDiffObjective(std::shared_ptr<const Cost> cost, ParameterLayout layout)
       : cost_(std::move(cost)), layout_(std::move(layout)), free_(layout_.FreeIndices()) {
     if (NumParameters() > kMaxAutoDiffParameters) {
-      throw Error(std::to_string(NumParameters()) + " free parameters; the automatic "
-                  "differentiation supports at most " + std::to_string(kMaxAutoDiffParameters) +
-                  "; free fewer blocks (model.free)");
+      throw Error(std::to_string(NumParameters()) +
+                  " free parameters; the automatic "
+                  "differentiation supports at most " +
+                  std::to_string(kMaxAutoDiffParameters) + "; free fewer blocks (model.free)");
     }
   }
 
@@ -64,7 +64,9 @@ class AutoDiffObjective : public Objective {
   std::vector<int> StepGroups() const override { return layout_.FreeEntryGroups(); }
   const ParameterLayout& layout() const { return layout_; }
 
-  bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  bool Evaluate(const Eigen::VectorXd& x,
+                double* cost,
+                Eigen::VectorXd* gradient,
                 Eigen::MatrixXd* fisher) const override {
     // The last evaluation with the Fisher information is remembered: an
     // optimizer ends at a point where it has evaluated it, and the
@@ -106,9 +108,8 @@ class AutoDiffObjective : public Objective {
   bool ScoreOuterProduct(const Eigen::VectorXd& x, Eigen::MatrixXd* J) const override {
     const Eigen::VectorXd theta = layout_.Expand(x);
     const LanePlan plan = PlanLanes(NumParameters(), threads_);
-    return WithLaneWidth(plan, [&](auto width) {
-      return ScoreLanes<decltype(width)::value>(theta, plan, J);
-    });
+    return WithLaneWidth(
+        plan, [&](auto width) { return ScoreLanes<decltype(width)::value>(theta, plan, J); });
   }
 
   void ForgetCache() const override { memo_valid_ = false; }
@@ -125,12 +126,18 @@ class AutoDiffObjective : public Objective {
   template <class F>
   static bool WithLaneWidth(const LanePlan& plan, F&& f) {
     switch (plan.width) {
-      case 6: return f(std::integral_constant<int, 6>());
-      case 12: return f(std::integral_constant<int, 12>());
-      case 16: return f(std::integral_constant<int, 16>());
-      case 24: return f(std::integral_constant<int, 24>());
-      case 36: return f(std::integral_constant<int, 36>());
-      default: return false;
+      case 6:
+        return f(std::integral_constant<int, 6>());
+      case 12:
+        return f(std::integral_constant<int, 12>());
+      case 16:
+        return f(std::integral_constant<int, 16>());
+      case 24:
+        return f(std::integral_constant<int, 24>());
+      case 36:
+        return f(std::integral_constant<int, 36>());
+      default:
+        return false;
     }
   }
 
@@ -149,8 +156,11 @@ class AutoDiffObjective : public Objective {
   // a model can instantiate each width in a translation unit of its own:
   // PEMCAL_AUTODIFF_LANES).
   template <int N>
-  bool EvaluateLanes(const Eigen::VectorXd& theta, const LanePlan& plan, double* cost,
-                     Eigen::VectorXd* gradient, Eigen::MatrixXd* fisher) const;
+  bool EvaluateLanes(const Eigen::VectorXd& theta,
+                     const LanePlan& plan,
+                     double* cost,
+                     Eigen::VectorXd* gradient,
+                     Eigen::MatrixXd* fisher) const;
   template <int N>
   bool ScoreLanes(const Eigen::VectorXd& theta, const LanePlan& plan, Eigen::MatrixXd* J) const;
 
@@ -167,8 +177,10 @@ class AutoDiffObjective : public Objective {
 
 template <class Cost>
 template <int N>
-bool AutoDiffObjective<Cost>::EvaluateLanes(const Eigen::VectorXd& theta, const LanePlan& plan,
-                                            double* cost, Eigen::VectorXd* gradient,
+bool AutoDiffObjective<Cost>::EvaluateLanes(const Eigen::VectorXd& theta,
+                                            const LanePlan& plan,
+                                            double* cost,
+                                            Eigen::VectorXd* gradient,
                                             Eigen::MatrixXd* fisher) const {
   const int n = NumParameters();
   // Every pass computes the same value of V; each writes its own lanes of
@@ -202,7 +214,8 @@ bool AutoDiffObjective<Cost>::EvaluateLanes(const Eigen::VectorXd& theta, const 
 
 template <class Cost>
 template <int N>
-bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, const LanePlan& plan,
+bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta,
+                                         const LanePlan& plan,
                                          Eigen::MatrixXd* J) const {
   LockstepGram gram(NumParameters(), plan.chunks(), threads_);
   const bool ok = gram.Run(plan.first, plan.count, [&](int c, LockstepGram::Writer* out) {
@@ -226,14 +239,16 @@ bool AutoDiffObjective<Cost>::ScoreLanes(const Eigen::VectorXd& theta, const Lan
 // each,
 //   PEMCAL_AUTODIFF_CLASS(MyCost)        // in exactly one of them
 //   PEMCAL_AUTODIFF_LANES(MyCost, 12, )  // every width of WithLaneWidth: 6, 12, 16, 24, 36
-#define PEMCAL_AUTODIFF_LANES(Cost, N, prefix)                                           \
-  prefix template bool pemcal::AutoDiffObjective<Cost>::EvaluateLanes<N>(                \
-      const Eigen::VectorXd&, const pemcal::LanePlan&, double*, Eigen::VectorXd*,        \
-      Eigen::MatrixXd*) const;                                                           \
-  prefix template bool pemcal::AutoDiffObjective<Cost>::ScoreLanes<N>(                   \
+#define PEMCAL_AUTODIFF_LANES(Cost, N, prefix)                                                    \
+  prefix template bool pemcal::AutoDiffObjective<Cost>::EvaluateLanes<N>(const Eigen::VectorXd&,  \
+                                                                         const pemcal::LanePlan&, \
+                                                                         double*,                 \
+                                                                         Eigen::VectorXd*,        \
+                                                                         Eigen::MatrixXd*) const; \
+  prefix template bool pemcal::AutoDiffObjective<Cost>::ScoreLanes<N>(                            \
       const Eigen::VectorXd&, const pemcal::LanePlan&, Eigen::MatrixXd*) const;
 #define PEMCAL_AUTODIFF_CLASS(Cost) template class pemcal::AutoDiffObjective<Cost>;
-#define PEMCAL_EXTERN_AUTODIFF(Cost)                    \
+#define PEMCAL_EXTERN_AUTODIFF(Cost)                     \
   extern template class pemcal::AutoDiffObjective<Cost>; \
   PEMCAL_AUTODIFF_LANES(Cost, 6, extern)                 \
   PEMCAL_AUTODIFF_LANES(Cost, 12, extern)                \

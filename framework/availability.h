@@ -6,9 +6,8 @@
 #ifndef PEMCAL_FRAMEWORK_AVAILABILITY_H_
 #define PEMCAL_FRAMEWORK_AVAILABILITY_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace pemcal {
 

@@ -17,7 +17,8 @@ const BlockSpec* BlockTable::Find(const std::string& name) const {
 
 std::string BlockTable::NameList() const {
   std::string out;
-  for (std::size_t i = 0; i < specs_.size(); ++i) out += (i ? ", " : "") + std::string(specs_[i].name);
+  for (std::size_t i = 0; i < specs_.size(); ++i)
+    out += (i ? ", " : "") + std::string(specs_[i].name);
   return out;
 }
 
@@ -42,7 +43,13 @@ ParameterLayout BlockTable::Layout(const Eigen::VectorXd& theta0,
     const int n = b.rows * b.cols;
     bool is_free = false;
     for (const std::string& f : free) is_free = is_free || f == b.name;
-    layout.Add(b.name, b.rows, b.cols, theta0.segment(offset, n), b.unit, b.description, is_free,
+    layout.Add(b.name,
+               b.rows,
+               b.cols,
+               theta0.segment(offset, n),
+               b.unit,
+               b.description,
+               is_free,
                b.kind == BlockKind::kNoise);
     offset += n;
   }

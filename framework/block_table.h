@@ -18,11 +18,10 @@
 #ifndef PEMCAL_FRAMEWORK_BLOCK_TABLE_H_
 #define PEMCAL_FRAMEWORK_BLOCK_TABLE_H_
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/error.h"
 #include "framework/parameter_layout.h"
@@ -103,8 +102,7 @@ class BlockTable {
   /// `first`'s blocks, then `second`'s: the theta of a model that extends
   /// another (its offsets are TotalSize(first) + BlockOffset(second, name)).
   template <std::size_t N, std::size_t M>
-  BlockTable(const BlockSpec (&first)[N], const BlockSpec (&second)[M])
-      : specs_(first, first + N) {
+  BlockTable(const BlockSpec (&first)[N], const BlockSpec (&second)[M]) : specs_(first, first + N) {
     specs_.insert(specs_.end(), second, second + M);
   }
 

@@ -116,8 +116,8 @@ ConfigNode ConfigNode::Section(const std::string& key) const {
     AddError(key, "expected a map of keys");
     return ConfigNode(YAML::Node(YAML::NodeType::Undefined), ChildPath(key), context_);
   }
-  return ConfigNode(n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined), ChildPath(key),
-                    context_);
+  return ConfigNode(
+      n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined), ChildPath(key), context_);
 }
 
 YAML::Node ConfigNode::Raw(const std::string& key) const {
@@ -140,7 +140,9 @@ std::vector<ConfigNode> ConfigNode::List(const std::string& key) const {
   return out;
 }
 
-double ConfigNode::GetDouble(const std::string& key, double fallback, double min,
+double ConfigNode::GetDouble(const std::string& key,
+                             double fallback,
+                             double min,
                              double max) const {
   Accept(key);
   YAML::Node n = Lookup(key);
@@ -175,8 +177,9 @@ int ConfigNode::GetInt(const std::string& key, int fallback, int min, int max) c
     return fallback;
   }
   if (v < min || v > max) {
-    AddError(key, "value " + std::to_string(v) + " is out of range; expected a whole number in [" +
-                      std::to_string(min) + ", " + std::to_string(max) + "]");
+    AddError(key,
+             "value " + std::to_string(v) + " is out of range; expected a whole number in [" +
+                 std::to_string(min) + ", " + std::to_string(max) + "]");
     return fallback;
   }
   return static_cast<int>(v);
@@ -206,7 +209,8 @@ std::string ConfigNode::GetString(const std::string& key, const std::string& fal
   return n.Scalar();
 }
 
-std::string ConfigNode::GetChoice(const std::string& key, const std::string& fallback,
+std::string ConfigNode::GetChoice(const std::string& key,
+                                  const std::string& fallback,
                                   const std::vector<std::string>& allowed) const {
   const std::string v = GetString(key, fallback);
   for (const auto& a : allowed) {
@@ -237,7 +241,8 @@ std::vector<std::string> ConfigNode::GetStringList(const std::string& key) const
   return out;
 }
 
-Eigen::VectorXd ConfigNode::GetVector(const std::string& key, const Eigen::VectorXd& fallback,
+Eigen::VectorXd ConfigNode::GetVector(const std::string& key,
+                                      const Eigen::VectorXd& fallback,
                                       int expected_size) const {
   Accept(key);
   YAML::Node n = Lookup(key);
@@ -291,9 +296,9 @@ Eigen::Matrix3d ConfigNode::GetMatrix3(const std::string& key,
 namespace {
 void ThrowProblems(const std::vector<std::string>& problems) {
   if (problems.empty()) return;
-  std::string all = problems.size() == 1 ? "invalid configuration:\n"
-                                         : std::to_string(problems.size()) +
-                                               " problems in the configuration:\n";
+  std::string all = problems.size() == 1
+                        ? "invalid configuration:\n"
+                        : std::to_string(problems.size()) + " problems in the configuration:\n";
   for (const auto& p : problems) all += "  " + p + "\n";
   all.pop_back();
   throw Error(all);

@@ -12,13 +12,13 @@
 #ifndef PEMCAL_FRAMEWORK_CONFIG_H_
 #define PEMCAL_FRAMEWORK_CONFIG_H_
 
+#include <yaml-cpp/yaml.h>
+
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "framework/eigen_types.h"
 
@@ -41,10 +41,12 @@ class ConfigNode {
   bool GetBool(const std::string& key, bool fallback) const;
   std::string GetString(const std::string& key, const std::string& fallback) const;
   /// A string that must be one of `allowed`; otherwise an error listing them.
-  std::string GetChoice(const std::string& key, const std::string& fallback,
+  std::string GetChoice(const std::string& key,
+                        const std::string& fallback,
                         const std::vector<std::string>& allowed) const;
   std::vector<std::string> GetStringList(const std::string& key) const;
-  Eigen::VectorXd GetVector(const std::string& key, const Eigen::VectorXd& fallback,
+  Eigen::VectorXd GetVector(const std::string& key,
+                            const Eigen::VectorXd& fallback,
                             int expected_size) const;
   Eigen::Matrix3d GetMatrix3(const std::string& key, const Eigen::Matrix3d& fallback) const;
   /// The raw node of a key (marks the key known); for list-of-map values.

@@ -21,10 +21,9 @@
 #ifndef PEMCAL_FRAMEWORK_DUAL_H_
 #define PEMCAL_FRAMEWORK_DUAL_H_
 
+#include <Eigen/Core>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Core>
 
 #if defined(__GNUC__) || defined(__clang__)
 #define PEMCAL_ALWAYS_INLINE inline __attribute__((always_inline))
@@ -212,18 +211,18 @@ PEMCAL_ALWAYS_INLINE Dual<N> operator/(double s, const Dual<N>& y) {
 
 // --- comparisons: on the value part, as for ceres::Jet ----------------------
 
-#define PEMCAL_DUAL_COMPARISON(op)                                                  \
-  template <int N>                                                                  \
-  PEMCAL_ALWAYS_INLINE bool operator op(const Dual<N>& x, const Dual<N>& y) {       \
-    return x.a op y.a;                                                              \
-  }                                                                                 \
-  template <int N>                                                                  \
-  PEMCAL_ALWAYS_INLINE bool operator op(const Dual<N>& x, double s) {               \
-    return x.a op s;                                                                \
-  }                                                                                 \
-  template <int N>                                                                  \
-  PEMCAL_ALWAYS_INLINE bool operator op(double s, const Dual<N>& y) {               \
-    return s op y.a;                                                                \
+#define PEMCAL_DUAL_COMPARISON(op)                                            \
+  template <int N>                                                            \
+  PEMCAL_ALWAYS_INLINE bool operator op(const Dual<N>& x, const Dual<N>& y) { \
+    return x.a op y.a;                                                        \
+  }                                                                           \
+  template <int N>                                                            \
+  PEMCAL_ALWAYS_INLINE bool operator op(const Dual<N>& x, double s) {         \
+    return x.a op s;                                                          \
+  }                                                                           \
+  template <int N>                                                            \
+  PEMCAL_ALWAYS_INLINE bool operator op(double s, const Dual<N>& y) {         \
+    return s op y.a;                                                          \
   }
 PEMCAL_DUAL_COMPARISON(<)
 PEMCAL_DUAL_COMPARISON(<=)

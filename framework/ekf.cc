@@ -11,8 +11,7 @@ EkfOptions ParseEkfOptions(const ConfigNode& ekf) {
           ? CovarianceUpdate::kJoseph
           : CovarianceUpdate::kSymmetrized;
   o.rest_batching = ekf.GetBool("rest_batching", o.rest_batching);
-  o.rest_batching_prefix =
-      ekf.GetInt("rest_batching_prefix", o.rest_batching_prefix, 1, 1000000);
+  o.rest_batching_prefix = ekf.GetInt("rest_batching_prefix", o.rest_batching_prefix, 1, 1000000);
   return o;
 }
 

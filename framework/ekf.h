@@ -139,7 +139,7 @@ template <typename T>
 inline constexpr bool kFlatten = JetTraits<T>::kLanes <= 16;
 template <typename T>
 inline constexpr bool kFlattenAvx2 =
-    PEMCAL_HAVE_AVX2_TWIN && JetTraits<T>::kLanes >= 1 && JetTraits<T>::kLanes <= 36;
+    PEMCAL_HAVE_AVX2_TWIN&& JetTraits<T>::kLanes >= 1 && JetTraits<T>::kLanes <= 36;
 
 }  // namespace ekf_internal
 
@@ -182,10 +182,11 @@ class ErrorStateEkf {
   /// Measurement update with y and noise covariance R. Returns false (state
   /// untouched) when S is not positive definite or is not finite.
   template <class MeasurementModel>
-  PEMCAL_NOINLINE bool Update(const MeasurementModel& model,
-                              const Vec<double, MeasurementModel::kMeasDim>& y,
-                              const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
-                              Innovation<T, MeasurementModel::kMeasDim>* out) {
+  PEMCAL_NOINLINE bool Update(
+      const MeasurementModel& model,
+      const Vec<double, MeasurementModel::kMeasDim>& y,
+      const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
+      Innovation<T, MeasurementModel::kMeasDim>* out) {
     if constexpr (ekf_internal::kFlattenAvx2<T>) {
       if (simd::Avx2Enabled()) return UpdateAvx2(model, y, R, out);
     }
@@ -210,7 +211,8 @@ class ErrorStateEkf {
 
   template <class MeasurementModel>
   PEMCAL_FLATTEN bool UpdateFlat(
-      const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+      const MeasurementModel& model,
+      const Vec<double, MeasurementModel::kMeasDim>& y,
       const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
       Innovation<T, MeasurementModel::kMeasDim>* out) {
     return UpdateImpl(model, y, R, out);
@@ -222,7 +224,8 @@ class ErrorStateEkf {
   }
   template <class MeasurementModel>
   PEMCAL_FLATTEN_AVX2 bool UpdateAvx2(
-      const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+      const MeasurementModel& model,
+      const Vec<double, MeasurementModel::kMeasDim>& y,
       const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
       Innovation<T, MeasurementModel::kMeasDim>* out) {
     return UpdateImpl(model, y, R, out);
@@ -239,7 +242,8 @@ class ErrorStateEkf {
   }
 
   template <class MeasurementModel>
-  bool UpdateImpl(const MeasurementModel& model, const Vec<double, MeasurementModel::kMeasDim>& y,
+  bool UpdateImpl(const MeasurementModel& model,
+                  const Vec<double, MeasurementModel::kMeasDim>& y,
                   const Mat<T, MeasurementModel::kMeasDim, MeasurementModel::kMeasDim>& R,
                   Innovation<T, MeasurementModel::kMeasDim>* out) {
     constexpr int M = MeasurementModel::kMeasDim;

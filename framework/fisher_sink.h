@@ -19,7 +19,6 @@
 #include <cmath>
 
 #include "framework/dual.h"
-
 #include "framework/ekf.h"
 #include "framework/lockstep_gram.h"
 #include "framework/simd.h"
@@ -34,7 +33,8 @@ using FisherRowBlock = Eigen::Matrix<double, M + M*(M + 1) / 2, N, Eigen::RowMaj
 /// Every loop runs along the lanes (the innermost index j), so that it
 /// vectorises; L^-1 is lower triangular and only its lower part is read.
 template <int N, int M>
-PEMCAL_ALWAYS_INLINE void FillFisherRows(const Innovation<Dual<N>, M>& inn, double scale,
+PEMCAL_ALWAYS_INLINE void FillFisherRows(const Innovation<Dual<N>, M>& inn,
+                                         double scale,
                                          FisherRowBlock<N, M>* G) {
   Mat<double, M, M> L;
   for (int a = 0; a < M; ++a) {

@@ -34,8 +34,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "framework/ekf.h"
 #include "framework/eigen_types.h"
+#include "framework/ekf.h"
 #include "framework/scalar.h"
 #include "framework/small_linear_algebra.h"
 
@@ -71,7 +71,9 @@ SampleMoments<M> MomentsOf(int begin, int end, const Get& y) {
 /// (e = 0, S = R). False when R is not positive definite or the sum is not
 /// finite.
 template <typename T, int M>
-bool AddScatterTerm(const SampleMoments<M>& m, const Mat<T, M, M>& R, T* cost,
+bool AddScatterTerm(const SampleMoments<M>& m,
+                    const Mat<T, M, M>& R,
+                    T* cost,
                     Innovation<T, M>* noise) {
   using std::log;
   noise->S = R;
@@ -97,10 +99,11 @@ namespace internal {
 template <class Sink, typename T, int M, class = void>
 struct TakesHeldBatches : std::false_type {};
 template <class Sink, typename T, int M>
-struct TakesHeldBatches<Sink, T, M,
+struct TakesHeldBatches<Sink,
+                        T,
+                        M,
                         std::void_t<decltype(std::declval<Sink&>().HeldScatter(
-                            0, 0, std::declval<const Innovation<T, M>&>()))>>
-    : std::true_type {};
+                            0, 0, std::declval<const Innovation<T, M>&>()))>> : std::true_type {};
 
 template <class Def, class = void>
 struct HasHeldRuns : std::false_type {};

@@ -42,7 +42,8 @@ void HtmlReport::KeyValues(const std::string& id,
   body_ += "</table>\n";
 }
 
-void HtmlReport::Table(const std::string& id, const std::vector<std::string>& header,
+void HtmlReport::Table(const std::string& id,
+                       const std::vector<std::string>& header,
                        const std::vector<std::vector<std::string>>& rows) {
   body_ += "<table class=\"grid\"" + IdAttribute(id) + ">\n<tr>";
   for (const auto& h : header) body_ += "<th>" + EscapeXml(h) + "</th>";
@@ -61,23 +62,27 @@ void HtmlReport::OpenBox(const std::string& id, const std::string& css_class) {
 
 void HtmlReport::CloseBox() { body_ += "</div>\n"; }
 
-void HtmlReport::FigureOpen(const std::string& id, const std::string& title,
+void HtmlReport::FigureOpen(const std::string& id,
+                            const std::string& title,
                             const std::string& caption) {
   body_ += "<figure class=\"figure\"" + IdAttribute(id) + ">\n<figcaption><b>" + EscapeXml(title) +
-           "</b>" + (caption.empty() ? "" : " " + Cell(caption)) + "</figcaption>\n<div class=\"panels\">";
+           "</b>" + (caption.empty() ? "" : " " + Cell(caption)) +
+           "</figcaption>\n<div class=\"panels\">";
 }
 
 void HtmlReport::Figure(const ReportFigure& figure, int panel_width, int panel_height) {
   FigureOpen(figure.id, figure.title, figure.caption);
   for (std::size_t i = 0; i < figure.panels.size(); ++i) {
-    body_ += RenderPanelSvg(figure.panels[i], panel_width, panel_height,
-                            figure.id + "-" + std::to_string(i + 1));
+    body_ += RenderPanelSvg(
+        figure.panels[i], panel_width, panel_height, figure.id + "-" + std::to_string(i + 1));
   }
   body_ += "</div></figure>\n";
 }
 
-void HtmlReport::SvgFigure(const std::string& id, const std::string& title,
-                           const std::string& caption, const std::string& svg) {
+void HtmlReport::SvgFigure(const std::string& id,
+                           const std::string& title,
+                           const std::string& caption,
+                           const std::string& svg) {
   FigureOpen(id, title, caption);
   body_ += svg + "</div></figure>\n";
 }

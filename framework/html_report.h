@@ -21,10 +21,12 @@ class HtmlReport {
   /// A paragraph of plain text (escaped).
   void Paragraph(const std::string& text, const std::string& css_class = "");
   /// A two-column table of (name, value) rows; values are plain text.
-  void KeyValues(const std::string& id, const std::vector<std::pair<std::string, std::string>>& rows);
+  void KeyValues(const std::string& id,
+                 const std::vector<std::pair<std::string, std::string>>& rows);
   /// A table with a header row; cells are plain text (a newline starts a new
   /// line inside the cell).
-  void Table(const std::string& id, const std::vector<std::string>& header,
+  void Table(const std::string& id,
+             const std::vector<std::string>& header,
              const std::vector<std::vector<std::string>>& rows);
   /// A framed box around what follows up to CloseBox() (e.g. the
   /// headline); boxes do not nest.
@@ -33,7 +35,9 @@ class HtmlReport {
   /// A figure: its panels side by side, each panel_width x panel_height px.
   void Figure(const ReportFigure& figure, int panel_width, int panel_height);
   /// A figure whose drawing is already SVG (e.g. RenderCorrelationSvg).
-  void SvgFigure(const std::string& id, const std::string& title, const std::string& caption,
+  void SvgFigure(const std::string& id,
+                 const std::string& title,
+                 const std::string& caption,
                  const std::string& svg);
 
   std::string Html() const;

@@ -1,9 +1,8 @@
 #include "framework/identifiability.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Eigenvalues>
 
 namespace pemcal {
 
@@ -26,8 +25,9 @@ IdentifiabilityReport AnalyzeIdentifiability(const Eigen::MatrixXd& fisher,
     for (int i = 0; i < n; ++i) {
       if (std::abs(v[i]) > 0.3) w.involved.push_back({names[i], v[i]});
     }
-    std::sort(w.involved.begin(), w.involved.end(),
-              [](const auto& a, const auto& b) { return std::abs(a.second) > std::abs(b.second); });
+    std::sort(w.involved.begin(), w.involved.end(), [](const auto& a, const auto& b) {
+      return std::abs(a.second) > std::abs(b.second);
+    });
     r.weak.push_back(w);
   }
   // A parameter with no information at all is weak whatever the spectrum says.

@@ -23,11 +23,10 @@
 #ifndef PEMCAL_FRAMEWORK_IDENTIFIABILITY_H_
 #define PEMCAL_FRAMEWORK_IDENTIFIABILITY_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace pemcal {
 

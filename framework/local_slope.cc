@@ -1,9 +1,8 @@
 #include "framework/local_slope.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Cholesky>
 
 namespace pemcal {
 
@@ -23,8 +22,8 @@ struct LocalFit {
 // y_k so that the sums stay small); the slope at t_k is c1 / u. One pass:
 // the residual sum of squares is sum |y_i - y_k|^2 - c . (X^T (y - y_k)).
 // At least 5 samples (one residual degree of freedom).
-LocalFit FitCubic(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& y, int b,
-                  int e, int k) {
+LocalFit FitCubic(
+    const std::vector<double>& t, const std::vector<Eigen::Vector3d>& y, int b, int e, int k) {
   LocalFit f;
   const int n = e - b;
   if (n < 5) return f;
@@ -61,7 +60,9 @@ LocalFit FitCubic(const std::vector<double>& t, const std::vector<Eigen::Vector3
 }
 
 // The same with a line (two parameters), for windows of 3 or 4 samples.
-LocalFit FitLine(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& y, int b,
+LocalFit FitLine(const std::vector<double>& t,
+                 const std::vector<Eigen::Vector3d>& y,
+                 int b,
                  int e) {
   LocalFit f;
   const int n = e - b;
@@ -91,16 +92,18 @@ LocalFit FitLine(const std::vector<double>& t, const std::vector<Eigen::Vector3d
   return f;
 }
 
-LocalFit Fit(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& y, int b, int e,
-             int k) {
+LocalFit Fit(
+    const std::vector<double>& t, const std::vector<Eigen::Vector3d>& y, int b, int e, int k) {
   return e - b >= 5 ? FitCubic(t, y, b, e, k) : FitLine(t, y, b, e);
 }
 
 }  // namespace
 
 LocalSlopes EstimateLocalSlopes(const std::vector<double>& t,
-                                const std::vector<Eigen::Vector3d>& y, SampleRange range,
-                                double min_half_window_s, double max_half_window_s,
+                                const std::vector<Eigen::Vector3d>& y,
+                                SampleRange range,
+                                double min_half_window_s,
+                                double max_half_window_s,
                                 double noise_floor) {
   LocalSlopes out;
   const int n = range.size();

@@ -56,8 +56,10 @@ struct LocalSlopes {
 /// Slopes of y over `range` (indices into t and y). Ranges shorter than 3
 /// samples get slope 0 with the noise floor's variance over a unit spread.
 LocalSlopes EstimateLocalSlopes(const std::vector<double>& t,
-                                const std::vector<Eigen::Vector3d>& y, SampleRange range,
-                                double min_half_window_s, double max_half_window_s,
+                                const std::vector<Eigen::Vector3d>& y,
+                                SampleRange range,
+                                double min_half_window_s,
+                                double max_half_window_s,
                                 double noise_floor);
 
 }  // namespace pemcal

@@ -1,11 +1,10 @@
 #include "framework/lockstep_gram.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cstddef>
 #include <memory>
 #include <thread>
-
-#include <Eigen/Core>
 
 #include "framework/dual.h"  // PEMCAL_ALWAYS_INLINE
 #include "framework/simd.h"
@@ -48,8 +47,8 @@ LanePlan PlanLanes(int num_parameters, int threads, int max_lanes) {
 LockstepGram::LockstepGram(int num_parameters, int workers, int threads)
     : p_(num_parameters),
       workers_(std::max(1, workers)),
-      buffers_(kBuffers, std::vector<double>(static_cast<size_t>(kWindowRows) *
-                                             std::max(0, num_parameters))),
+      buffers_(kBuffers,
+               std::vector<double>(static_cast<size_t>(kWindowRows) * std::max(0, num_parameters))),
       sum_(static_cast<size_t>(std::max(0, num_parameters)) * std::max(0, num_parameters), 0.0),
       free_permits_(std::max(1, threads)),
       closed_(kBuffers, 0),
@@ -140,7 +139,10 @@ namespace {
 // row-major. Every entry takes the rows one at a time, in order (four rows
 // per sweep, added in sequence), so the result is the same for any blocking
 // and any vector width; the loops along i vectorise.
-PEMCAL_ALWAYS_INLINE void FoldRows(const double* __restrict B, int rows, int p, double* __restrict C) {
+PEMCAL_ALWAYS_INLINE void FoldRows(const double* __restrict B,
+                                   int rows,
+                                   int p,
+                                   double* __restrict C) {
   int r = 0;
   for (; r + 4 <= rows; r += 4) {
     const double* b0 = B + static_cast<std::ptrdiff_t>(r) * p;
@@ -182,7 +184,8 @@ void LockstepGram::Fold(int buffer, int rows) {
   FoldRowsBaseline(buffers_[buffer].data(), rows, p_, sum_.data());
 }
 
-bool LockstepGram::Run(const std::vector<int>& first, const std::vector<int>& count,
+bool LockstepGram::Run(const std::vector<int>& first,
+                       const std::vector<int>& count,
                        const std::function<bool(int, Writer*)>& body) {
   std::vector<std::unique_ptr<Writer>> writers;
   for (int c = 0; c < workers_; ++c) {

@@ -30,13 +30,12 @@
 #ifndef PEMCAL_FRAMEWORK_LOCKSTEP_GRAM_H_
 #define PEMCAL_FRAMEWORK_LOCKSTEP_GRAM_H_
 
+#include <Eigen/Core>
 #include <condition_variable>
 #include <exception>
 #include <functional>
 #include <mutex>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace pemcal {
 
@@ -98,7 +97,8 @@ class LockstepGram {
   /// first exception thrown by a body is rethrown here after every worker
   /// has stopped. Returns false when a body returned false or the windows
   /// disagreed. `first`/`count`: the columns of each worker.
-  bool Run(const std::vector<int>& first, const std::vector<int>& count,
+  bool Run(const std::vector<int>& first,
+           const std::vector<int>& count,
            const std::function<bool(int worker, Writer* writer)>& body);
 
   /// The lower triangle mirrored: sum_t G_t^T G_t (p x p). After Run.
@@ -116,12 +116,12 @@ class LockstepGram {
   int p_, workers_;
   friend class Writer;
   std::vector<std::vector<double>> buffers_;  // kWindowRows x p each, row-major
-  std::vector<double> sum_;  // p x p, row-major: entries (j, i >= j) of row j
+  std::vector<double> sum_;                   // p x p, row-major: entries (j, i >= j) of row j
   std::mutex mutex_;
   std::condition_variable changed_;
   int free_permits_;
-  int folded_ = 0;                 // windows folded so far (in order)
-  std::vector<int> closed_, rows_; // per buffer: workers done with it, its rows
+  int folded_ = 0;                  // windows folded so far (in order)
+  std::vector<int> closed_, rows_;  // per buffer: workers done with it, its rows
   bool aborted_ = false;
 };
 

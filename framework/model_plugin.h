@@ -12,14 +12,13 @@
 #ifndef PEMCAL_FRAMEWORK_MODEL_PLUGIN_H_
 #define PEMCAL_FRAMEWORK_MODEL_PLUGIN_H_
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "framework/config.h"
 #include "framework/objective.h"
@@ -49,8 +48,8 @@ struct Diagnostics {
   std::string channel;  ///< the measurement model's name ("accelerometer", "magnetometer")
   int measurement_dim = 0;
   long samples = 0;
-  double mean_nis = 0.0;           ///< mean of e^T S^-1 e; expect measurement_dim
-  double fraction_above_999 = 0.0; ///< share of samples with NIS above chi2(0.999)
+  double mean_nis = 0.0;            ///< mean of e^T S^-1 e; expect measurement_dim
+  double fraction_above_999 = 0.0;  ///< share of samples with NIS above chi2(0.999)
   /// Whiteness: the largest |autocorrelation| of any component of the
   /// whitened innovations L^-1 e at lags min_lag, min_lag + lag_step, ...,
   /// max_lag (innovations of this channel; 10-100 ms of the log,
@@ -67,9 +66,9 @@ struct Diagnostics {
 
 /// The filtered attitude at one sample (models whose state is an attitude).
 struct AttitudeSample {
-  double t = 0.0;                                           ///< s
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();    ///< q_nb, after the sample's updates
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();     ///< of its error, navigation frame, rad^2
+  double t = 0.0;                                         ///< s
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< q_nb, after the sample's updates
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();   ///< of its error, navigation frame, rad^2
 };
 
 enum class AttitudeEstimate { kFiltered, kSmoothed };
@@ -118,7 +117,8 @@ class CalibrationProblem {
   /// navigation frame (z up): filtered (causal, from the samples up to each
   /// one) or RTS-smoothed (from the whole log); false when the model has
   /// none or the filter cannot be run there.
-  virtual bool Attitude(const Eigen::VectorXd& /*theta*/, AttitudeEstimate /*estimate*/,
+  virtual bool Attitude(const Eigen::VectorXd& /*theta*/,
+                        AttitudeEstimate /*estimate*/,
                         std::vector<AttitudeSample>* /*out*/) const {
     return false;
   }
@@ -205,8 +205,8 @@ class ModelPlugin {
   /// its root), as (suffix, text): the suffix is appended to the output path
   /// (empty for a one-file format). Missing or unusable keys are reported to
   /// the node and thrown (ConfigNode::ThrowIfErrors), or thrown as Error.
-  virtual std::vector<std::pair<std::string, std::string>> Export(
-      const ConfigNode& result, const std::string& format) const {
+  virtual std::vector<std::pair<std::string, std::string>> Export(const ConfigNode& result,
+                                                                  const std::string& format) const {
     static_cast<void>(result);
     static_cast<void>(format);
     return {};

@@ -9,11 +9,10 @@
 #ifndef PEMCAL_FRAMEWORK_NUMERIC_DIFF_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_NUMERIC_DIFF_OBJECTIVE_H_
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Cholesky>
 
 #include "framework/ekf.h"
 #include "framework/objective.h"
@@ -55,7 +54,8 @@ struct RecordingSink {
 template <class Cost>
 class NumericDiffObjective : public Objective {
  public:
-  NumericDiffObjective(std::shared_ptr<const Cost> cost, ParameterLayout layout,
+  NumericDiffObjective(std::shared_ptr<const Cost> cost,
+                       ParameterLayout layout,
                        double relative_step = 1e-5)
       : cost_(std::move(cost)),
         layout_(std::move(layout)),
@@ -65,7 +65,9 @@ class NumericDiffObjective : public Objective {
   int NumParameters() const override { return static_cast<int>(free_.size()); }
   std::vector<int> StepGroups() const override { return layout_.FreeEntryGroups(); }
 
-  bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  bool Evaluate(const Eigen::VectorXd& x,
+                double* cost,
+                Eigen::VectorXd* gradient,
                 Eigen::MatrixXd* fisher) const override {
     Count(gradient != nullptr, fisher != nullptr);
     const int n = NumParameters();

@@ -11,9 +11,8 @@
 #ifndef PEMCAL_FRAMEWORK_OBJECTIVE_H_
 #define PEMCAL_FRAMEWORK_OBJECTIVE_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace pemcal {
 
@@ -30,7 +29,9 @@ class Objective {
   virtual int NumParameters() const = 0;
   /// cost is required; gradient (size n) and fisher (n x n) may be null.
   /// Returns false when x is outside the domain (non-PD S, non-finite).
-  virtual bool Evaluate(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  virtual bool Evaluate(const Eigen::VectorXd& x,
+                        double* cost,
+                        Eigen::VectorXd* gradient,
                         Eigen::MatrixXd* fisher) const = 0;
   /// Whether Evaluate can fill `fisher`.
   virtual bool HasCurvature() const { return true; }

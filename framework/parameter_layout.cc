@@ -4,9 +4,14 @@
 
 namespace pemcal {
 
-void ParameterLayout::Add(const std::string& name, int rows, int cols,
-                          const Eigen::VectorXd& initial, const std::string& unit,
-                          const std::string& description, bool free, bool noise) {
+void ParameterLayout::Add(const std::string& name,
+                          int rows,
+                          int cols,
+                          const Eigen::VectorXd& initial,
+                          const std::string& unit,
+                          const std::string& description,
+                          bool free,
+                          bool noise) {
   assert(initial.size() == rows * cols);
   ParameterBlock b;
   b.name = name;

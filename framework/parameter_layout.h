@@ -7,10 +7,9 @@
 #ifndef PEMCAL_FRAMEWORK_PARAMETER_LAYOUT_H_
 #define PEMCAL_FRAMEWORK_PARAMETER_LAYOUT_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace pemcal {
 
@@ -35,8 +34,13 @@ struct ParameterBlock {
 class ParameterLayout {
  public:
   /// Appends a block; `initial` has rows*cols entries, row-major.
-  void Add(const std::string& name, int rows, int cols, const Eigen::VectorXd& initial,
-           const std::string& unit, const std::string& description, bool free,
+  void Add(const std::string& name,
+           int rows,
+           int cols,
+           const Eigen::VectorXd& initial,
+           const std::string& unit,
+           const std::string& description,
+           bool free,
            bool noise = false);
 
   const std::vector<ParameterBlock>& blocks() const { return blocks_; }

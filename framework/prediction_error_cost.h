@@ -113,7 +113,10 @@ namespace internal {
 template <class Def, class System, class T, int M, class = void>
 struct HasMeasurementAt : std::false_type {};
 template <class Def, class System, class T, int M>
-struct HasMeasurementAt<Def, System, T, M,
+struct HasMeasurementAt<Def,
+                        System,
+                        T,
+                        M,
                         std::void_t<decltype(std::declval<const Def&>().MeasurementAt(
                             std::declval<const System&>(), 0, std::declval<Vec<T, M>*>()))>>
     : std::true_type {};
@@ -121,21 +124,26 @@ struct HasMeasurementAt<Def, System, T, M,
 template <class Def, class System, class = void>
 struct HasChannels : std::false_type {};
 template <class Def, class System>
-struct HasChannels<Def, System,
-                   std::void_t<decltype(std::declval<const Def&>().Channels(
-                       std::declval<const System&>()))>> : std::true_type {};
+struct HasChannels<
+    Def,
+    System,
+    std::void_t<decltype(std::declval<const Def&>().Channels(std::declval<const System&>()))>>
+    : std::true_type {};
 
 template <class Def, class State, class = void>
 struct HasExtraProcessNoise : std::false_type {};
 template <class Def, class State>
-struct HasExtraProcessNoise<Def, State,
+struct HasExtraProcessNoise<Def,
+                            State,
                             std::void_t<decltype(std::declval<const Def&>().ExtraProcessNoise(
                                 0, std::declval<const State&>()))>> : std::true_type {};
 
 template <class Sink, class State, class Cov, class = void>
 struct TakesState : std::false_type {};
 template <class Sink, class State, class Cov>
-struct TakesState<Sink, State, Cov,
+struct TakesState<Sink,
+                  State,
+                  Cov,
                   std::void_t<decltype(std::declval<Sink&>().State(
                       0, std::declval<const State&>(), std::declval<const Cov&>()))>>
     : std::true_type {};
@@ -143,7 +151,9 @@ struct TakesState<Sink, State, Cov,
 template <class Sink, class State, class Cov, class = void>
 struct TakesPredicted : std::false_type {};
 template <class Sink, class State, class Cov>
-struct TakesPredicted<Sink, State, Cov,
+struct TakesPredicted<Sink,
+                      State,
+                      Cov,
                       std::void_t<decltype(std::declval<Sink&>().Predicted(
                           0, std::declval<const State&>(), std::declval<const Cov&>()))>>
     : std::true_type {};
@@ -151,7 +161,8 @@ struct TakesPredicted<Sink, State, Cov,
 template <class Sink, class Inn, class = void>
 struct TakesChannel : std::false_type {};
 template <class Sink, class Inn>
-struct TakesChannel<Sink, Inn,
+struct TakesChannel<Sink,
+                    Inn,
                     std::void_t<decltype(std::declval<Sink&>()(0, 0, std::declval<const Inn&>()))>>
     : std::true_type {};
 
@@ -207,8 +218,8 @@ template <class Def>
 using SystemOf = std::decay_t<decltype(std::declval<const Def&>().MakeSystem(
     static_cast<const double*>(nullptr)))>;
 template <class Def>
-using ChannelTuple = decltype(ChannelsOf(std::declval<const Def&>(),
-                                         std::declval<const SystemOf<Def>&>()));
+using ChannelTuple =
+    decltype(ChannelsOf(std::declval<const Def&>(), std::declval<const SystemOf<Def>&>()));
 }  // namespace internal
 
 template <class Definition>
@@ -280,8 +291,8 @@ class PredictionErrorCost {
         }
         if (k + 1 < r.end) {
           Predict(k, &ekf);
-          if constexpr (internal::TakesPredicted<Sink, typename Ekf::State,
-                                                 typename Ekf::Cov>::value) {
+          if constexpr (internal::TakesPredicted<Sink, typename Ekf::State, typename Ekf::Cov>::
+                            value) {
             sink.Predicted(k + 1, ekf.state(), ekf.covariance());
           }
         }
@@ -336,12 +347,16 @@ class PredictionErrorCost {
     }
   }
   template <class Channel, class Ekf, typename T, int kM>
-  PEMCAL_FLATTEN static bool UpdateWithFlat(const Channel& channel, int k, Ekf* ekf,
+  PEMCAL_FLATTEN static bool UpdateWithFlat(const Channel& channel,
+                                            int k,
+                                            Ekf* ekf,
                                             Innovation<T, kM>* inn) {
     return UpdateWithImpl(channel, k, ekf, inn);
   }
   template <class Channel, class Ekf, typename T, int kM>
-  PEMCAL_FLATTEN_AVX2 static bool UpdateWithAvx2(const Channel& channel, int k, Ekf* ekf,
+  PEMCAL_FLATTEN_AVX2 static bool UpdateWithAvx2(const Channel& channel,
+                                                 int k,
+                                                 Ekf* ekf,
                                                  Innovation<T, kM>* inn) {
     return UpdateWithImpl(channel, k, ekf, inn);
   }
@@ -354,19 +369,19 @@ class PredictionErrorCost {
   // Whether passes with this scalar and sink enter held runs in batches.
   template <typename T, class Sink>
   static constexpr bool kBatchesHeldRuns =
-      internal::HasHeldRuns<Definition>::value && kNumChannels == 1 &&
+      internal::HasHeldRuns<Definition>::value&& kNumChannels == 1 &&
       internal::TakesHeldBatches<Sink, T, kMeasurementDim>::value;
 
   // Samples [begin, end) of a held run as one update with their mean and
   // R / n, plus the deviation terms (framework/held_runs.h).
   template <class Channel, class Ekf, typename T, class Sink>
-  static bool UpdateHeldRun(const Channel& channel, int begin, int end, Ekf* ekf, T* cost,
-                            Sink& sink) {
+  static bool UpdateHeldRun(
+      const Channel& channel, int begin, int end, Ekf* ekf, T* cost, Sink& sink) {
     static_assert(ekf_internal::HoldsAtZeroPeriod<typename Ekf::Process>::value,
                   "held runs need a process model that holds its state at dt = 0");
     constexpr int kM = Channel::kMeasDim;
-    const SampleMoments<kM> moments = MomentsOf<kM>(
-        begin, end, [&](int i) { return Vec<double, kM>(channel.Measurement(i)); });
+    const SampleMoments<kM> moments =
+        MomentsOf<kM>(begin, end, [&](int i) { return Vec<double, kM>(channel.Measurement(i)); });
     const Mat<T, kM, kM> R = channel.Noise(begin);
     const Mat<T, kM, kM> R_mean = R * T(1.0 / moments.count);
     Innovation<T, kM> inn;

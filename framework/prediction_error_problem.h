@@ -79,9 +79,7 @@ class PredictionErrorProblem : public CalibrationProblem {
   double RefreezeSmooth(const Eigen::VectorXd& theta) override {
     return weights_.refreeze ? weights_.refreeze(theta, true) : 0.0;
   }
-  bool HasSmoothWeights() const override {
-    return MaxOuterIterations() > 0 && weights_.smooth;
-  }
+  bool HasSmoothWeights() const override { return MaxOuterIterations() > 0 && weights_.smooth; }
 
   /// Every parameter block at theta, as it is stored; a plugin overrides this
   /// to report derived quantities instead (a covariance for its Cholesky

@@ -49,7 +49,9 @@ struct PlotPanel {
   bool log_y = false;  ///< logarithmic y axis (values <= 0 are skipped)
 
   /// An empty panel with its title and axis labels.
-  static PlotPanel Titled(std::string title, std::string x_label, std::string y_label,
+  static PlotPanel Titled(std::string title,
+                          std::string x_label,
+                          std::string y_label,
                           bool log_y = false) {
     PlotPanel p;
     p.title = std::move(title);

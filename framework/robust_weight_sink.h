@@ -12,14 +12,13 @@
 #ifndef PEMCAL_FRAMEWORK_ROBUST_WEIGHT_SINK_H_
 #define PEMCAL_FRAMEWORK_ROBUST_WEIGHT_SINK_H_
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
 
 #include "framework/ekf.h"
 #include "framework/robust.h"
@@ -33,8 +32,11 @@ class RobustWeightSink {
  public:
   /// old_scale: the noise scales of the run (empty: all 1); *scale (one
   /// entry per sample of the log) receives the new ones.
-  RobustWeightSink(int channel, NominalNoise nominal, const std::vector<double>& old_scale,
-                   const RobustOptions& options, std::vector<double>* scale)
+  RobustWeightSink(int channel,
+                   NominalNoise nominal,
+                   const std::vector<double>& old_scale,
+                   const RobustOptions& options,
+                   std::vector<double>* scale)
       : channel_(channel),
         nominal_(std::move(nominal)),
         old_scale_(old_scale),
@@ -47,8 +49,8 @@ class RobustWeightSink {
     const double old_scale = old_scale_.empty() ? 1.0 : old_scale_[k];
     const Mat<double, M, M> S_nominal = inn.S - R * (old_scale - 1.0);
     const Eigen::LLT<Mat<double, M, M>> llt(S_nominal);
-    const double d2 = llt.info() == Eigen::Success ? inn.e.dot(llt.solve(inn.e))
-                                                   : inn.mahalanobis2 * old_scale;
+    const double d2 =
+        llt.info() == Eigen::Success ? inn.e.dot(llt.solve(inn.e)) : inn.mahalanobis2 * old_scale;
     (*scale_)[k] = 1.0 / RobustWeight(options_, d2, M);
   }
   template <int K>
@@ -65,7 +67,8 @@ class RobustWeightSink {
 };
 
 template <int M, class NominalNoise>
-RobustWeightSink<M, NominalNoise> MakeRobustWeightSink(int channel, NominalNoise nominal,
+RobustWeightSink<M, NominalNoise> MakeRobustWeightSink(int channel,
+                                                       NominalNoise nominal,
                                                        const std::vector<double>& old_scale,
                                                        const RobustOptions& options,
                                                        std::vector<double>* scale) {
@@ -79,8 +82,12 @@ RobustWeightSink<M, NominalNoise> MakeRobustWeightSink(int channel, NominalNoise
 /// when the filter cannot be run at theta (a change of 0 would read as
 /// converged).
 template <int M, class Cost, class NominalNoise>
-double RefreezeRobustWeights(const Cost& cost, const Eigen::VectorXd& theta, int channel,
-                             NominalNoise nominal, const RobustOptions& options, int n,
+double RefreezeRobustWeights(const Cost& cost,
+                             const Eigen::VectorXd& theta,
+                             int channel,
+                             NominalNoise nominal,
+                             const RobustOptions& options,
+                             int n,
                              std::vector<double>* noise_scale) {
   std::vector<double> scale(n, 1.0);
   auto sink = MakeRobustWeightSink<M>(channel, std::move(nominal), *noise_scale, options, &scale);

@@ -83,8 +83,8 @@ Quat<T> ExpQuat(const Vec3<T>& phi) {
     // truncation error is below 1e-33 here, and the expressions stay smooth
     // at phi = 0, where sqrt(theta2) would have an infinite derivative.
     const T half_sinc = T(0.5) - theta2 / T(48.0);
-    return Quat<T>(T(1.0) - theta2 / T(8.0), half_sinc * phi.x(), half_sinc * phi.y(),
-                   half_sinc * phi.z());
+    return Quat<T>(
+        T(1.0) - theta2 / T(8.0), half_sinc * phi.x(), half_sinc * phi.y(), half_sinc * phi.z());
   }
   const T theta = sqrt(theta2);
   // theta * 0.5 equals theta / 2 exactly, without a Jet division.

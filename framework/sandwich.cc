@@ -1,9 +1,8 @@
 #include "framework/sandwich.h"
 
-#include <limits>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <limits>
 
 namespace pemcal {
 

@@ -1,9 +1,8 @@
 #include "framework/saturation.h"
 
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/QR>
 
 #include "framework/config.h"
 #include "framework/stationary.h"
@@ -15,7 +14,8 @@ int Saturation::count() const {
 }
 
 Saturation DetectSaturation(const std::vector<Vec3<double>>& values,
-                            const std::vector<SampleRange>& rests, const SaturationOptions& options) {
+                            const std::vector<SampleRange>& rests,
+                            const SaturationOptions& options) {
   Saturation out;
   const int n = static_cast<int>(values.size());
   out.clipped.assign(n, 0);
@@ -51,8 +51,8 @@ Saturation DetectSaturation(const std::vector<Vec3<double>>& values,
       low = std::min(low, v[axis]);
     }
     for (const double level : {high, low}) {
-      const bool outside = level == high ? level > rest_high[axis] + margin
-                                         : level < rest_low[axis] - margin;
+      const bool outside =
+          level == high ? level > rest_high[axis] + margin : level < rest_low[axis] - margin;
       if (!outside || (level == low && low == high)) continue;
       ClipLevel c;
       c.axis = axis;
@@ -84,7 +84,8 @@ constexpr double kMinRepairError = 0.05;
 // The largest repaired magnitude, as a multiple of the level.
 constexpr double kMaxRepair = 2.0;
 
-RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec3<double>>& values,
+RepairedValues RepairClipped(const std::vector<double>& t,
+                             const std::vector<Vec3<double>>& values,
                              const Saturation& saturation) {
   RepairedValues out;
   out.values = values;

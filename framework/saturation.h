@@ -47,11 +47,11 @@ struct SaturationOptions {
 
 /// One clip level of one axis.
 struct ClipLevel {
-  int axis = 0;         ///< 0, 1, 2: x, y, z
-  double level = 0.0;   ///< the value the axis is held at
-  int samples = 0;      ///< samples reading it
-  int runs = 0;         ///< runs of consecutive samples reading it
-  int first = 0;        ///< the first such sample (absolute index)
+  int axis = 0;        ///< 0, 1, 2: x, y, z
+  double level = 0.0;  ///< the value the axis is held at
+  int samples = 0;     ///< samples reading it
+  int runs = 0;        ///< runs of consecutive samples reading it
+  int first = 0;       ///< the first such sample (absolute index)
 };
 
 struct Saturation {
@@ -65,7 +65,8 @@ struct Saturation {
 /// using the samples of `rests` (absolute ranges) for the rest readings and
 /// their noise. No rests, or min_run 0: nothing is clipped.
 Saturation DetectSaturation(const std::vector<Vec3<double>>& values,
-                            const std::vector<SampleRange>& rests, const SaturationOptions& options);
+                            const std::vector<SampleRange>& rests,
+                            const SaturationOptions& options);
 
 /// The clipped samples of `values` replaced by an estimate of what the
 /// sensor would have read: per axis and run of clipped samples, the mean of
@@ -84,7 +85,8 @@ struct RepairedValues {
   std::vector<Eigen::Vector3d> error_sd;
 };
 inline constexpr std::size_t kRepairNeighbours = 4;
-RepairedValues RepairClipped(const std::vector<double>& t, const std::vector<Vec3<double>>& values,
+RepairedValues RepairClipped(const std::vector<double>& t,
+                             const std::vector<Vec3<double>>& values,
                              const Saturation& saturation);
 
 /// The section's keys `min_run` and `min_sigma`; errors name the key.

@@ -9,9 +9,9 @@
 #ifndef PEMCAL_FRAMEWORK_SCALAR_H_
 #define PEMCAL_FRAMEWORK_SCALAR_H_
 
-#include <cmath>
-
 #include <ceres/jet.h>
+
+#include <cmath>
 
 #include "framework/dual.h"
 

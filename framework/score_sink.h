@@ -22,7 +22,6 @@
 #define PEMCAL_FRAMEWORK_SCORE_SINK_H_
 
 #include "framework/dual.h"
-
 #include "framework/ekf.h"
 #include "framework/lockstep_gram.h"
 

@@ -1,16 +1,16 @@
 #include "framework/sequence.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <string_view>
 #include <sstream>
+#include <string_view>
 
 #include "framework/atomic_file.h"
 #include "framework/error.h"
@@ -77,7 +77,8 @@ std::string Trim(const std::string& s) {
 
 // The fields of a line separated by `separator`, as views into it (this
 // runs once per line of logs with millions of lines: no copies).
-void SplitFieldsInto(const std::string& line, std::vector<std::string_view>* out,
+void SplitFieldsInto(const std::string& line,
+                     std::vector<std::string_view>* out,
                      char separator = ',') {
   out->clear();
   const std::string_view view(line);
@@ -131,7 +132,8 @@ std::string HeaderList(const std::vector<std::string>& names) {
   return out;
 }
 
-Layout ParseHeader(const std::string& path, const std::vector<std::string>& names,
+Layout ParseHeader(const std::string& path,
+                   const std::vector<std::string>& names,
                    const std::map<std::string, std::string>& columns) {
   Layout layout;
   std::map<std::string, int> index;
@@ -224,21 +226,23 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
     std::string rest;
     while (std::getline(in, rest)) {
       if (!Trim(rest).empty()) {
-        throw Error(path + ":1: the first line is blank; expected the CSV header line, such "
-                           "as t,ax,ay,az,gx,gy,gz");
+        throw Error(path +
+                    ":1: the first line is blank; expected the CSV header line, such "
+                    "as t,ax,ay,az,gx,gy,gz");
       }
     }
-    throw Error(path + ":1: the file is empty; expected a CSV header line such as "
-                       "t,ax,ay,az,gx,gy,gz");
+    throw Error(path +
+                ":1: the file is empty; expected a CSV header line such as "
+                "t,ax,ay,az,gx,gy,gz");
   }
   const char separator = SeparatorOf(line);
   const std::vector<std::string> header = SplitFields(line, separator);
   if (header.size() == 1 && line.find_first_of(";\t") != std::string::npos) {
-    throw Error(path + ":1: the header mixes tabs and semicolons; fields must be separated by "
-                       "one of commas, tabs or semicolons, e.g. t,ax,ay,az,gx,gy,gz");
+    throw Error(path +
+                ":1: the header mixes tabs and semicolons; fields must be separated by "
+                "one of commas, tabs or semicolons, e.g. t,ax,ay,az,gx,gy,gz");
   }
-  const char* separator_name =
-      separator == ',' ? "comma" : separator == ';' ? "semicolon" : "tab";
+  const char* separator_name = separator == ',' ? "comma" : separator == ';' ? "semicolon" : "tab";
   const Layout layout = ParseHeader(path, header, options.columns);
   const double time_scale =
       options.units.time_explicit ? options.units.time_to_s : (layout.euroc ? 1e-9 : 1.0);
@@ -259,8 +263,8 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
       std::error_code size_ec;
       const auto bytes = std::filesystem::file_size(path, size_ec);
       if (!size_ec) {
-        const std::size_t estimate = std::min<std::size_t>(
-            bytes / (line.size() + 1) + 16, std::size_t{1} << 27);
+        const std::size_t estimate =
+            std::min<std::size_t>(bytes / (line.size() + 1) + 16, std::size_t{1} << 27);
         seq.t.reserve(estimate);
         seq.acc.reserve(estimate);
         seq.gyro.reserve(estimate);
@@ -273,8 +277,7 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
           fields.size() > header.size() ? ":" + std::to_string(header.size() + 1) : "";
       throw Error(path + ":" + std::to_string(line_no) + column + ": expected " +
                   std::to_string(header.size()) + " " + separator_name +
-                  "-separated fields as in the header, got " +
-                  std::to_string(fields.size()));
+                  "-separated fields as in the header, got " + std::to_string(fields.size()));
     }
     // Reads column col and converts it to SI with the factor to_si. The
     // message prefix is built only on error: this runs for every field of
@@ -319,10 +322,11 @@ Sequence LoadSequence(const std::string& path, const LoadOptions& options) {
     };
     const double t = parse(layout.t, time_scale);
     if (!seq.t.empty() && !(t > seq.t.back())) {
-      throw Error(path + ":" + std::to_string(line_no) + ":" + std::to_string(layout.t + 1) +
-                  ": timestamp " + Trim(std::string(fields[layout.t])) +
-                  (t == seq.t.back() ? " repeats the previous one" : " is earlier than the previous one") +
-                  "; timestamps must increase strictly");
+      throw Error(
+          path + ":" + std::to_string(line_no) + ":" + std::to_string(layout.t + 1) +
+          ": timestamp " + Trim(std::string(fields[layout.t])) +
+          (t == seq.t.back() ? " repeats the previous one" : " is earlier than the previous one") +
+          "; timestamps must increase strictly");
     }
     Eigen::Vector3d a, g, m;
     for (int i = 0; i < 3; ++i) {

@@ -28,13 +28,13 @@ struct SampleRange {
 
 /// Units of the numbers in a log file; each is the factor to SI.
 struct DataUnits {
-  double time_to_s = 1.0;        ///< s: 1; ms: 1e-3; us: 1e-6; ns: 1e-9
-  double acc_to_mps2 = 1.0;      ///< m/s^2: 1; g: the configured gravity
-  double gyro_to_radps = 1.0;    ///< rad/s: 1; deg/s: pi/180
+  double time_to_s = 1.0;          ///< s: 1; ms: 1e-3; us: 1e-6; ns: 1e-9
+  double acc_to_mps2 = 1.0;        ///< m/s^2: 1; g: the configured gravity
+  double gyro_to_radps = 1.0;      ///< rad/s: 1; deg/s: pi/180
   std::string acc_name = "m/s^2";  ///< as configured: a name or a factor's text
   std::string gyro_name = "rad/s";
   std::string time_name = "s";
-  bool time_explicit = false;    ///< false: s for plain CSV, ns for EuRoC
+  bool time_explicit = false;  ///< false: s for plain CSV, ns for EuRoC
 };
 
 struct Sequence {

@@ -7,10 +7,9 @@
 #ifndef PEMCAL_FRAMEWORK_SPD_PARAMETERS_H_
 #define PEMCAL_FRAMEWORK_SPD_PARAMETERS_H_
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cmath>
 
 namespace pemcal {
 

@@ -12,10 +12,13 @@ namespace {
 
 // Largest per-axis standard deviation of v over windows centred at each
 // sample, from prefix sums (O(N)). Windows are clipped at the part's ends.
-std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v, const SampleRange& r,
-                                   int half, std::vector<Eigen::Vector3d>* means) {
+std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v,
+                                   const SampleRange& r,
+                                   int half,
+                                   std::vector<Eigen::Vector3d>* means) {
   const int n = r.size();
-  std::vector<Eigen::Vector3d> s1(n + 1, Eigen::Vector3d::Zero()), s2(n + 1, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> s1(n + 1, Eigen::Vector3d::Zero()),
+      s2(n + 1, Eigen::Vector3d::Zero());
   // Subtracting the first sample keeps the prefix sums well conditioned.
   const Eigen::Vector3d ref = v[r.begin];
   for (int i = 0; i < n; ++i) {
@@ -54,8 +57,11 @@ std::vector<double> WindowedSpread(const std::vector<Eigen::Vector3d>& v, const 
 // pose by up to 3.5x the chi-square 0.999 bound (MPU-9150).
 constexpr double kCreepRadps = 0.5 * M_PI / 180.0;
 
-void DropInconsistentRests(const Sequence& seq, const SampleRange& part, int quietest,
-                           const StationaryOptions& options, StationaryResult* result) {
+void DropInconsistentRests(const Sequence& seq,
+                           const SampleRange& part,
+                           int quietest,
+                           const StationaryOptions& options,
+                           StationaryResult* result) {
   std::vector<SampleRange>& segments = result->segments;
   if (segments.size() < 2) return;
   const int q = part.begin + quietest;
@@ -91,15 +97,19 @@ void DropInconsistentRests(const Sequence& seq, const SampleRange& part, int qui
       kept.push_back(r);
     } else {
       std::fill(result->at_rest.begin() + (r.begin - part.begin),
-                result->at_rest.begin() + (r.end - part.begin), 0);
+                result->at_rest.begin() + (r.end - part.begin),
+                0);
     }
   }
   segments = std::move(kept);
 }
 
 // Per-axis median and robust s.d. (1.4826 MAD, at least `floor`) of v over r.
-void RobustCentre(const std::vector<Eigen::Vector3d>& v, const SampleRange& r, double floor,
-                  Eigen::Vector3d* median, Eigen::Vector3d* sd) {
+void RobustCentre(const std::vector<Eigen::Vector3d>& v,
+                  const SampleRange& r,
+                  double floor,
+                  Eigen::Vector3d* median,
+                  Eigen::Vector3d* sd) {
   std::vector<double> x(r.size());
   for (int i = 0; i < 3; ++i) {
     for (int k = r.begin; k < r.end; ++k) x[k - r.begin] = v[k][i];
@@ -116,8 +126,11 @@ void RobustCentre(const std::vector<Eigen::Vector3d>& v, const SampleRange& r, d
 // segment's median (on any axis of either sensor) that reaches knock_sigma
 // somewhere is a knock with its ringing; the segments are split around
 // them (pieces shorter than min_len / 4 are no rest).
-void RemoveKnocks(const Sequence& seq, const SampleRange& part, const StationaryOptions& options,
-                  int min_len, StationaryResult* result) {
+void RemoveKnocks(const Sequence& seq,
+                  const SampleRange& part,
+                  const StationaryOptions& options,
+                  int min_len,
+                  StationaryResult* result) {
   std::vector<SampleRange> kept;
   for (const SampleRange& r : result->segments) {
     Eigen::Vector3d ma, sa, mg, sg;
@@ -133,8 +146,9 @@ void RemoveKnocks(const Sequence& seq, const SampleRange& part, const Stationary
     for (int i = 0; i < r.size();) {
       int j = i;
       while (j < r.size() && deviation[j] > 0.5 * options.knock_sigma) ++j;
-      if (std::any_of(deviation.begin() + i, deviation.begin() + j,
-                      [&](double d) { return d > options.knock_sigma; })) {
+      if (std::any_of(deviation.begin() + i, deviation.begin() + j, [&](double d) {
+            return d > options.knock_sigma;
+          })) {
         std::fill(knock.begin() + i, knock.begin() + j, 1);
       }
       i = std::max(j, i + 1);
@@ -154,7 +168,8 @@ void RemoveKnocks(const Sequence& seq, const SampleRange& part, const Stationary
         kept.push_back({begin, k});
       } else {
         std::fill(result->at_rest.begin() + (begin - part.begin),
-                  result->at_rest.begin() + (k - part.begin), 0);
+                  result->at_rest.begin() + (k - part.begin),
+                  0);
       }
       begin = k + 1;
     }
@@ -164,7 +179,8 @@ void RemoveKnocks(const Sequence& seq, const SampleRange& part, const Stationary
 
 }  // namespace
 
-StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
+StationaryResult DetectStationary(const Sequence& seq,
+                                  const SampleRange& part,
                                   const StationaryOptions& options) {
   StationaryResult result;
   const int n = part.size();
@@ -213,8 +229,11 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
   // mean on every axis of both sensors.
   std::vector<char> centres = result.at_rest;
   std::fill(result.at_rest.begin(), result.at_rest.end(), 0);
-  auto consistent = [&](int k, const Eigen::Vector3d& mg0, const Eigen::Vector3d& sg0,
-                        const Eigen::Vector3d& ma0, const Eigen::Vector3d& sa0) {
+  auto consistent = [&](int k,
+                        const Eigen::Vector3d& mg0,
+                        const Eigen::Vector3d& sg0,
+                        const Eigen::Vector3d& ma0,
+                        const Eigen::Vector3d& sa0) {
     const int s = part.begin + k;
     return ((seq.gyro[s] - mg0).cwiseAbs() - 4.0 * sg0).maxCoeff() <= 0.0 &&
            ((seq.acc[s] - ma0).cwiseAbs() - 4.0 * sa0).maxCoeff() <= 0.0;
@@ -261,8 +280,10 @@ StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
   return result;
 }
 
-void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange& range,
-                       Eigen::Vector3d* mean, Eigen::Matrix3d* covariance) {
+void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
+                       const SampleRange& range,
+                       Eigen::Vector3d* mean,
+                       Eigen::Matrix3d* covariance) {
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
   for (int k = range.begin; k < range.end; ++k) m += v[k];
   m /= std::max(1, range.size());
@@ -274,7 +295,8 @@ void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange&
 }
 
 void PooledMeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
-                             const std::vector<SampleRange>& ranges, Eigen::Vector3d* mean,
+                             const std::vector<SampleRange>& ranges,
+                             Eigen::Vector3d* mean,
                              Eigen::Matrix3d* covariance) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();

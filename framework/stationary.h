@@ -15,9 +15,9 @@
 // dropped, and so is every run whose mean rate is not that of the reference
 // rest (the run holding the quietest window): per axis, within 4 s.d. of a
 // difference of means plus 0.5 deg/s (a slow turn passes the windowed test
-// but not this one; `consistency_check: false` turns it off). This is the windowed-variance detector of Tedaldi et al. (ICRA
-// 2014) with the threshold set from the data instead of a user-given
-// initial rest duration.
+// but not this one; `consistency_check: false` turns it off). This is the windowed-variance
+// detector of Tedaldi et al. (ICRA 2014) with the threshold set from the data instead of a
+// user-given initial rest duration.
 //
 // Knocks: a rest's sample more than `knock_sigma` robust standard deviations
 // (1.4826 median absolute deviations, per axis, at least a quarter of the
@@ -64,22 +64,26 @@ struct StationaryResult {
   std::vector<SampleRange> segments;  ///< rest runs (absolute sample indices)
   double gyro_threshold = 0.0;        ///< rad/s, as applied
   double acc_threshold = 0.0;         ///< m/s^2, as applied
-  std::vector<int> knocks;            ///< samples taken out of rests as knocks (absolute, increasing)
+  std::vector<int> knocks;  ///< samples taken out of rests as knocks (absolute, increasing)
 };
 
 /// Runs the detector on one part of `seq`. at_rest is indexed from part.begin.
-StationaryResult DetectStationary(const Sequence& seq, const SampleRange& part,
+StationaryResult DetectStationary(const Sequence& seq,
+                                  const SampleRange& part,
                                   const StationaryOptions& options);
 
 /// Mean and (unbiased) covariance of v[k] over a range.
-void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v, const SampleRange& range,
-                       Eigen::Vector3d* mean, Eigen::Matrix3d* covariance);
+void MeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
+                       const SampleRange& range,
+                       Eigen::Vector3d* mean,
+                       Eigen::Matrix3d* covariance);
 
 /// Pooled over several ranges: the mean of all their samples and the
 /// within-range covariance (each range about its own mean, so that ranges at
 /// different poses do not inflate it), with sum(n_i - 1) degrees of freedom.
 void PooledMeanAndCovariance(const std::vector<Eigen::Vector3d>& v,
-                             const std::vector<SampleRange>& ranges, Eigen::Vector3d* mean,
+                             const std::vector<SampleRange>& ranges,
+                             Eigen::Vector3d* mean,
                              Eigen::Matrix3d* covariance);
 
 }  // namespace pemcal

@@ -12,8 +12,8 @@ namespace {
 
 // Colour-blind-safe enough and distinct in print: the common ten-colour
 // cycle's first eight.
-const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
-                                "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+const char* const kPalette[] = {
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
 constexpr int kPaletteCount = 8;
 
 // Margins of a panel's plot area (px): room for the tick labels, the axis
@@ -90,11 +90,20 @@ std::string EscapeXml(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -154,7 +163,8 @@ std::vector<int> DecimateLine(const std::vector<double>& px, const std::vector<d
   return keep;
 }
 
-std::vector<int> DecimateDots(const std::vector<double>& px, const std::vector<double>& py,
+std::vector<int> DecimateDots(const std::vector<double>& px,
+                              const std::vector<double>& py,
                               double cell) {
   std::vector<int> keep;
   std::unordered_set<long long> seen;
@@ -249,8 +259,7 @@ std::string RenderPanelSvg(const PlotPanel& panel, int width, int height, const 
     const double xa = std::max(ax.left, ax.X(a)), xb = std::min(ax.left + ax.width, ax.X(b));
     if (!(xb >= xa)) continue;
     o << "<rect class=\"span\" x=\"" << Num(xa) << "\" y=\"" << Num(ax.top) << "\" width=\""
-      << Num(std::max(0.6, xb - xa)) << "\" height=\"" << Num(ax.height)
-      << "\" fill=\"#dcefd8\"/>";
+      << Num(std::max(0.6, xb - xa)) << "\" height=\"" << Num(ax.height) << "\" fill=\"#dcefd8\"/>";
   }
   if (std::isfinite(panel.band_low) && std::isfinite(panel.band_high) &&
       (!panel.log_y || (panel.band_low > 0.0 && panel.band_high > 0.0))) {
@@ -262,8 +271,9 @@ std::string RenderPanelSvg(const PlotPanel& panel, int width, int height, const 
 
   // Grid and ticks.
   const std::vector<double> xt = NiceTicks(ax.x0, ax.x1, 6);
-  const std::vector<double> yt = panel.log_y ? LogTicks(std::pow(10.0, ax.y0), std::pow(10.0, ax.y1))
-                                             : NiceTicks(ax.y0, ax.y1, 5);
+  const std::vector<double> yt = panel.log_y
+                                     ? LogTicks(std::pow(10.0, ax.y0), std::pow(10.0, ax.y1))
+                                     : NiceTicks(ax.y0, ax.y1, 5);
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   o << "<g stroke=\"#e4e4e4\" stroke-width=\"1\">";
@@ -319,10 +329,12 @@ std::string RenderPanelSvg(const PlotPanel& panel, int width, int height, const 
     const std::string color = PaletteColor(s.color);
     std::ostringstream d;
     if (s.mark == PlotSeries::Mark::kDots) {
-      for (int i : DecimateDots(px, py, s.dot_cell)) d << "M" << Num(px[i]) << " " << Num(py[i]) << "h0";
+      for (int i : DecimateDots(px, py, s.dot_cell))
+        d << "M" << Num(px[i]) << " " << Num(py[i]) << "h0";
       o << "<path class=\"series\" data-label=\"" << EscapeXml(s.label) << "\" d=\"" << d.str()
         << "\" stroke=\"" << color
-        << "\" stroke-width=\"2.6\" stroke-linecap=\"round\" stroke-opacity=\"0.55\" fill=\"none\"/>";
+        << "\" stroke-width=\"2.6\" stroke-linecap=\"round\" stroke-opacity=\"0.55\" "
+           "fill=\"none\"/>";
     } else {
       bool pen_down = false;
       for (int i : DecimateLine(px, py)) {
@@ -390,7 +402,8 @@ std::string RenderPanelSvg(const PlotPanel& panel, int width, int height, const 
 }
 
 std::string RenderCorrelationSvg(const std::vector<std::string>& names,
-                                 const Eigen::MatrixXd& correlation, const std::string& id) {
+                                 const Eigen::MatrixXd& correlation,
+                                 const std::string& id) {
   const int n = static_cast<int>(correlation.rows());
   const double cell = std::clamp(520.0 / std::max(1, n), 6.0, 28.0);
   std::size_t longest = 0;
@@ -404,8 +417,12 @@ std::string RenderCorrelationSvg(const std::vector<std::string>& names,
     const double t = std::abs(r);
     const int tr = r > 0 ? 214 : 31, tg = r > 0 ? 39 : 119, tb = r > 0 ? 40 : 180;
     char buf[8];
-    std::snprintf(buf, sizeof buf, "#%02x%02x%02x", static_cast<int>(255 + t * (tr - 255)),
-                  static_cast<int>(255 + t * (tg - 255)), static_cast<int>(255 + t * (tb - 255)));
+    std::snprintf(buf,
+                  sizeof buf,
+                  "#%02x%02x%02x",
+                  static_cast<int>(255 + t * (tr - 255)),
+                  static_cast<int>(255 + t * (tg - 255)),
+                  static_cast<int>(255 + t * (tb - 255)));
     return std::string(buf);
   };
   std::ostringstream o;

@@ -11,10 +11,9 @@
 #ifndef PEMCAL_FRAMEWORK_SVG_PLOT_H_
 #define PEMCAL_FRAMEWORK_SVG_PLOT_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/report_figure.h"
 
@@ -43,7 +42,8 @@ std::vector<int> DecimateLine(const std::vector<double>& px, const std::vector<d
 
 /// The points of a dot series to draw: the first point of every occupied
 /// cell of `cell` x `cell` pixels, in order. Non-finite points are dropped.
-std::vector<int> DecimateDots(const std::vector<double>& px, const std::vector<double>& py,
+std::vector<int> DecimateDots(const std::vector<double>& px,
+                              const std::vector<double>& py,
                               double cell);
 
 /// One panel as an <svg> element of width x height pixels; `id` must be
@@ -54,7 +54,8 @@ std::string RenderPanelSvg(const PlotPanel& panel, int width, int height, const 
 /// rows and columns numbered, row labels `names`; each cell's tooltip gives
 /// its row, column and value.
 std::string RenderCorrelationSvg(const std::vector<std::string>& names,
-                                 const Eigen::MatrixXd& correlation, const std::string& id);
+                                 const Eigen::MatrixXd& correlation,
+                                 const std::string& id);
 
 }  // namespace pemcal
 

@@ -9,7 +9,8 @@ namespace pemcal {
 
 FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
                                                const Optimizer& optimizer,
-                                               const Objective& objective, Eigen::VectorXd* x,
+                                               const Objective& objective,
+                                               Eigen::VectorXd* x,
                                                std::ostream* log) {
   FrozenWeightsSummary out;
   problem.ResetFrozenWeights();
@@ -61,9 +62,8 @@ FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
       break;
     }
     if (log) {
-      *log << "outer iteration " << outer << ": cost " << s.final_cost << " after "
-           << s.iterations << " iterations; largest weight change "
-           << record.max_weight_change << "\n";
+      *log << "outer iteration " << outer << ": cost " << s.final_cost << " after " << s.iterations
+           << " iterations; largest weight change " << record.max_weight_change << "\n";
     }
     if (record.max_weight_change <= problem.WeightTolerance()) break;
   }
@@ -79,8 +79,10 @@ FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
   return out;
 }
 
-bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& theta,
-                          double tolerance, int max_refreezes) {
+bool RefreezeToFixedPoint(CalibrationProblem& problem,
+                          const Eigen::VectorXd& theta,
+                          double tolerance,
+                          int max_refreezes) {
   for (int i = 0; i < max_refreezes; ++i) {
     const double change = problem.RefreezeSmooth(theta);
     if (!std::isfinite(change)) return false;
@@ -89,8 +91,10 @@ bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& th
   return false;
 }
 
-bool RefrozenGradientJacobian(CalibrationProblem& problem, const Objective& objective,
-                              const Eigen::VectorXd& x, Eigen::MatrixXd* A) {
+bool RefrozenGradientJacobian(CalibrationProblem& problem,
+                              const Objective& objective,
+                              const Eigen::VectorXd& x,
+                              Eigen::MatrixXd* A) {
   const ParameterLayout& layout = problem.layout();
   const int n = static_cast<int>(x.size());
   A->resize(n, n);

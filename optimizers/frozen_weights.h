@@ -9,10 +9,9 @@
 #ifndef PEMCAL_OPTIMIZERS_FROZEN_WEIGHTS_H_
 #define PEMCAL_OPTIMIZERS_FROZEN_WEIGHTS_H_
 
+#include <Eigen/Core>
 #include <iosfwd>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/model_plugin.h"
 #include "optimizers/optimizer.h"
@@ -20,10 +19,10 @@
 namespace pemcal {
 
 struct OuterIterationRecord {
-  int outer_iteration = 0;        ///< 0: the minimisation with the start weights
+  int outer_iteration = 0;  ///< 0: the minimisation with the start weights
   int inner_iterations = 0;
-  double cost = 0.0;              ///< final cost of that minimisation
-  double max_weight_change = 0.0; ///< of the refreeze that followed it
+  double cost = 0.0;               ///< final cost of that minimisation
+  double max_weight_change = 0.0;  ///< of the refreeze that followed it
 };
 
 struct FrozenWeightsSummary {
@@ -43,15 +42,18 @@ struct FrozenWeightsSummary {
 /// non-finite change) -> kStalled.
 FrozenWeightsSummary MinimizeWithFrozenWeights(CalibrationProblem& problem,
                                                const Optimizer& optimizer,
-                                               const Objective& objective, Eigen::VectorXd* x,
+                                               const Objective& objective,
+                                               Eigen::VectorXd* x,
                                                std::ostream* log);
 
 /// Refreezes the smooth weights (CalibrationProblem::RefreezeSmooth) at theta
 /// until none moves by more than `tolerance`, at most `max_refreezes` times:
 /// the weights w*(theta) the outer iteration would settle to. False when
 /// they do not settle or cannot be recomputed.
-bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& theta,
-                          double tolerance = 1e-10, int max_refreezes = 100);
+bool RefreezeToFixedPoint(CalibrationProblem& problem,
+                          const Eigen::VectorXd& theta,
+                          double tolerance = 1e-10,
+                          int max_refreezes = 100);
 
 /// The bread of a frozen-weights estimate for its sandwich covariance
 /// (docs/theory.md section 5.6). The estimate solves
@@ -66,8 +68,10 @@ bool RefreezeToFixedPoint(CalibrationProblem& problem, const Eigen::VectorXd& th
 /// The weights are refrozen at x again afterwards. A is not symmetric (about
 /// 6 % on robust fits): use GeneralSandwich (framework/sandwich.h). False when a gradient cannot be
 /// evaluated or the weights do not settle.
-bool RefrozenGradientJacobian(CalibrationProblem& problem, const Objective& objective,
-                              const Eigen::VectorXd& x, Eigen::MatrixXd* A);
+bool RefrozenGradientJacobian(CalibrationProblem& problem,
+                              const Objective& objective,
+                              const Eigen::VectorXd& x,
+                              Eigen::MatrixXd* A);
 
 }  // namespace pemcal
 

@@ -1,5 +1,6 @@
 #include "optimizers/gauss_newton.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,16 +9,17 @@
 #include <sstream>
 #include <string>
 
-#include <Eigen/Eigenvalues>
-
 namespace pemcal {
 
 namespace {
 // Keys of the line-search version of this backend: refused with a note
 // rather than silently ignored, so that an old experiment file says what
 // changed.
-const char* kRemovedKeys[] = {"line_search",         "armijo_c1",           "wolfe_c2",
-                              "max_line_search_evaluations", "decrement_tolerance",
+const char* kRemovedKeys[] = {"line_search",
+                              "armijo_c1",
+                              "wolfe_c2",
+                              "max_line_search_evaluations",
+                              "decrement_tolerance",
                               "parameter_tolerance"};
 }  // namespace
 
@@ -127,9 +129,8 @@ Eigen::VectorXd TrustRegionModel::Step(double radius, double* predicted, bool* o
   const Eigen::ArrayXd denom = values_.array() + lambda;
   const Eigen::VectorXd q = -(along_.array() / denom).matrix();
   // -m(p) = sum c^2 (mu + 2 lambda) / (2 (mu + lambda)^2), in eigen coordinates.
-  *predicted = (along_.array().square() * (values_.array() + 2.0 * lambda) /
-                (2.0 * denom.square()))
-                   .sum();
+  *predicted =
+      (along_.array().square() * (values_.array() + 2.0 * lambda) / (2.0 * denom.square())).sum();
   return vectors_ * q;
 }
 
@@ -217,9 +218,14 @@ bool BothPartsMove(const Eigen::VectorXd& p, const std::vector<int>& groups) {
 // the lowest of the points evaluated other than x + a + b, *cost its cost;
 // *full_cost is that of x + a + b. False when one of the three cannot be
 // evaluated; true with *cost = +inf when x + a + b is the lowest.
-bool SplitStep(const Objective& objective, const Point& here, const Eigen::VectorXd& step,
-               const std::vector<int>& groups, Eigen::VectorXd* chosen, double* cost,
-               double* full_cost, int* evaluations) {
+bool SplitStep(const Objective& objective,
+               const Point& here,
+               const Eigen::VectorXd& step,
+               const std::vector<int>& groups,
+               Eigen::VectorXd* chosen,
+               double* cost,
+               double* full_cost,
+               int* evaluations) {
   const int n = static_cast<int>(step.size());
   Eigen::VectorXd a = step, b = step;
   for (int i = 0; i < n; ++i) (groups[i] != 0 ? a : b)[i] = 0.0;
@@ -248,9 +254,9 @@ bool SplitStep(const Objective& objective, const Point& here, const Eigen::Vecto
     *cost = cb;
   }
   if (haa > 0.0 && H.determinant() > 0.0) {
-    const Eigen::Vector2d ab =
-        (-H.inverse() * Eigen::Vector2d(sa, sb)).cwiseMax(0.0).cwiseMin(1.0);
-    const double to_corner = std::min({ab.norm(), (ab - Eigen::Vector2d(1.0, 0.0)).norm(),
+    const Eigen::Vector2d ab = (-H.inverse() * Eigen::Vector2d(sa, sb)).cwiseMax(0.0).cwiseMin(1.0);
+    const double to_corner = std::min({ab.norm(),
+                                       (ab - Eigen::Vector2d(1.0, 0.0)).norm(),
                                        (ab - Eigen::Vector2d(0.0, 1.0)).norm(),
                                        (ab - Eigen::Vector2d(1.0, 1.0)).norm()});
     double c;
@@ -359,8 +365,8 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       step_length = p.norm();
       if (!(predicted > 0.0)) {
         status = TerminationType::kStalled;
-        message = "the model predicts no decrease (scaled gradient " + std::to_string(here.nu) +
-                  ")";
+        message =
+            "the model predicts no decrease (scaled gradient " + std::to_string(here.nu) + ")";
         break;
       }
       const Eigen::VectorXd step = inv_s.cwiseProduct(p);
@@ -370,8 +376,8 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       double chosen_cost, full_cost;
       if (can_split && evaluations == 0 && here.nu > kSplitMinScaledGradient &&
           BothPartsMove(p, groups) &&
-          SplitStep(objective, here, step, groups, &chosen, &chosen_cost, &full_cost,
-                    &evaluations)) {
+          SplitStep(
+              objective, here, step, groups, &chosen, &chosen_cost, &full_cost, &evaluations)) {
         // A part of the step is judged by the model's prediction there; the
         // full step stands when it is the lowest, or the model predicts no
         // decrease at the part.
@@ -394,8 +400,8 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
         ok = EvaluateAll(objective, &trial);
       } else {
         ++evaluations;
-        ok = objective.Evaluate(trial.x, &trial.cost, nullptr, nullptr) &&
-             std::isfinite(trial.cost);
+        ok =
+            objective.Evaluate(trial.x, &trial.cost, nullptr, nullptr) && std::isfinite(trial.cost);
       }
       rho = ok ? (here.cost - trial.cost) / predicted : -std::numeric_limits<double>::infinity();
       if (rho < 0.25) {
@@ -411,8 +417,8 @@ Summary GaussNewtonOptimizer::Minimize(const Objective& objective, Eigen::Vector
       speculate = false;  // after a rejection: cost-only trials
       if (++rejections_in_a_row >= options_.max_consecutive_rejections) {
         status = TerminationType::kStalled;
-        message = "no decrease found in " + std::to_string(rejections_in_a_row) +
-                  " trial steps in a row";
+        message =
+            "no decrease found in " + std::to_string(rejections_in_a_row) + " trial steps in a row";
         break;
       }
       if (radius < options_.min_trust_radius) {

@@ -34,15 +34,18 @@ struct Prepared {
   Eigen::VectorXd x;
 };
 
-Prepared Prepare(const SelectionProblemFactory& factory, const std::vector<std::string>& free,
-                 const Eigen::VectorXd* from, const Eigen::VectorXd* start_free,
-                 DerivativeMethod derivatives, int threads) {
+Prepared Prepare(const SelectionProblemFactory& factory,
+                 const std::vector<std::string>& free,
+                 const Eigen::VectorXd* from,
+                 const Eigen::VectorXd* start_free,
+                 DerivativeMethod derivatives,
+                 int threads) {
   Prepared p;
   Eigen::VectorXd start;
   p.problem = factory(free, from, &start);
   const ParameterLayout& layout = p.problem->layout();
   p.x = start_free && start_free->size() == layout.num_free() ? *start_free
-        : start.size() == layout.size()                      ? layout.FreeValues(start)
+        : start.size() == layout.size()                       ? layout.FreeValues(start)
                                                               : layout.FreeValues();
   p.objective = p.problem->MakeObjective(derivatives);
   p.objective->SetThreads(threads);
@@ -51,8 +54,12 @@ Prepared Prepare(const SelectionProblemFactory& factory, const std::vector<std::
 
 // The exact gradient and Fisher information at x (the autodiff objective
 // remembers them, so the fit that may follow starts without a new pass).
-bool ExactAt(const Prepared& p, DerivativeMethod derivatives, int threads, double* cost,
-             Eigen::VectorXd* g, Eigen::MatrixXd* fisher) {
+bool ExactAt(const Prepared& p,
+             DerivativeMethod derivatives,
+             int threads,
+             double* cost,
+             Eigen::VectorXd* g,
+             Eigen::MatrixXd* fisher) {
   if (derivatives == DerivativeMethod::kAutoDiff) {
     return p.objective->Evaluate(p.x, cost, g, fisher);
   }
@@ -97,14 +104,20 @@ std::string Format(double v, int precision) {
 
 }  // namespace
 
-SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFactory& factory,
-                            Optimizer& optimizer, DerivativeMethod derivatives, int threads,
-                            const Eigen::VectorXd* base_start, std::ostream* log) {
+SelectionResult SelectModel(const SelectionPlan& plan,
+                            const SelectionProblemFactory& factory,
+                            Optimizer& optimizer,
+                            DerivativeMethod derivatives,
+                            int threads,
+                            const Eigen::VectorXd* base_start,
+                            std::ostream* log) {
   const auto t0 = std::chrono::steady_clock::now();
   SelectionResult result;
   result.free = plan.base;
   Fit kept = Minimize(Prepare(factory, plan.base, nullptr, base_start, derivatives, threads),
-                      optimizer, derivatives, threads);
+                      optimizer,
+                      derivatives,
+                      threads);
   result.base_cost = kept.cost;
   result.base_costs = kept.costs;
   result.base_converged = kept.converged;
@@ -144,9 +157,9 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
     if (step.dof > 0 && ExactAt(prepared, derivatives, threads, &v0, &g0, &f0)) {
       const IdentifiabilityReport id =
           AnalyzeIdentifiability(f0, prepared.problem->layout().FreeEntryNames());
-      const double predicted =
-          id.identifiable ? 2.0 * (kept.cost - v0) + g0.dot(f0.ldlt().solve(g0))
-                          : std::numeric_limits<double>::quiet_NaN();
+      const double predicted = id.identifiable
+                                   ? 2.0 * (kept.cost - v0) + g0.dot(f0.ldlt().solve(g0))
+                                   : std::numeric_limits<double>::quiet_NaN();
       if (!id.identifiable || predicted < 0.25 * step.threshold) {
         step.screened = true;
         step.statistic = predicted;
@@ -162,8 +175,8 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
     step.identifiable = fit.identifiable;
     step.iterations = fit.iterations;
     step.costs = fit.costs;
-    step.statistic = fit.converged ? 2.0 * (kept.cost - fit.cost)
-                                   : std::numeric_limits<double>::quiet_NaN();
+    step.statistic =
+        fit.converged ? 2.0 * (kept.cost - fit.cost) : std::numeric_limits<double>::quiet_NaN();
     if (step.dof <= 0) {
       step.reason = "adds no free entry";
     } else if (!fit.converged) {
@@ -187,8 +200,7 @@ SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFac
     result.steps.push_back(step);
   }
   result.theta = kept.theta;
-  result.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (log) *log << SelectionTable(result, plan.level);
   return result;
 }
@@ -201,7 +213,8 @@ std::string SelectionTable(const SelectionResult& result, double level) {
      << "\n";
   std::size_t width = 9;
   for (const SelectionStep& s : result.steps) width = std::max(width, s.candidate.size());
-  ss << "  candidate" << std::string(width - 9, ' ') << "  dof      2 dV      threshold  decision\n";
+  ss << "  candidate" << std::string(width - 9, ' ')
+     << "  dof      2 dV      threshold  decision\n";
   for (const SelectionStep& s : result.steps) {
     std::string name = s.candidate;
     name.resize(width, ' ');

@@ -38,13 +38,12 @@
 #ifndef PEMCAL_OPTIMIZERS_MODEL_SELECTION_H_
 #define PEMCAL_OPTIMIZERS_MODEL_SELECTION_H_
 
+#include <Eigen/Core>
 #include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/model_plugin.h"
 #include "optimizers/optimizer.h"
@@ -54,18 +53,18 @@ namespace pemcal {
 struct SelectionStep {
   std::string candidate;
   std::vector<std::string> blocks;
-  int dof = 0;                ///< free entries added
-  double cost = 0.0;          ///< V of the candidate's fit (NaN when it failed)
-  double statistic = 0.0;     ///< 2 (V_kept - V_candidate)
-  double chi2_quantile = 0.0; ///< chi^2_dof(level)
-  double bic_penalty = 0.0;   ///< dof ln n (0 without plan.bic)
-  double threshold = 0.0;     ///< the larger of the two: kept above it
+  int dof = 0;                 ///< free entries added
+  double cost = 0.0;           ///< V of the candidate's fit (NaN when it failed)
+  double statistic = 0.0;      ///< 2 (V_kept - V_candidate)
+  double chi2_quantile = 0.0;  ///< chi^2_dof(level)
+  double bic_penalty = 0.0;    ///< dof ln n (0 without plan.bic)
+  double threshold = 0.0;      ///< the larger of the two: kept above it
   bool converged = false;
   bool identifiable = false;
   bool kept = false;
   /// Decided at the start, without a fit (statistic: the predicted one).
   bool screened = false;
-  std::string reason;         ///< why it was kept or not, one phrase
+  std::string reason;  ///< why it was kept or not, one phrase
   int iterations = 0;
   std::vector<double> costs;  ///< Summary::CostHistory of its fit (empty when screened)
 };
@@ -95,9 +94,13 @@ using SelectionProblemFactory = std::function<std::unique_ptr<CalibrationProblem
 /// start (free entries; e.g. a warm start on the log's head). Throws Error
 /// only through the factory; a base fit that does not converge ends the
 /// selection with the base model (the caller's own fit reports it).
-SelectionResult SelectModel(const SelectionPlan& plan, const SelectionProblemFactory& factory,
-                            Optimizer& optimizer, DerivativeMethod derivatives, int threads,
-                            const Eigen::VectorXd* base_start, std::ostream* log);
+SelectionResult SelectModel(const SelectionPlan& plan,
+                            const SelectionProblemFactory& factory,
+                            Optimizer& optimizer,
+                            DerivativeMethod derivatives,
+                            int threads,
+                            const Eigen::VectorXd* base_start,
+                            std::ostream* log);
 
 /// The table of a selection as printed on stderr.
 std::string SelectionTable(const SelectionResult& result, double level);

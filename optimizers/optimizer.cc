@@ -1,11 +1,10 @@
 #include "optimizers/optimizer.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
 
 namespace pemcal {
 
@@ -49,8 +48,8 @@ double ScaledGradient(const Eigen::VectorXd& g, const Eigen::MatrixXd& fisher) {
 }
 
 double ParseScaledGradientTolerance(const ConfigNode& section) {
-  return section.GetDouble("scaled_gradient_tolerance", kDefaultScaledGradientTolerance, 1e-12,
-                           1e3);
+  return section.GetDouble(
+      "scaled_gradient_tolerance", kDefaultScaledGradientTolerance, 1e-12, 1e3);
 }
 
 bool CertifyConvergence(const Objective& objective, const Eigen::VectorXd& x, Summary* s) {
@@ -62,8 +61,9 @@ bool CertifyConvergence(const Objective& objective, const Eigen::VectorXd& x, Su
   if (!ok || !std::isfinite(cost)) {
     s->termination = TerminationType::kNumericalFailure;
     s->message += (s->message.empty() ? "" : "; ") +
-                  std::string("the gradient and Fisher information cannot be evaluated at the "
-                              "returned point");
+                  std::string(
+                      "the gradient and Fisher information cannot be evaluated at the "
+                      "returned point");
     s->scaled_gradient = std::numeric_limits<double>::quiet_NaN();
     return false;
   }
@@ -104,9 +104,8 @@ std::string Summary::BriefReport() const {
   ss << optimizer << ": " << ToString(termination) << " after " << iterations
      << " iterations, cost " << initial_cost << " -> " << final_cost << ", scaled gradient "
      << scaled_gradient << " (tolerance " << scaled_gradient_tolerance << "), |gradient|_max "
-     << gradient_max_norm << ", "
-     << evaluations.cost + evaluations.gradient + evaluations.curvature << " evaluations, "
-     << wall_time_s << " s";
+     << gradient_max_norm << ", " << evaluations.cost + evaluations.gradient + evaluations.curvature
+     << " evaluations, " << wall_time_s << " s";
   if (!message.empty()) ss << " (" << message << ")";
   return ss.str();
 }
@@ -131,11 +130,20 @@ std::string Cell(double v, const char* format, int width) {
 
 void PrintIterationRow(std::ostream& out, const IterationRecord& r) {
   char head[96];
-  std::snprintf(head, sizeof(head), "%4d  %16.9e  %11.4e  %11.4e  ", r.iteration, r.cost,
-                r.cost_change, r.gradient_norm);
+  std::snprintf(head,
+                sizeof(head),
+                "%4d  %16.9e  %11.4e  %11.4e  ",
+                r.iteration,
+                r.cost,
+                r.cost_change,
+                r.gradient_norm);
   char tail[64];
-  std::snprintf(tail, sizeof(tail), "  %5d  %9.4f  %10.4f\n", r.line_search_evaluations,
-                r.iteration_time_s, r.total_time_s);
+  std::snprintf(tail,
+                sizeof(tail),
+                "  %5d  %9.4f  %10.4f\n",
+                r.line_search_evaluations,
+                r.iteration_time_s,
+                r.total_time_s);
   out << head << Cell(r.scaled_gradient, "%11.4e", 11) << "  " << Cell(r.step_norm, "%11.4e", 11)
       << "  " << Cell(r.step_size, "%9.2e", 9) << "  " << Cell(r.ratio, "%8.2e", 8) << "  "
       << Cell(r.trust_radius, "%9.2e", 9) << tail << std::flush;

@@ -14,12 +14,11 @@
 #ifndef PEMCAL_OPTIMIZERS_OPTIMIZER_H_
 #define PEMCAL_OPTIMIZERS_OPTIMIZER_H_
 
+#include <Eigen/Core>
 #include <iosfwd>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/config.h"
 #include "framework/identifiability.h"
@@ -29,9 +28,9 @@
 namespace pemcal {
 
 enum class TerminationType {
-  kConverged,         ///< scaled gradient <= tolerance at x
-  kMaxIterations,     ///< the iteration or evaluation budget ran out first (reported, not converged)
-  kStalled,           ///< no further progress while the scaled gradient is large (reported)
+  kConverged,      ///< scaled gradient <= tolerance at x
+  kMaxIterations,  ///< the iteration or evaluation budget ran out first (reported, not converged)
+  kStalled,        ///< no further progress while the scaled gradient is large (reported)
   kNumericalFailure,  ///< the objective could not be evaluated where needed (not usable)
   kInvalidOptions,    ///< the backend rejected its options (not usable)
 };
@@ -58,11 +57,11 @@ double ParseScaledGradientTolerance(const ConfigNode& section);
 struct IterationRecord {
   int iteration = 0;
   double cost = 0.0;
-  double cost_change = 0.0;    ///< previous cost - this cost
-  double gradient_norm = 0.0;  ///< max-norm
+  double cost_change = 0.0;                                           ///< previous cost - this cost
+  double gradient_norm = 0.0;                                         ///< max-norm
   double scaled_gradient = std::numeric_limits<double>::quiet_NaN();  ///< nu, when known
-  double step_norm = 0.0;      ///< 2-norm of the accepted step
-  double step_size = 0.0;      ///< line-search step length; gauss_newton: the extension (1: none)
+  double step_norm = 0.0;  ///< 2-norm of the accepted step
+  double step_size = 0.0;  ///< line-search step length; gauss_newton: the extension (1: none)
   /// Trust-region backends: actual / predicted cost decrease of the step
   /// and the radius after it (standard-error units). NaN otherwise.
   double ratio = std::numeric_limits<double>::quiet_NaN();

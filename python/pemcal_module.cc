@@ -6,13 +6,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <yaml-cpp/yaml.h>
 
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/config.h"
@@ -79,9 +78,12 @@ py::dict LogToPython(const Sequence& s) {
 // config_text: the config itself (a dict's JSON), config_path then only its
 // name in messages; without require_output_path, output.path may be left out
 // and the result is only returned.
-py::dict PyCalibrate(const std::string& config_path, std::optional<std::string> data_path,
-                     std::optional<std::string> output_path, std::optional<int> threads,
-                     std::optional<std::string> config_text, bool require_output_path,
+py::dict PyCalibrate(const std::string& config_path,
+                     std::optional<std::string> data_path,
+                     std::optional<std::string> output_path,
+                     std::optional<int> threads,
+                     std::optional<std::string> config_text,
+                     bool require_output_path,
                      bool log_from_arrays) {
   CalibrateRequest request;
   request.log_has_pemcal_columns = log_from_arrays;
@@ -106,7 +108,8 @@ py::dict PyCalibrate(const std::string& config_path, std::optional<std::string> 
 
 // The log is read as `pemcal apply` reads it: in the units (and, for a file,
 // the columns) the calibration used, the result's data_format.
-py::dict PyApply(const std::string& result_path, const std::string& data_path,
+py::dict PyApply(const std::string& result_path,
+                 const std::string& data_path,
                  bool log_from_arrays) {
   const ConfigNode result = ConfigNode::LoadFile(result_path);
   const auto plugin = ResultModel(result);
@@ -115,8 +118,10 @@ py::dict PyApply(const std::string& result_path, const std::string& data_path,
   return LogToPython(plugin->Apply(parameters, LoadSequence(data_path, load)));
 }
 
-py::tuple PySimulate(const std::string& config_path, const std::string& log_path,
-                   const std::string& truth_path, std::optional<std::uint64_t> seed) {
+py::tuple PySimulate(const std::string& config_path,
+                     const std::string& log_path,
+                     const std::string& truth_path,
+                     std::optional<std::uint64_t> seed) {
   SimulateRequest request;
   request.config_path = config_path;
   request.output_path = log_path;
@@ -140,14 +145,27 @@ py::dict PyLoadLog(const std::string& path) {
 PYBIND11_MODULE(_pemcal, m) {
   m.doc() = "compiled part of pemcal (see pemcal.__init__)";
   py::register_exception<pemcal::Error>(m, "Error", PyExc_ValueError);
-  m.def("calibrate", &pemcal::PyCalibrate, py::arg("config_path"), py::arg("data_path") = py::none(),
-        py::arg("output_path") = py::none(), py::arg("threads") = py::none(),
-        py::arg("config_text") = py::none(), py::arg("require_output_path") = true,
+  m.def("calibrate",
+        &pemcal::PyCalibrate,
+        py::arg("config_path"),
+        py::arg("data_path") = py::none(),
+        py::arg("output_path") = py::none(),
+        py::arg("threads") = py::none(),
+        py::arg("config_text") = py::none(),
+        py::arg("require_output_path") = true,
         py::arg("log_from_arrays") = false);
-  m.def("apply", &pemcal::PyApply, py::arg("result_path"), py::arg("data_path"),
+  m.def("apply",
+        &pemcal::PyApply,
+        py::arg("result_path"),
+        py::arg("data_path"),
         py::arg("log_from_arrays") = false);
-  m.def("simulate", &pemcal::PySimulate, py::arg("config_path"), py::arg("log_path"),
-        py::arg("truth_path"), py::arg("seed") = py::none());
+  m.def("simulate",
+        &pemcal::PySimulate,
+        py::arg("config_path"),
+        py::arg("log_path"),
+        py::arg("truth_path"),
+        py::arg("seed") = py::none());
   m.def("load_log", &pemcal::PyLoadLog, py::arg("path"));
-  m.def("yaml_to_python", [](const std::string& text) { return pemcal::YamlToPython(YAML::Load(text)); });
+  m.def("yaml_to_python",
+        [](const std::string& text) { return pemcal::YamlToPython(YAML::Load(text)); });
 }

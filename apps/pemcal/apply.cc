@@ -19,7 +19,8 @@ std::unique_ptr<ModelPlugin> ResultModel(const ConfigNode& result) {
   return Models().Create(model_name);
 }
 
-LoadOptions ResultDataFormat(const ConfigNode& result, const std::optional<std::string>& config_arg,
+LoadOptions ResultDataFormat(const ConfigNode& result,
+                             const std::optional<std::string>& config_arg,
                              bool with_columns) {
   LoadOptions load;
   if (!config_arg && result.Has("data_format")) {
@@ -34,7 +35,8 @@ LoadOptions ResultDataFormat(const ConfigNode& result, const std::optional<std::
     if (config_path.empty() || !std::filesystem::is_regular_file(config_path, ec)) {
       throw Error(result.Where("data_format") +
                   ": missing (the result predates it), and the configuration it was calibrated "
-                  "with" + (config_path.empty() ? std::string() : " ('" + config_path + "')") +
+                  "with" +
+                  (config_path.empty() ? std::string() : " ('" + config_path + "')") +
                   " cannot be read, so the log's units are not known; give that configuration "
                   "with --config FILE, or calibrate again");
     }
@@ -51,8 +53,8 @@ void ApplyCommand(const ApplyRequest& request) {
   const auto plugin = ResultModel(result);
   const ConfigNode parameters = result.Section("parameters");
   CheckWritable(request.output_path);
-  CheckNotAnInput(request.output_path, "the calibrated log",
-                  {request.result_path, request.data_path});
+  CheckNotAnInput(
+      request.output_path, "the calibrated log", {request.result_path, request.data_path});
   const LoadOptions load = ResultDataFormat(result, request.config_path, true);
   const Sequence log = LoadSequence(request.data_path, load);
   const Sequence calibrated = plugin->Apply(parameters, log);
@@ -77,9 +79,10 @@ void ApplyCommand(const ApplyRequest& request) {
           std::pair{request.smoothed_orientation_path, AttitudeEstimate::kSmoothed}}) {
       if (path.empty()) continue;
       CheckWritable(path);
-      CheckNotAnInput(path, "the orientation",
-                      {request.result_path, request.data_path, rebuilt.config_path,
-                       request.output_path});
+      CheckNotAnInput(
+          path,
+          "the orientation",
+          {request.result_path, request.data_path, rebuilt.config_path, request.output_path});
       std::vector<AttitudeSample> attitude;
       if (!rebuilt.problem->Attitude(rebuilt.theta, estimate, &attitude)) {
         throw Error(request.result_path + ": the model '" + result.GetString("model", "") +

@@ -11,9 +11,10 @@
 #include <sched.h>
 #endif
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "apps/pemcal/result_summary.h"
@@ -96,7 +97,8 @@ int EffectiveThreads(std::optional<int> requested, int configured) {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-std::string ParseDataPath(const ConfigNode& data, const std::string& config_path,
+std::string ParseDataPath(const ConfigNode& data,
+                          const std::string& config_path,
                           const std::optional<std::string>& override_path) {
   if (override_path) return *override_path;
   if (!data.Has("path")) {
@@ -134,7 +136,8 @@ void EnsureParentFolder(const std::string& path) {
   if (ec) throw Error(path + ": cannot create the output folder (" + ec.message() + ")");
 }
 
-void CheckNotAnInput(const std::string& output, const std::string& what,
+void CheckNotAnInput(const std::string& output,
+                     const std::string& what,
                      const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -157,8 +160,13 @@ void CheckNotAnInput(const std::string& output, const std::string& what,
 // typically needs one or two iterations; its own convergence tests decide,
 // so the estimate is the full log's. Any failure of the head fit (e.g. the
 // head has no rest) just leaves the usual start.
-void WarmStart(const ModelChoice& model, const OptimizerChoice& opt, const Sequence& log,
-               const ConfigNode& cfg, int threads, Eigen::VectorXd* x, std::ostream* out) {
+void WarmStart(const ModelChoice& model,
+               const OptimizerChoice& opt,
+               const Sequence& log,
+               const ConfigNode& cfg,
+               int threads,
+               Eigen::VectorXd* x,
+               std::ostream* out) {
   const int n = opt.warm_start_samples;
   if (n <= 0 || log.size() <= 4 * static_cast<long>(n)) return;
   try {
@@ -190,8 +198,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   LoadOptions load = ParseDataOptions(data);
   if (request.log_has_pemcal_columns) load.columns.clear();
   if (request.log) data.Accept("path");  // the log is given
-  const std::string data_path = request.log ? request.log->source
-                                            : ParseDataPath(data, request.config_path, request.data_path);
+  const std::string data_path = request.log
+                                    ? request.log->source
+                                    : ParseDataPath(data, request.config_path, request.data_path);
 
   const ModelChoice model = ParseModelSection(cfg.Section("model"));
   const std::string& model_name = model.name;
@@ -225,8 +234,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
         ResolveConfigPath(request.config_path, output.GetString("smoothed_orientation_csv", ""));
   }
   const OrientationFrame orientation_frame =
-      output.GetChoice("orientation_frame", "north_west_up",
-                       {"north_west_up", "east_north_up"}) == "east_north_up"
+      output.GetChoice("orientation_frame", "north_west_up", {"north_west_up", "east_north_up"}) ==
+              "east_north_up"
           ? OrientationFrame::kEastNorthUp
           : OrientationFrame::kNorthWestUp;
   output.Accept("report");  // also when --report overrides it
@@ -236,7 +245,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   cfg.Accept("simulation");  // read by `pemcal simulate` from the same file
   cfg.Accept("experiment");  // read by `pemcal experiment` from the same file
-  cfg.Finish();  // every configuration problem, at once, before any work
+  cfg.Finish();              // every configuration problem, at once, before any work
   if (!request.write_files) {
     for (std::string* path :
          {&output_path, &calibrated_csv, &orientation_csv, &smoothed_csv, &report_path}) {
@@ -254,29 +263,30 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   if (!calibrated_csv.empty()) {
     CheckWritable(calibrated_csv);
-    CheckNotAnInput(calibrated_csv, "the calibrated log",
-                    {data_path, config_file, output_path});
+    CheckNotAnInput(calibrated_csv, "the calibrated log", {data_path, config_file, output_path});
   }
   if (!orientation_csv.empty()) {
     CheckWritable(orientation_csv);
-    CheckNotAnInput(orientation_csv, "the orientation",
-                    {data_path, config_file, output_path, calibrated_csv});
+    CheckNotAnInput(
+        orientation_csv, "the orientation", {data_path, config_file, output_path, calibrated_csv});
   }
   if (!smoothed_csv.empty()) {
     CheckWritable(smoothed_csv);
-    CheckNotAnInput(smoothed_csv, "the smoothed orientation",
+    CheckNotAnInput(smoothed_csv,
+                    "the smoothed orientation",
                     {data_path, config_file, output_path, calibrated_csv, orientation_csv});
   }
   if (!report_path.empty()) {
     CheckWritable(report_path);
-    CheckNotAnInput(report_path, "the report",
-                    {data_path, config_file, output_path, calibrated_csv});
+    CheckNotAnInput(
+        report_path, "the report", {data_path, config_file, output_path, calibrated_csv});
   }
 
   CalibrationOutcome out;
   out.model_name = model_name;
   out.output_path = output_path;
-  out.log = request.log ? request.log : std::make_shared<const Sequence>(LoadSequence(data_path, load));
+  out.log =
+      request.log ? request.log : std::make_shared<const Sequence>(LoadSequence(data_path, load));
   out.problem = CreateCalibrationProblem(model, out.log, cfg);
   const ModelPlugin* plugin = model.plugin.get();
   if (log) *log << out.problem->Preamble() << "\n";
@@ -292,7 +302,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     const SelectionProblemFactory factory = [&](const std::vector<std::string>& free,
                                                 const Eigen::VectorXd* from,
                                                 Eigen::VectorXd* start) {
-      const std::unique_ptr<ModelConfig> c = plugin->WithFreeBlocks(*model.config, free, from, start);
+      const std::unique_ptr<ModelConfig> c =
+          plugin->WithFreeBlocks(*model.config, free, from, start);
       if (!c) throw Error(cfg.Section("model").Where("free") + ": the model cannot select blocks");
       return CreateCalibrationProblem(*plugin, *c, out.log, cfg);
     };
@@ -393,7 +404,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     const SelectionResult& sel = out.selection;
     result.Set("model_selection.level", out.selection_level);
     result.Set("model_selection.base_cost", sel.base_cost);
-    if (sel.samples > 1) result.Set("model_selection.bic_samples", static_cast<double>(sel.samples));
+    if (sel.samples > 1)
+      result.Set("model_selection.bic_samples", static_cast<double>(sel.samples));
     result.SetStrings("model_selection.selected", sel.free);
     for (std::size_t i = 0; i < sel.steps.size(); ++i) {
       const SelectionStep& st = sel.steps[i];
@@ -428,7 +440,8 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     result.Set("units." + v.name, unit);
   }
   result.SetMap("standard_errors");
-  if (out.fisher_invertible) result.SetAll("standard_errors", StandardErrors(layout, out.covariance));
+  if (out.fisher_invertible)
+    result.SetAll("standard_errors", StandardErrors(layout, out.covariance));
   if (!sandwich_bread.empty() && sandwich.allFinite()) {
     result.SetAll("standard_errors_sandwich", StandardErrors(layout, sandwich));
   }
@@ -497,7 +510,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   auto history = [&](const std::string& key, const std::vector<double>& costs) {
     if (costs.empty()) return;
     result.Set("cost_per_iteration." + key,
-               NamedValue{"", static_cast<int>(costs.size()), 1,
+               NamedValue{"",
+                          static_cast<int>(costs.size()),
+                          1,
                           Eigen::Map<const Eigen::VectorXd>(costs.data(), costs.size())});
   };
   if (plan.enabled) {
@@ -550,8 +565,9 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
       }
       const std::string advice = out.problem->Advice(names);
       *log << "  weak direction " << w + 1 << " (scaled eigenvalue " << id.weak[w].eigenvalue
-           << "): " << list << "\n    to fix it: "
-           << (advice == previous_advice ? std::string("as above") : advice) << "\n";
+           << "): " << list
+           << "\n    to fix it: " << (advice == previous_advice ? std::string("as above") : advice)
+           << "\n";
       previous_advice = advice;
     }
   }
@@ -563,17 +579,19 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   const ConfigNode written =
       ConfigNode::LoadString(out.result_yaml, output_path.empty() ? "result" : output_path);
   const std::string report_html =
-      report_path.empty() ? std::string() : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics.front(), *out.log);
-  const auto attitude_text = [&](const std::string& path, AttitudeEstimate estimate,
-                                 const char* key) {
-    if (path.empty()) return std::string();
-    std::vector<AttitudeSample> attitude;
-    if (!out.problem->Attitude(out.theta, estimate, &attitude)) {
-      throw Error(cfg.Section("output").Where(key) + ": the model '" + model_name +
-                  "' gives no attitude at its estimate");
-    }
-    return OrientationCsv(attitude, orientation_frame);
-  };
+      report_path.empty()
+          ? std::string()
+          : BuildReportHtml(written, *out.problem, out.theta, out.diagnostics.front(), *out.log);
+  const auto attitude_text =
+      [&](const std::string& path, AttitudeEstimate estimate, const char* key) {
+        if (path.empty()) return std::string();
+        std::vector<AttitudeSample> attitude;
+        if (!out.problem->Attitude(out.theta, estimate, &attitude)) {
+          throw Error(cfg.Section("output").Where(key) + ": the model '" + model_name +
+                      "' gives no attitude at its estimate");
+        }
+        return OrientationCsv(attitude, orientation_frame);
+      };
   const std::string orientation_text =
       attitude_text(orientation_csv, AttitudeEstimate::kFiltered, "orientation_csv");
   const std::string smoothed_text =
@@ -627,8 +645,17 @@ std::string OrientationCsv(const std::vector<AttitudeSample>& attitude, Orientat
     if (q.w() < 0) q.coeffs() = -q.coeffs();  // one of the two signs, w >= 0
     const Eigen::Vector3d sd =
         (C * a.covariance * C.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt() * 180.0 / M_PI;
-    std::snprintf(line, sizeof line, "%.6f,%.9f,%.9f,%.9f,%.9f,%.6g,%.6g,%.6g\n", a.t, q.w(),
-                  q.x(), q.y(), q.z(), sd.x(), sd.y(), sd.z());
+    std::snprintf(line,
+                  sizeof line,
+                  "%.6f,%.9f,%.9f,%.9f,%.9f,%.6g,%.6g,%.6g\n",
+                  a.t,
+                  q.w(),
+                  q.x(),
+                  q.y(),
+                  q.z(),
+                  sd.x(),
+                  sd.y(),
+                  sd.z());
     out += line;
   }
   return out;

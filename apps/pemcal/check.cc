@@ -1,11 +1,12 @@
 // `pemcal check` (check.h): the new log fitted as the old result was, then
 // compared with it (check_compare.cc).
+#include "apps/pemcal/check.h"
+
 #include <cmath>
 #include <filesystem>
 #include <memory>
 #include <ostream>
 
-#include "apps/pemcal/check.h"
 #include "apps/pemcal/commands.h"
 #include "apps/pemcal/result_nodes.h"
 #include "framework/atomic_file.h"
@@ -51,7 +52,8 @@ OldResult ReadOldResult(const ConfigNode& result, const std::optional<std::strin
                 "identifiable), so there is nothing to test it with; calibrate again");
   }
   old.theta = Numbers(reproduce.Raw("theta"), reproduce.Where("theta"));
-  old.fisher = Numbers(uncertainty.Raw("fisher_information"), uncertainty.Where("fisher_information"));
+  old.fisher =
+      Numbers(uncertainty.Raw("fisher_information"), uncertainty.Where("fisher_information"));
   const std::size_t n = old.free_entries.size();
   if (old.fisher.size() != n * n) {
     throw Error(uncertainty.Where("fisher_information") + ": " + std::to_string(old.fisher.size()) +
@@ -76,7 +78,8 @@ struct NewFit {
 
 // The new log's problem: the old configuration with the old free blocks,
 // the log read as the old calibration read its log.
-std::unique_ptr<CalibrationProblem> NewProblem(const ConfigNode& result, const OldResult& old,
+std::unique_ptr<CalibrationProblem> NewProblem(const ConfigNode& result,
+                                               const OldResult& old,
                                                const CheckRequest& request,
                                                OptimizerChoice* opt) {
   const ConfigNode cfg = ConfigNode::LoadFile(old.config_path);
@@ -115,13 +118,16 @@ NewFit FitNewLog(const ConfigNode& result, const OldResult& old, const CheckRequ
   }
   if (layout.FreeEntryNames() != old.free_entries) {
     throw Error(result.Section("uncertainty").Where("free_parameters") +
-                ": not the free entries of " + old.config_path + " with the blocks of "
+                ": not the free entries of " + old.config_path +
+                " with the blocks of "
                 "reproduce.free_blocks; give the configuration it was calibrated with by --config");
   }
   const int n = layout.num_free();
-  fit.x_old = layout.FreeValues(Eigen::Map<const Eigen::VectorXd>(old.theta.data(), old.theta.size()));
-  fit.fisher_old = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                                  Eigen::RowMajor>>(old.fisher.data(), n, n);
+  fit.x_old =
+      layout.FreeValues(Eigen::Map<const Eigen::VectorXd>(old.theta.data(), old.theta.size()));
+  fit.fisher_old =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          old.fisher.data(), n, n);
   // From the configuration's start, as a calibration of the new log would
   // begin: the new estimate owes nothing to the old one.
   const std::unique_ptr<Objective> objective = problem.MakeObjective(opt.derivatives);
@@ -134,7 +140,8 @@ NewFit FitNewLog(const ConfigNode& result, const OldResult& old, const CheckRequ
     throw Error(request.data_path + ": the fit of the new log did not converge (" +
                 ToString(s.termination) + ": " + s.message +
                 "); its estimate has no standard errors to test with. Calibrate it with `pemcal "
-                "calibrate " + old.config_path + " --data " + request.data_path + "` to see why");
+                "calibrate " +
+                old.config_path + " --data " + request.data_path + "` to see why");
   }
   std::unique_ptr<Objective> exact;
   if (opt.derivatives != DerivativeMethod::kAutoDiff) {
@@ -143,12 +150,14 @@ NewFit FitNewLog(const ConfigNode& result, const OldResult& old, const CheckRequ
   double cost = 0.0;
   Eigen::VectorXd g;
   if (!(exact ? *exact : *objective).Evaluate(fit.x_new, &cost, &g, &fit.fisher_new)) {
-    throw Error(request.data_path + ": the Fisher information cannot be evaluated at the new "
+    throw Error(request.data_path +
+                ": the Fisher information cannot be evaluated at the new "
                 "estimate");
   }
   const IdentifiabilityReport id = AnalyzeIdentifiability(fit.fisher_new, layout.FreeEntryNames());
   if (!id.identifiable) {
-    throw Error(request.data_path + ": the free blocks of the old result are not identifiable "
+    throw Error(request.data_path +
+                ": the free blocks of the old result are not identifiable "
                 "from the new log (smallest scaled eigenvalue " +
                 result_nodes::Fmt(id.eigenvalues.size() ? id.eigenvalues[0] : 0.0, 3) +
                 "); record it with the protocol of the old calibration");
@@ -166,13 +175,18 @@ CheckOutcome CheckCommand(const CheckRequest& request, std::ostream* log) {
   const OldResult old = ReadOldResult(result, request.config_path);
   if (request.output_path) {
     CheckWritable(*request.output_path);
-    CheckNotAnInput(*request.output_path, "the check",
+    CheckNotAnInput(*request.output_path,
+                    "the check",
                     {request.result_path, request.data_path, old.config_path});
   }
   const NewFit fit = FitNewLog(result, old, request);
-  CheckOutcome out =
-      CompareEstimates(fit.problem->layout(), fit.x_old, fit.fisher_old, fit.x_new, fit.fisher_new,
-                       request.level, request.include_gyroscope_bias);
+  CheckOutcome out = CompareEstimates(fit.problem->layout(),
+                                      fit.x_old,
+                                      fit.fisher_old,
+                                      fit.x_new,
+                                      fit.fisher_new,
+                                      request.level,
+                                      request.include_gyroscope_bias);
   out.x_old = fit.x_old;
   out.x_new = fit.x_new;
   out.fisher_old = fit.fisher_old;

@@ -12,12 +12,11 @@
 #ifndef PEMCAL_APPS_PEMCAL_CHECK_H_
 #define PEMCAL_APPS_PEMCAL_CHECK_H_
 
+#include <Eigen/Core>
 #include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace pemcal {
 
@@ -72,17 +71,23 @@ struct CheckOutcome {
 /// new estimate (x) with their Fisher informations (free x free). Throws
 /// Error when a Fisher information is not positive definite.
 /// one_covariance (for the tests only): C_new is left out of the sum.
-CheckOutcome CompareEstimates(const ParameterLayout& layout, const Eigen::VectorXd& x_old,
-                              const Eigen::MatrixXd& fisher_old, const Eigen::VectorXd& x_new,
-                              const Eigen::MatrixXd& fisher_new, double level,
-                              bool include_gyroscope_bias, bool one_covariance = false);
+CheckOutcome CompareEstimates(const ParameterLayout& layout,
+                              const Eigen::VectorXd& x_old,
+                              const Eigen::MatrixXd& fisher_old,
+                              const Eigen::VectorXd& x_new,
+                              const Eigen::MatrixXd& fisher_new,
+                              double level,
+                              bool include_gyroscope_bias,
+                              bool one_covariance = false);
 
 /// The text on stderr: one line per block, the changes of the moved ones,
 /// the overall test and the verdict.
-std::string CheckText(const CheckOutcome& outcome, const std::string& result_path,
+std::string CheckText(const CheckOutcome& outcome,
+                      const std::string& result_path,
                       const std::string& data_path);
 /// The check's YAML (CheckOutcome::yaml).
-std::string CheckYaml(const CheckOutcome& outcome, const std::string& result_path,
+std::string CheckYaml(const CheckOutcome& outcome,
+                      const std::string& result_path,
                       const std::string& data_path);
 
 /// Fits the new log and compares (above); writes --output atomically and

@@ -1,11 +1,10 @@
 // The comparison of `pemcal check` (check.h): which blocks are tested, the
 // Wald statistics with both Fisher informations, and their text and YAML.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
-
-#include <Eigen/Cholesky>
 
 #include "apps/pemcal/check.h"
 #include "apps/pemcal/result_yaml.h"
@@ -22,14 +21,16 @@ namespace {
 Eigen::MatrixXd Covariance(const Eigen::MatrixXd& fisher, const char* which) {
   const Eigen::VectorXd d = fisher.diagonal();
   if (!fisher.allFinite() || (d.array() <= 0.0).any()) {
-    throw Error(std::string(which) + " is not positive definite: its estimate has no standard "
+    throw Error(std::string(which) +
+                " is not positive definite: its estimate has no standard "
                 "errors to test against");
   }
   const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd scaled = s.asDiagonal() * fisher * s.asDiagonal();
   const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (scaled + scaled.transpose()));
   if (llt.info() != Eigen::Success) {
-    throw Error(std::string(which) + " is not positive definite: its estimate has no standard "
+    throw Error(std::string(which) +
+                " is not positive definite: its estimate has no standard "
                 "errors to test against");
   }
   const Eigen::MatrixXd inv = llt.solve(Eigen::MatrixXd::Identity(d.size(), d.size()));
@@ -72,8 +73,9 @@ CheckRole BlockCheckRole(const std::string& block, std::string* reason) {
     // from the old one says nothing about the calibration: it is reported,
     // and tested only on request.
     role = CheckRole::kTurnOn;
-    why = "a turn-on quantity: it changes from power cycle to power cycle on MEMS gyroscopes "
-          "(in the overall test with --include-gyroscope-bias)";
+    why =
+        "a turn-on quantity: it changes from power cycle to power cycle on MEMS gyroscopes "
+        "(in the overall test with --include-gyroscope-bias)";
   } else if (block == "initial_tilt") {
     role = CheckRole::kNuisance;
     why = "the attitude at the start of this recording";
@@ -88,18 +90,22 @@ CheckRole BlockCheckRole(const std::string& block, std::string* reason) {
   return role;
 }
 
-CheckOutcome CompareEstimates(const ParameterLayout& layout, const Eigen::VectorXd& x_old,
-                              const Eigen::MatrixXd& fisher_old, const Eigen::VectorXd& x_new,
-                              const Eigen::MatrixXd& fisher_new, double level,
-                              bool include_gyroscope_bias, bool one_covariance) {
+CheckOutcome CompareEstimates(const ParameterLayout& layout,
+                              const Eigen::VectorXd& x_old,
+                              const Eigen::MatrixXd& fisher_old,
+                              const Eigen::VectorXd& x_new,
+                              const Eigen::MatrixXd& fisher_new,
+                              double level,
+                              bool include_gyroscope_bias,
+                              bool one_covariance) {
   const int n = layout.num_free();
-  if (x_old.size() != n || x_new.size() != n || fisher_old.rows() != n ||
-      fisher_old.cols() != n || fisher_new.rows() != n || fisher_new.cols() != n) {
-    throw Error("check: the estimates and Fisher informations do not have " +
-                std::to_string(n) + " free entries");
+  if (x_old.size() != n || x_new.size() != n || fisher_old.rows() != n || fisher_old.cols() != n ||
+      fisher_new.rows() != n || fisher_new.cols() != n) {
+    throw Error("check: the estimates and Fisher informations do not have " + std::to_string(n) +
+                " free entries");
   }
-  const Eigen::MatrixXd c_old =
-      Covariance(fisher_old, "the old result's Fisher information (uncertainty.fisher_information)");
+  const Eigen::MatrixXd c_old = Covariance(
+      fisher_old, "the old result's Fisher information (uncertainty.fisher_information)");
   const Eigen::MatrixXd c_new = Covariance(fisher_new, "the new log's Fisher information");
   // one_covariance: the statistic as if the old estimate were exact (the
   // tests show that its false-alarm rate then leaves its band).
@@ -145,8 +151,9 @@ CheckOutcome CompareEstimates(const ParameterLayout& layout, const Eigen::Vector
     out.blocks.push_back(std::move(c));
   }
   if (overall.empty()) {
-    throw Error("check: no free block of the result is a calibration of the sensor (all are "
-                "per-recording quantities); there is nothing to test");
+    throw Error(
+        "check: no free block of the result is a calibration of the sensor (all are "
+        "per-recording quantities); there is nothing to test");
   }
   out.dof = static_cast<int>(overall.size());
   out.statistic = Wald(d, c_sum, overall);
@@ -155,20 +162,28 @@ CheckOutcome CompareEstimates(const ParameterLayout& layout, const Eigen::Vector
   return out;
 }
 
-std::string CheckText(const CheckOutcome& out, const std::string& result_path,
+std::string CheckText(const CheckOutcome& out,
+                      const std::string& result_path,
                       const std::string& data_path) {
   std::ostringstream s;
   s << "check of " << result_path << " on " << data_path
     << " (Wald test with both Fisher informations, level " << Num(out.level) << "):\n";
   char line[256];
-  std::snprintf(line, sizeof line, "  %-36s %4s %10s %9s %9s\n", "block", "dof", "W", "p-value",
-                "max|z|");
+  std::snprintf(
+      line, sizeof line, "  %-36s %4s %10s %9s %9s\n", "block", "dof", "W", "p-value", "max|z|");
   s << line;
   for (const BlockCheck& c : out.blocks) {
     const double zmax = c.change_in_standard_errors.cwiseAbs().maxCoeff();
-    std::snprintf(line, sizeof line, "  %-36s %4d %10s %9s %9s  ", c.name.c_str(), c.dof,
-                  Num(c.statistic).c_str(), PText(c.p_value).c_str(), Num(zmax).c_str());
-    s << line << (c.in_overall ? (c.moved ? "MOVED" : "tested") : "reported only: " + c.not_tested_reason)
+    std::snprintf(line,
+                  sizeof line,
+                  "  %-36s %4d %10s %9s %9s  ",
+                  c.name.c_str(),
+                  c.dof,
+                  Num(c.statistic).c_str(),
+                  PText(c.p_value).c_str(),
+                  Num(zmax).c_str());
+    s << line
+      << (c.in_overall ? (c.moved ? "MOVED" : "tested") : "reported only: " + c.not_tested_reason)
       << "\n";
     if (!c.moved) continue;
     s << "      change in standard errors, (new - old) / sqrt(se_old^2 + se_new^2):";
@@ -203,7 +218,8 @@ std::string CheckText(const CheckOutcome& out, const std::string& result_path,
   return s.str();
 }
 
-std::string CheckYaml(const CheckOutcome& out, const std::string& result_path,
+std::string CheckYaml(const CheckOutcome& out,
+                      const std::string& result_path,
                       const std::string& data_path) {
   YamlTree t;
   t.Set("pemcal_check", 1.0);
@@ -226,10 +242,12 @@ std::string CheckYaml(const CheckOutcome& out, const std::string& result_path,
     t.SetStrings(key + "entries", c.entries);
     t.Set(key + "old", NamedValue{"", c.dof, 1, c.old_values, ""});
     t.Set(key + "new", NamedValue{"", c.dof, 1, c.new_values, ""});
-    t.Set(key + "change_in_standard_errors", NamedValue{"", c.dof, 1, c.change_in_standard_errors, ""});
+    t.Set(key + "change_in_standard_errors",
+          NamedValue{"", c.dof, 1, c.change_in_standard_errors, ""});
   }
-  return t.Emit("pemcal check: a stored calibration tested against a new log (Wald test, W = "
-                "d^T (C_old + C_new)^-1 d over the free entries)");
+  return t.Emit(
+      "pemcal check: a stored calibration tested against a new log (Wald test, W = "
+      "d^T (C_old + C_new)^-1 d over the free entries)");
 }
 
 }  // namespace pemcal

@@ -5,14 +5,13 @@
 #ifndef PEMCAL_APPS_PEMCAL_COMMANDS_H_
 #define PEMCAL_APPS_PEMCAL_COMMANDS_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/config.h"
 #include "framework/identifiability.h"
@@ -70,14 +69,14 @@ struct CalibrationOutcome {
   Summary summary;
   std::unique_ptr<CalibrationProblem> problem;
   std::shared_ptr<const Sequence> log;
-  Eigen::VectorXd theta;            ///< full parameter vector at the estimate
-  Eigen::MatrixXd fisher;           ///< free x free, at the estimate
-  Eigen::MatrixXd covariance;       ///< inverse Fisher (free x free)
-  bool fisher_invertible = false;   ///< identifiable: covariance is meaningful
+  Eigen::VectorXd theta;           ///< full parameter vector at the estimate
+  Eigen::MatrixXd fisher;          ///< free x free, at the estimate
+  Eigen::MatrixXd covariance;      ///< inverse Fisher (free x free)
+  bool fisher_invertible = false;  ///< identifiable: covariance is meaningful
   IdentifiabilityReport identifiability;
   std::vector<Diagnostics> diagnostics;  ///< of every measurement model, channel 0 first
   std::string model_name, output_path, result_yaml;
-  SelectionResult selection;        ///< model.free: auto only
+  SelectionResult selection;  ///< model.free: auto only
   double selection_level = 0.0;
 };
 
@@ -123,7 +122,8 @@ void ApplyCommand(const ApplyRequest& request);
 /// section of config_arg or of reproduce.config; an Error naming the key
 /// when neither is there (a log's units are never assumed). Without
 /// with_columns the column map is dropped (a log written by pemcal itself).
-LoadOptions ResultDataFormat(const ConfigNode& result, const std::optional<std::string>& config_arg,
+LoadOptions ResultDataFormat(const ConfigNode& result,
+                             const std::optional<std::string>& config_arg,
                              bool with_columns);
 
 /// A result's problem rebuilt on a log (`report`, `apply --orientation`):
@@ -139,8 +139,10 @@ struct RebuiltProblem {
   Eigen::VectorXd theta;
   bool refrozen = false;  ///< data weights recomputed at theta
 };
-RebuiltProblem RebuildProblem(const ConfigNode& result, const std::optional<std::string>& config_arg,
-                              const std::string& data_path, const std::string& output_path,
+RebuiltProblem RebuildProblem(const ConfigNode& result,
+                              const std::optional<std::string>& config_arg,
+                              const std::string& data_path,
+                              const std::string& output_path,
                               const char* output_role);
 
 /// The model plugin of a result file (its root): checks `pemcal_result: 1`,
@@ -175,8 +177,10 @@ void ReportCommand(const ReportRequest& request, std::ostream* log);
 /// `result`) and those that need the filter: `problem` (the one calibrated,
 /// on `log`) evaluated at `theta` (full vector), whose diagnostics there
 /// are `diagnostics` (problem.Diagnose(theta), computed once by the caller).
-std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& problem,
-                            const Eigen::VectorXd& theta, const Diagnostics& diagnostics,
+std::string BuildReportHtml(const ConfigNode& result,
+                            const CalibrationProblem& problem,
+                            const Eigen::VectorXd& theta,
+                            const Diagnostics& diagnostics,
                             const Sequence& log);
 
 struct ExportRequest {
@@ -233,7 +237,8 @@ OptimizerChoice ParseOptimizerSection(const ConfigNode& section);
 
 /// The log to read: `override_path` if given, else data.path (required)
 /// relative to the config file's folder.
-std::string ParseDataPath(const ConfigNode& data, const std::string& config_path,
+std::string ParseDataPath(const ConfigNode& data,
+                          const std::string& config_path,
                           const std::optional<std::string>& override_path);
 
 /// The model's estimation problem for a log, after checking that some and
@@ -253,7 +258,8 @@ void EnsureParentFolder(const std::string& path);
 
 /// Throws Error if the output file `output` (described as `what` in the
 /// message) is one of `inputs`, so that no run overwrites its own input.
-void CheckNotAnInput(const std::string& output, const std::string& what,
+void CheckNotAnInput(const std::string& output,
+                     const std::string& what,
                      const std::vector<std::string>& inputs);
 
 /// `pemcal compare`: every optimizer of `compare.optimizers` on one log
@@ -270,12 +276,12 @@ struct CompareRequest {
 };
 
 struct CompareRow {
-  std::string label;     ///< `label` of the entry, else Summary::optimizer
-  std::string backend;   ///< the registry name
+  std::string label;    ///< `label` of the entry, else Summary::optimizer
+  std::string backend;  ///< the registry name
   DerivativeMethod derivatives = DerivativeMethod::kAutoDiff;
   Summary summary;
-  double wall_time_s = 0.0;     ///< around Minimize, measured by the command
-  Eigen::VectorXd x;            ///< the free parameters at the end
+  double wall_time_s = 0.0;        ///< around Minimize, measured by the command
+  Eigen::VectorXd x;               ///< the free parameters at the end
   std::vector<double> rms_errors;  ///< per CompareOutcome::truth_blocks (simulated logs)
 };
 

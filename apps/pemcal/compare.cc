@@ -188,8 +188,12 @@ CompareOutcome CompareCommand(const CompareRequest& request, std::ostream* log, 
   outcome.truth_blocks = TruthBlocks(*problem, truth);
 
   for (const CompareEntry& e : entries) {
-    CompareRow row = RunCompareBackend(*problem, e, EffectiveThreads(request.threads, e.choice.threads),
-                                       iteration_log ? log : nullptr, outcome.truth_blocks, truth);
+    CompareRow row = RunCompareBackend(*problem,
+                                       e,
+                                       EffectiveThreads(request.threads, e.choice.threads),
+                                       iteration_log ? log : nullptr,
+                                       outcome.truth_blocks,
+                                       truth);
     if (log) {
       if (row.label != row.summary.optimizer) *log << row.label << ": ";
       *log << row.summary.BriefReport() << "\n";

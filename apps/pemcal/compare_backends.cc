@@ -9,8 +9,7 @@
 
 namespace pemcal {
 
-const NamedValue* FindNamedValue(const std::vector<NamedValue>& values,
-                                 const std::string& name) {
+const NamedValue* FindNamedValue(const std::vector<NamedValue>& values, const std::string& name) {
   for (const auto& v : values) {
     if (v.name == name) return &v;
   }
@@ -67,7 +66,9 @@ std::vector<std::string> TruthBlocks(const CalibrationProblem& problem,
   return blocks;
 }
 
-CompareRow RunCompareBackend(CalibrationProblem& problem, const CompareEntry& entry, int threads,
+CompareRow RunCompareBackend(CalibrationProblem& problem,
+                             const CompareEntry& entry,
+                             int threads,
                              std::ostream* iteration_log,
                              const std::vector<std::string>& truth_blocks,
                              const std::vector<NamedValue>& truth) {
@@ -82,8 +83,7 @@ CompareRow RunCompareBackend(CalibrationProblem& problem, const CompareEntry& en
   row.x = layout.FreeValues();
   const auto start = std::chrono::steady_clock::now();
   row.summary = MinimizeWithFrozenWeights(problem, optimizer, *objective, &row.x, nullptr).summary;
-  row.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  row.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   row.label = entry.label.empty() ? row.summary.optimizer : entry.label;
   const std::vector<NamedValue> reported = problem.Report(layout.Expand(row.x));
   for (const auto& name : truth_blocks) {

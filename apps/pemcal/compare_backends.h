@@ -40,7 +40,9 @@ std::vector<std::string> TruthBlocks(const CalibrationProblem& problem,
 /// Runs one backend from the layout's start (MinimizeWithFrozenWeights, so
 /// every backend starts from the same weights) with `threads` threads per
 /// evaluation, timing the minimisation; the RMS error of each truth block.
-CompareRow RunCompareBackend(CalibrationProblem& problem, const CompareEntry& entry, int threads,
+CompareRow RunCompareBackend(CalibrationProblem& problem,
+                             const CompareEntry& entry,
+                             int threads,
                              std::ostream* iteration_log,
                              const std::vector<std::string>& truth_blocks,
                              const std::vector<NamedValue>& truth);

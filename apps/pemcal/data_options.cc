@@ -32,9 +32,12 @@ namespace {
 // or a positive number, the factor to SI of one unit of the file (raw
 // counts: 9.80665 / 16384 for an accelerometer at +-2 g). Sets *name to the
 // text as configured (the result's data_format repeats it).
-double UnitFactor(const ConfigNode& units, const std::string& key, const std::string& fallback,
+double UnitFactor(const ConfigNode& units,
+                  const std::string& key,
+                  const std::string& fallback,
                   const std::vector<std::pair<std::string, double>>& named,
-                  const std::string& si_name, std::string* name) {
+                  const std::string& si_name,
+                  std::string* name) {
   *name = units.GetString(key, fallback);
   for (const auto& [unit, factor] : named) {
     if (unit == *name) return factor;
@@ -46,9 +49,10 @@ double UnitFactor(const ConfigNode& units, const std::string& key, const std::st
   }
   std::string list;
   for (const auto& [unit, factor] : named) list += unit + ", ";
-  units.AddError(key, "unknown unit '" + *name + "'; expected " + list +
-                          "or a positive number (the factor to " + si_name +
-                          " of one unit of the file, e.g. for raw counts)");
+  units.AddError(key,
+                 "unknown unit '" + *name + "'; expected " + list +
+                     "or a positive number (the factor to " + si_name +
+                     " of one unit of the file, e.g. for raw counts)");
   *name = fallback;
   return named.front().second;
 }
@@ -56,8 +60,8 @@ double UnitFactor(const ConfigNode& units, const std::string& key, const std::st
 }  // namespace
 
 const std::vector<std::string>& LogColumnNames() {
-  static const std::vector<std::string> names = {"t",  "ax", "ay", "az", "gx",
-                                                 "gy", "gz", "mx", "my", "mz"};
+  static const std::vector<std::string> names = {
+      "t", "ax", "ay", "az", "gx", "gy", "gz", "mx", "my", "mz"};
   return names;
 }
 
@@ -66,10 +70,17 @@ LoadOptions ParseDataOptions(const ConfigNode& data) {
   data.Accept("path");
   const ConfigNode units = data.Section("units");
   // A log "in g" is in standard gravities (9.80665 m/s^2), as sensors report.
-  o.units.acc_to_mps2 = UnitFactor(units, "accelerometer", "m/s^2", {{"m/s^2", 1.0}, {"g", 9.80665}},
-                                   "m/s^2", &o.units.acc_name);
-  o.units.gyro_to_radps = UnitFactor(units, "gyroscope", "rad/s",
-                                     {{"rad/s", 1.0}, {"deg/s", M_PI / 180.0}}, "rad/s",
+  o.units.acc_to_mps2 = UnitFactor(units,
+                                   "accelerometer",
+                                   "m/s^2",
+                                   {{"m/s^2", 1.0}, {"g", 9.80665}},
+                                   "m/s^2",
+                                   &o.units.acc_name);
+  o.units.gyro_to_radps = UnitFactor(units,
+                                     "gyroscope",
+                                     "rad/s",
+                                     {{"rad/s", 1.0}, {"deg/s", M_PI / 180.0}},
+                                     "rad/s",
                                      &o.units.gyro_name);
   if (units.Has("time")) {
     const std::string t = units.GetChoice("time", "s", {"s", "ms", "us", "ns"});
@@ -91,8 +102,9 @@ LoadOptions ParseDataOptions(const ConfigNode& data) {
       }
       const auto [it, inserted] = first_name.emplace(header, name);
       if (!inserted) {
-        columns.AddError(name, "the header column '" + header + "' is already mapped to " +
-                                   it->second + "; each column can be read once");
+        columns.AddError(name,
+                         "the header column '" + header + "' is already mapped to " + it->second +
+                             "; each column can be read once");
         continue;
       }
       o.columns[name] = header;

@@ -48,7 +48,9 @@ std::string ReadText(const std::string& path) {
 }
 
 // "\r 120/1000 runs, 38.2 runs/s, 23 s left" until every run is done.
-void ShowProgress(std::ostream* out, const std::atomic<long>& done, long total,
+void ShowProgress(std::ostream* out,
+                  const std::atomic<long>& done,
+                  long total,
                   std::chrono::steady_clock::time_point start) {
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -56,8 +58,13 @@ void ShowProgress(std::ostream* out, const std::atomic<long>& done, long total,
   const double rate = elapsed > 0.0 ? n / elapsed : 0.0;
   char line[160];
   if (rate > 0.0) {
-    std::snprintf(line, sizeof line, "\rexperiment: %ld/%ld runs, %.1f runs/s, %.0f s left   ", n,
-                  total, rate, (total - n) / rate);
+    std::snprintf(line,
+                  sizeof line,
+                  "\rexperiment: %ld/%ld runs, %.1f runs/s, %.0f s left   ",
+                  n,
+                  total,
+                  rate,
+                  (total - n) / rate);
   } else {
     std::snprintf(line, sizeof line, "\rexperiment: %ld/%ld runs   ", n, total);
   }
@@ -101,10 +108,13 @@ const std::vector<std::pair<std::string, ExperimentKind>>& ExperimentKinds() {
   return kinds;
 }
 
-std::vector<ExperimentRow> RunInParallel(const std::vector<long>& indices, std::uint64_t seed,
-                                         int threads, std::size_t field_count,
-                                         const std::function<ExperimentRow(long, std::uint64_t)>& run,
-                                         std::ostream* progress) {
+std::vector<ExperimentRow> RunInParallel(
+    const std::vector<long>& indices,
+    std::uint64_t seed,
+    int threads,
+    std::size_t field_count,
+    const std::function<ExperimentRow(long, std::uint64_t)>& run,
+    std::ostream* progress) {
   std::vector<ExperimentRow> rows(indices.size());
   std::atomic<std::size_t> next{0};
   std::atomic<long> done{0};
@@ -157,7 +167,8 @@ ExperimentReference ParseReference(const ConfigNode& experiment) {
   ref.source = section.GetString("source", "");
   const YAML::Node rmse = section.Raw("rmse");
   if (!rmse.IsMap()) {
-    section.AddError("rmse", "expected a map of block name to RMSE, e.g. {accelerometer.bias: 0.0858}");
+    section.AddError("rmse",
+                     "expected a map of block name to RMSE, e.g. {accelerometer.bias: 0.0858}");
     return ref;
   }
   const ConfigNode values = section.Section("rmse");
@@ -169,7 +180,8 @@ ExperimentReference ParseReference(const ConfigNode& experiment) {
 }
 
 std::string WriteExperimentOutputs(const ExperimentTable& table,
-                                   const ExperimentReference& reference, const std::string& prefix,
+                                   const ExperimentReference& reference,
+                                   const std::string& prefix,
                                    const std::string& report_path) {
   const std::string csv = ExperimentCsv(table);
   // The summary is the parsed table's, as `pemcal merge` computes it.
@@ -193,7 +205,8 @@ ExperimentOutcome ExperimentCommand(const ExperimentRequest& request, std::ostre
   const ConfigNode cfg = ConfigNode::LoadFile(request.config_path);
   const ConfigNode experiment = cfg.Section("experiment");
   if (!cfg.Has("experiment")) {
-    cfg.AddError("experiment", "missing; expected {kind: montecarlo, runs: N, seed: S, output: PREFIX}");
+    cfg.AddError("experiment",
+                 "missing; expected {kind: montecarlo, runs: N, seed: S, output: PREFIX}");
   }
   std::vector<std::string> names;
   for (const auto& [name, kind] : ExperimentKinds()) names.push_back(name);
@@ -212,7 +225,8 @@ ExperimentOutcome ExperimentCommand(const ExperimentRequest& request, std::ostre
   std::string prefix = request.output_prefix.value_or("");
   if (!request.output_prefix) {
     if (!experiment.Has("output")) {
-      experiment.AddError("output", "missing; give the tables' prefix here or with --output PREFIX");
+      experiment.AddError("output",
+                          "missing; give the tables' prefix here or with --output PREFIX");
     }
     prefix = ResolveConfigPath(request.config_path, experiment.GetString("output", ""));
   }

@@ -8,6 +8,7 @@
 #ifndef PEMCAL_APPS_PEMCAL_EXPERIMENT_H_
 #define PEMCAL_APPS_PEMCAL_EXPERIMENT_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -15,8 +16,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/config.h"
 #include "framework/model_plugin.h"
@@ -80,12 +79,12 @@ ExperimentReference ParseReference(const ConfigNode& experiment);
 struct BlockStatistics {
   std::string block;
   int entries = 0;
-  int runs = 0;       ///< runs with an estimate, a standard error and a truth
-  int failures = 0;   ///< rows without an estimate
-  double rmse = 0.0;  ///< sqrt of the mean over runs and entries of err^2
-  double bound = 0.0; ///< sqrt of the mean of se^2 (root-mean Fisher bound)
+  int runs = 0;           ///< runs with an estimate, a standard error and a truth
+  int failures = 0;       ///< rows without an estimate
+  double rmse = 0.0;      ///< sqrt of the mean over runs and entries of err^2
+  double bound = 0.0;     ///< sqrt of the mean of se^2 (root-mean Fisher bound)
   double coverage = 0.0;  ///< share of |err| <= 1.96 se
-  double nees = 0.0;  ///< mean over runs of sum_entries (err / se)^2; expect `entries`
+  double nees = 0.0;      ///< mean over runs of sum_entries (err / se)^2; expect `entries`
   /// In a covariance's units (P.noise_covariance from P.noise_log_sd and
   /// P.noise_cholesky_offdiag): bound and coverage by the delta method.
   bool derived = false;
@@ -101,16 +100,17 @@ std::string ExperimentReportHtml(const ExperimentTable& table,
 /// Writes PREFIX.csv, PREFIX.md (and the report when report_path is not
 /// empty), atomically, each only after all are made; returns the markdown.
 std::string WriteExperimentOutputs(const ExperimentTable& table,
-                                   const ExperimentReference& reference, const std::string& prefix,
+                                   const ExperimentReference& reference,
+                                   const std::string& prefix,
                                    const std::string& report_path);
 
 struct ExperimentRequest {
   std::string config_path;
-  std::optional<int> runs;                  ///< overrides experiment.runs
-  Shard shard;                              ///< --shard I/N
-  std::optional<std::string> output_prefix; ///< overrides experiment.output
-  std::optional<int> threads;               ///< runs at once (0: one per core)
-  std::optional<std::string> report_path;   ///< the HTML report; none when unset
+  std::optional<int> runs;                   ///< overrides experiment.runs
+  Shard shard;                               ///< --shard I/N
+  std::optional<std::string> output_prefix;  ///< overrides experiment.output
+  std::optional<int> threads;                ///< runs at once (0: one per core)
+  std::optional<std::string> report_path;    ///< the HTML report; none when unset
   /// A progress line rewritten in place (a terminal); null: none.
   std::ostream* progress = nullptr;
 };
@@ -126,11 +126,11 @@ struct ExperimentContext {
   const ConfigNode* cfg = nullptr;
   std::string config_path;
   std::uint64_t seed = 1;
-  long runs = 0;        ///< of the whole experiment
-  bool runs_given = false;  ///< experiment.runs or --runs was given
+  long runs = 0;              ///< of the whole experiment
+  bool runs_given = false;    ///< experiment.runs or --runs was given
   std::string output_prefix;  ///< PREFIX (a fleet writes PREFIX/<sensor>.yaml)
   Shard shard;
-  int threads = 1;      ///< runs at once
+  int threads = 1;  ///< runs at once
   std::ostream* progress = nullptr;
   /// The indices of this shard, ascending.
   std::vector<long> Indices() const;
@@ -149,10 +149,13 @@ Eigen::VectorXd TruthTheta(const ParameterLayout& layout, const std::vector<Name
 /// Runs `run` for every index on `threads` threads; a run that throws
 /// becomes a row with status "error" (Error) or "internal_error" and empty
 /// fields (`field_count` of them). Rows come back in index order.
-std::vector<ExperimentRow> RunInParallel(const std::vector<long>& indices, std::uint64_t seed,
-                                         int threads, std::size_t field_count,
-                                         const std::function<ExperimentRow(long, std::uint64_t)>& run,
-                                         std::ostream* progress);
+std::vector<ExperimentRow> RunInParallel(
+    const std::vector<long>& indices,
+    std::uint64_t seed,
+    int threads,
+    std::size_t field_count,
+    const std::function<ExperimentRow(long, std::uint64_t)>& run,
+    std::ostream* progress);
 
 ExperimentOutcome ExperimentCommand(const ExperimentRequest& request, std::ostream* log);
 

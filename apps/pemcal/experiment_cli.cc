@@ -9,22 +9,30 @@ namespace pemcal {
 ExperimentCli::ExperimentCli(CLI::App* app) {
   experiment_ = app->add_subcommand(
       "experiment",
-      "Run a study of many calibrations (experiment.kind: montecarlo, fleet or compare); writes PREFIX.csv "
+      "Run a study of many calibrations (experiment.kind: montecarlo, fleet or compare); writes "
+      "PREFIX.csv "
       "(one row per run) and PREFIX.md (per-block RMSE, Fisher bound, coverage, NEES)");
-  experiment_->add_option("config", request_.config_path,
-                          "experiment YAML (model, optimizer, simulation, experiment)")
+  experiment_
+      ->add_option("config",
+                   request_.config_path,
+                   "experiment YAML (model, optimizer, simulation, experiment)")
       ->required();
   runs_opt_ = experiment_->add_option("--runs", runs_, "number of runs (overrides experiment.runs)")
                   ->check(CLI::Range(1, 100000000));
-  experiment_->add_option("--shard", shard_,
+  experiment_->add_option("--shard",
+                          shard_,
                           "I/N: run only the runs with index % N == I - 1 (1 <= I <= N); merge "
                           "the shards' tables with `pemcal merge`");
-  experiment_->add_option("--output", output_,
-                          "PREFIX of PREFIX.csv and PREFIX.md (overrides experiment.output)");
-  threads_opt_ = experiment_->add_option(
-      "--threads", threads_,
-      "runs at once, one thread each (overrides experiment.threads; 0: one per core); the "
-      "tables are the same for any")->check(CLI::Range(0, 1024));
+  experiment_->add_option(
+      "--output", output_, "PREFIX of PREFIX.csv and PREFIX.md (overrides experiment.output)");
+  threads_opt_ =
+      experiment_
+          ->add_option(
+              "--threads",
+              threads_,
+              "runs at once, one thread each (overrides experiment.threads; 0: one per core); the "
+              "tables are the same for any")
+          ->check(CLI::Range(0, 1024));
   experiment_->add_option("--report", report_, "also write an HTML page with the figures");
   slurm_.AddTo(experiment_);
   experiment_->footer(
@@ -34,12 +42,16 @@ ExperimentCli::ExperimentCli(CLI::App* app) {
       "runs' statuses), 2 for bad input. See docs/experiments.md.\n");
 
   merge_ = app->add_subcommand(
-      "merge", "Merge the PREFIX.csv tables of an experiment's shards into the table and summary "
-               "of one process");
+      "merge",
+      "Merge the PREFIX.csv tables of an experiment's shards into the table and summary "
+      "of one process");
   merge_->add_option("tables", merge_request_.inputs, "PREFIX.csv of every shard")->required();
-  merge_->add_option("--output", merge_request_.output_prefix, "PREFIX of the merged PREFIX.csv and PREFIX.md")
+  merge_
+      ->add_option(
+          "--output", merge_request_.output_prefix, "PREFIX of the merged PREFIX.csv and PREFIX.md")
       ->required();
-  merge_->add_option("--config", merge_config_,
+  merge_->add_option("--config",
+                     merge_config_,
                      "the experiment's YAML, for its experiment.reference table in PREFIX.md");
   merge_->add_option("--report", merge_report_, "also write an HTML page with the figures");
   merge_->footer(

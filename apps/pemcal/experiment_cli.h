@@ -3,10 +3,9 @@
 #ifndef PEMCAL_APPS_PEMCAL_EXPERIMENT_CLI_H_
 #define PEMCAL_APPS_PEMCAL_EXPERIMENT_CLI_H_
 
+#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "apps/pemcal/experiment.h"
 #include "apps/pemcal/experiment_slurm_cli.h"

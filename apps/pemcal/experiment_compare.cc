@@ -24,17 +24,23 @@ namespace pemcal {
 
 namespace {
 
-constexpr const char* kCompareColumns[] = {"log", "sensor", "backend", "iterations",
-                                           "cost_evaluations", "gradient_evaluations",
-                                           "wall_time_s", "final_cost", "cost_gap"};
+constexpr const char* kCompareColumns[] = {"log",
+                                           "sensor",
+                                           "backend",
+                                           "iterations",
+                                           "cost_evaluations",
+                                           "gradient_evaluations",
+                                           "wall_time_s",
+                                           "final_cost",
+                                           "cost_gap"};
 constexpr int kCostColumn = 7, kGapColumn = 8;
 
 struct Setup {
   bool simulated = false;
-  std::vector<FleetLog> logs;           // a fleet's; empty when simulated
+  std::vector<FleetLog> logs;  // a fleet's; empty when simulated
   std::unique_ptr<Simulator> simulator;
-  std::string config_text;              // the file's, for every backend's section
-  std::vector<std::string> labels;      // per backend
+  std::string config_text;          // the file's, for every backend's section
+  std::vector<std::string> labels;  // per backend
   std::vector<std::string> truth_blocks;
   long log_count = 0;
 };
@@ -48,10 +54,14 @@ std::string ReadConfig(const std::string& path) {
 
 int ExitStatusOf(const Summary& s) {
   switch (s.termination) {
-    case TerminationType::kConverged: return 0;
-    case TerminationType::kMaxIterations: return kExitMaxIterations;
-    case TerminationType::kStalled: return kExitStalled;
-    default: return kExitNumericalFailure;
+    case TerminationType::kConverged:
+      return 0;
+    case TerminationType::kMaxIterations:
+      return kExitMaxIterations;
+    case TerminationType::kStalled:
+      return kExitStalled;
+    default:
+      return kExitNumericalFailure;
   }
 }
 
@@ -65,8 +75,10 @@ std::string OneLine(const std::string& text) {
 
 // The log `index` (its truth when simulated) and its problem, with the
 // config text's model section; everything parsed anew in this thread.
-std::unique_ptr<CalibrationProblem> MakeProblem(const Setup& setup, long index,
-                                                std::uint64_t seed, const std::string& config_path,
+std::unique_ptr<CalibrationProblem> MakeProblem(const Setup& setup,
+                                                long index,
+                                                std::uint64_t seed,
+                                                const std::string& config_path,
                                                 std::vector<NamedValue>* truth) {
   const std::string& text = setup.simulated ? setup.config_text : setup.logs[index].config_text;
   const ConfigNode m = ConfigNode::LoadString(text, config_path);
@@ -94,8 +106,9 @@ Setup ParseSetup(const ExperimentContext& ctx) {
   const std::vector<CompareEntry> entries = ParseCompareEntries(experiment, "optimizers");
   if (setup.simulated) {
     if (!cfg.Has("simulation")) {
-      cfg.AddError("simulation", "missing; a compare experiment simulates its logs from it, or "
-                                 "takes real ones from experiment.logs or experiment.manifest");
+      cfg.AddError("simulation",
+                   "missing; a compare experiment simulates its logs from it, or "
+                   "takes real ones from experiment.logs or experiment.manifest");
     }
     const ConfigNode simulation = cfg.Section("simulation");
     simulation.Accept("seed");  // run i uses RunSeed(experiment.seed, i) instead
@@ -103,8 +116,9 @@ Setup ParseSetup(const ExperimentContext& ctx) {
     cfg.Accept("data");
   } else {
     if (ctx.runs_given) {
-      experiment.AddError("runs", "the logs are a fleet's, one run per log; leave experiment.runs "
-                                  "and --runs out");
+      experiment.AddError("runs",
+                          "the logs are a fleet's, one run per log; leave experiment.runs "
+                          "and --runs out");
     }
     const ConfigNode data = cfg.Section("data");
     ParseDataOptions(data);
@@ -112,10 +126,12 @@ Setup ParseSetup(const ExperimentContext& ctx) {
     setup.logs = ParseFleetLogs(cfg, ctx.config_path);
     cfg.Accept("simulation");
   }
-  for (const char* key : {"optimizer", "output"}) cfg.Accept(key);  // a calibration config's; unused
+  for (const char* key : {"optimizer", "output"})
+    cfg.Accept(key);  // a calibration config's; unused
   cfg.Finish();
   if (model.plugin->Selection(*model.config).enabled) {
-    throw Error(model_section.Where("free") + ": auto chooses the blocks log by log; the backends "
+    throw Error(model_section.Where("free") +
+                ": auto chooses the blocks log by log; the backends "
                 "are compared on one set of free blocks, so list them");
   }
   for (const CompareEntry& e : entries) {
@@ -137,7 +153,9 @@ Setup ParseSetup(const ExperimentContext& ctx) {
 }
 
 // One (log, backend) row; a failure is a row with its status and message.
-ExperimentRow RunOne(const Setup& setup, const ExperimentContext& ctx, std::size_t columns,
+ExperimentRow RunOne(const Setup& setup,
+                     const ExperimentContext& ctx,
+                     std::size_t columns,
                      long index) {
   const long backends = static_cast<long>(setup.labels.size());
   const long log = index / backends;
@@ -157,7 +175,8 @@ ExperimentRow RunOne(const Setup& setup, const ExperimentContext& ctx, std::size
     const ConfigNode o = ConfigNode::LoadString(setup.config_text, ctx.config_path);
     std::vector<CompareEntry> entries = ParseCompareEntries(o.Section("experiment"), "optimizers");
     o.ThrowIfErrors();
-    const CompareRow r = RunCompareBackend(*problem, entries[b], 1, nullptr, setup.truth_blocks, truth);
+    const CompareRow r =
+        RunCompareBackend(*problem, entries[b], 1, nullptr, setup.truth_blocks, truth);
     const Summary& s = r.summary;
     row.status = ToString(s.termination);
     row.exit_status = ExitStatusOf(s);
@@ -212,7 +231,8 @@ ExperimentTable RunCompareExperiment(const ExperimentContext& ctx) {
   const auto run = [&](long index, std::uint64_t) {
     return RunOne(setup, ctx, table.columns.size(), index);
   };
-  table.rows = RunInParallel(indices, ctx.seed, ctx.threads, table.columns.size(), run, ctx.progress);
+  table.rows =
+      RunInParallel(indices, ctx.seed, ctx.threads, table.columns.size(), run, ctx.progress);
   for (ExperimentRow& r : table.rows) {  // the log's seed, not the row's
     r.seed = setup.simulated ? RunSeed(ctx.seed, r.index / backends) : 0;
   }

@@ -6,6 +6,8 @@
 // the row holds the verdicts and the calibration blocks' values and
 // standard errors as the result file has them. model.free: auto is allowed:
 // a block a log's fit did not estimate has empty fields.
+#include "apps/pemcal/experiment_fleet.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,7 +16,6 @@
 
 #include "apps/pemcal/check.h"
 #include "apps/pemcal/commands.h"
-#include "apps/pemcal/experiment_fleet.h"
 #include "apps/pemcal/result_summary.h"
 #include "framework/atomic_file.h"
 #include "framework/error.h"
@@ -23,8 +24,13 @@ namespace pemcal {
 
 namespace {
 
-constexpr const char* kFleetColumns[] = {"sensor", "path", "message", "identifiable", "model_fit",
-                                         "rest_norm_rms_raw", "rest_norm_rms_calibrated"};
+constexpr const char* kFleetColumns[] = {"sensor",
+                                         "path",
+                                         "message",
+                                         "identifiable",
+                                         "model_fit",
+                                         "rest_norm_rms_raw",
+                                         "rest_norm_rms_calibrated"};
 constexpr std::size_t kFleetFixed = std::size(kFleetColumns);
 
 // 12 significant digits: the result file's own text, read back.
@@ -48,8 +54,9 @@ struct BlockColumns {
 };
 
 std::string EntryName(const BlockColumns& b, int k) {
-  return b.cols > 1 ? b.name + "[" + std::to_string(k / b.cols) + "][" + std::to_string(k % b.cols) + "]"
-                    : b.name + "[" + std::to_string(k) + "]";
+  return b.cols > 1
+             ? b.name + "[" + std::to_string(k / b.cols) + "][" + std::to_string(k % b.cols) + "]"
+             : b.name + "[" + std::to_string(k) + "]";
 }
 
 // The calibration blocks (not the recording's nuisance blocks) of the
@@ -62,12 +69,14 @@ std::vector<BlockColumns> CalibrationBlocks(const std::vector<FleetLog>& logs,
       const ConfigNode m = ConfigNode::LoadString(log.config_text, config_path);
       const ModelChoice model = ParseModelSection(m.Section("model"));
       m.ThrowIfErrors();
-      const auto seq = std::make_shared<const Sequence>(LoadSequence(log.file, ParseDataOptions(m.Section("data"))));
+      const auto seq = std::make_shared<const Sequence>(
+          LoadSequence(log.file, ParseDataOptions(m.Section("data"))));
       const std::unique_ptr<CalibrationProblem> problem = CreateCalibrationProblem(model, seq, m);
       std::vector<BlockColumns> out;
       for (const ParameterBlock& b : problem->layout().blocks()) {
         std::string why;
-        if (BlockCheckRole(b.name, &why) != CheckRole::kNuisance) out.push_back({b.name, b.rows, b.cols});
+        if (BlockCheckRole(b.name, &why) != CheckRole::kNuisance)
+          out.push_back({b.name, b.rows, b.cols});
       }
       return out;
     } catch (const Error&) {
@@ -78,7 +87,8 @@ std::vector<BlockColumns> CalibrationBlocks(const std::vector<FleetLog>& logs,
 }
 
 // The row's fields after sensor, path, message from the result as written.
-void ResultFields(const ResultSummary& s, const std::vector<BlockColumns>& blocks,
+void ResultFields(const ResultSummary& s,
+                  const std::vector<BlockColumns>& blocks,
                   std::vector<std::string>* f) {
   for (const SummaryVerdict& v : s.verdicts) {
     if (v.label == "identifiable") (*f)[3] = v.ok ? "1" : "0";
@@ -116,7 +126,8 @@ ExperimentTable RunFleet(const ExperimentContext& ctx) {
   const ConfigNode& cfg = *ctx.cfg;
   const ConfigNode experiment = cfg.Section("experiment");
   if (ctx.runs_given) {
-    experiment.AddError("runs", "a fleet has one run per log; leave experiment.runs and --runs out");
+    experiment.AddError("runs",
+                        "a fleet has one run per log; leave experiment.runs and --runs out");
   }
   ParseModelSection(cfg.Section("model"));
   ParseOptimizerSection(cfg.Section("optimizer"));
@@ -124,7 +135,8 @@ ExperimentTable RunFleet(const ExperimentContext& ctx) {
   ParseDataOptions(data);
   data.Accept("path");  // each log's path is the fleet's
   const std::vector<FleetLog> logs = ParseFleetLogs(cfg, ctx.config_path);
-  for (const char* key : {"output", "simulation"}) cfg.Accept(key);  // a calibration config's; unused
+  for (const char* key : {"output", "simulation"})
+    cfg.Accept(key);  // a calibration config's; unused
   cfg.Finish();
 
   ExperimentTable table;
@@ -145,7 +157,8 @@ ExperimentTable RunFleet(const ExperimentContext& ctx) {
     CheckWritable(result_path);
     CheckNotAnInput(result_path, "a fleet result", {ctx.config_path, logs[i].file});
   }
-  if (!indices.empty()) EnsureParentFolder(ctx.output_prefix + "/" + logs[indices[0]].sensor + ".yaml");
+  if (!indices.empty())
+    EnsureParentFolder(ctx.output_prefix + "/" + logs[indices[0]].sensor + ".yaml");
   const auto run = [&](long index, std::uint64_t) {
     const FleetLog& log = logs[index];
     const std::string result_path = ctx.output_prefix + "/" + log.sensor + ".yaml";
@@ -178,7 +191,8 @@ ExperimentTable RunFleet(const ExperimentContext& ctx) {
     }
     return row;
   };
-  table.rows = RunInParallel(indices, ctx.seed, ctx.threads, table.columns.size(), run, ctx.progress);
+  table.rows =
+      RunInParallel(indices, ctx.seed, ctx.threads, table.columns.size(), run, ctx.progress);
   for (ExperimentRow& r : table.rows) r.seed = 0;  // a fleet's logs are recorded, not seeded
   return table;
 }

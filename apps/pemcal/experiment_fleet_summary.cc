@@ -37,7 +37,9 @@ int Column(const ExperimentTable& t, const std::string& name) {
 
 std::string FieldOf(const ExperimentRow& r, int c) { return c < 0 ? "" : r.fields[c]; }
 
-double Value(const std::string& text) { return text.empty() ? NAN : std::strtod(text.c_str(), nullptr); }
+double Value(const std::string& text) {
+  return text.empty() ? NAN : std::strtod(text.c_str(), nullptr);
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return NAN;
@@ -48,9 +50,11 @@ double Median(std::vector<double> v) {
 
 std::string Statuses(const ExperimentTable& t) {
   std::map<std::string, int> statuses;
-  for (const ExperimentRow& r : t.rows) ++statuses[r.status + " (exit " + std::to_string(r.exit_status) + ")"];
+  for (const ExperimentRow& r : t.rows)
+    ++statuses[r.status + " (exit " + std::to_string(r.exit_status) + ")"];
   std::string out;
-  for (const auto& [status, count] : statuses) out += " " + status + " " + std::to_string(count) + ";";
+  for (const auto& [status, count] : statuses)
+    out += " " + status + " " + std::to_string(count) + ";";
   return out;
 }
 
@@ -67,12 +71,16 @@ void FleetParameters(const ExperimentTable& t, std::ostringstream& md) {
   for (std::size_t i = 0; i < t.rows.size(); ++i) md << "---:|";
   md << "\n";
   for (std::size_t c = 0; c + 1 < t.columns.size(); ++c) {
-    if (t.columns[c].find('[') == std::string::npos || t.columns[c + 1] != t.columns[c] + ".se") continue;
+    if (t.columns[c].find('[') == std::string::npos || t.columns[c + 1] != t.columns[c] + ".se")
+      continue;
     md << "| " << t.columns[c] << " |";
     for (const ExperimentRow& r : t.rows) {
       const std::string& v = r.fields[c];
       const std::string& se = r.fields[c + 1];
-      md << " " << (v.empty() ? "-" : Fmt("%.6g", Value(v)) + (se.empty() ? " (held)" : " (" + Fmt("%.2g", Value(se)) + ")"))
+      md << " "
+         << (v.empty() ? "-"
+                       : Fmt("%.6g", Value(v)) +
+                             (se.empty() ? " (held)" : " (" + Fmt("%.2g", Value(se)) + ")"))
          << " |";
     }
     md << "\n";
@@ -94,18 +102,20 @@ std::string FleetMarkdown(const ExperimentTable& t) {
   const int ident = Column(t, "identifiable"), fit = Column(t, "model_fit");
   const int raw = Column(t, "rest_norm_rms_raw"), cal = Column(t, "rest_norm_rms_calibrated");
   std::ostringstream md;
-  md << "# Fleet calibration\n\n" << t.rows.size() << " logs; status:" << Statuses(t)
+  md << "# Fleet calibration\n\n"
+     << t.rows.size() << " logs; status:" << Statuses(t)
      << "\n\nRest norm: RMS over the rests of |a| - g, raw and calibrated (m/s^2).\n\n"
-        "| sensor | status | exit | identifiable | model fit | rest norm raw | rest norm calibrated |\n"
+        "| sensor | status | exit | identifiable | model fit | rest norm raw | rest norm "
+        "calibrated |\n"
         "|---|---|---:|---|---|---:|---:|\n";
   std::vector<const ExperimentRow*> failed;
   for (const ExperimentRow& r : t.rows) {
     const bool has_result = r.status != "error" && r.status != "internal_error";
     if (!has_result) failed.push_back(&r);
     md << "| " << Cell(r.fields[0]) << " | " << r.status << " | " << r.exit_status << " | "
-       << Verdict(FieldOf(r, ident), "yes", "no") << " | " << Verdict(FieldOf(r, fit), "good", "poor")
-       << " | " << Fmt("%.4g", Value(FieldOf(r, raw))) << " | " << Fmt("%.4g", Value(FieldOf(r, cal)))
-       << " |\n";
+       << Verdict(FieldOf(r, ident), "yes", "no") << " | "
+       << Verdict(FieldOf(r, fit), "good", "poor") << " | " << Fmt("%.4g", Value(FieldOf(r, raw)))
+       << " | " << Fmt("%.4g", Value(FieldOf(r, cal))) << " |\n";
   }
   FleetParameters(t, md);
   md << "\n## Failures\n\n";
@@ -132,7 +142,8 @@ std::string CompareExperimentMarkdown(const ExperimentTable& t) {
   std::vector<std::string> order;
   std::map<std::string, Backend> by;
   std::set<long> logs;
-  const int it = Column(t, "iterations"), wall = Column(t, "wall_time_s"), gap = Column(t, "cost_gap");
+  const int it = Column(t, "iterations"), wall = Column(t, "wall_time_s"),
+            gap = Column(t, "cost_gap");
   for (const ExperimentRow& r : t.rows) {
     const std::string& label = r.fields[2];
     if (!by.count(label)) order.push_back(label);
@@ -151,26 +162,31 @@ std::string CompareExperimentMarkdown(const ExperimentTable& t) {
     }
   }
   std::ostringstream md;
-  md << "# Optimizer comparison\n\n" << logs.size() << " logs x " << order.size()
-     << " backends; status:" << Statuses(t)
+  md << "# Optimizer comparison\n\n"
+     << logs.size() << " logs x " << order.size() << " backends; status:" << Statuses(t)
      << "\n\nPer backend: converged = rows that converged; iterations over the rows that ran; "
         "max cost gap = the largest final cost minus the least final cost of any backend on the "
         "same log (0: the best on every log)";
-  if (!rms.empty()) md << "; RMSE = sqrt of the mean over the logs of the squared RMS error of the block against the simulation's truth";
+  if (!rms.empty())
+    md << "; RMSE = sqrt of the mean over the logs of the squared RMS error of the block against "
+          "the simulation's truth";
   md << ". The median wall time is measured (with the other runs going on), the one column that "
         "differs between runs of the same config and between merged shards and one process.\n\n"
-        "| backend | runs | converged | median iterations | max iterations | median wall time (s) | max cost gap |";
+        "| backend | runs | converged | median iterations | max iterations | median wall time (s) "
+        "| max cost gap |";
   for (int c : rms) md << " RMSE " << t.columns[c].substr(10) << " |";
   md << "\n|---|---:|---:|---:|---:|---:|---:|";
   for (std::size_t k = 0; k < rms.size(); ++k) md << "---:|";
   md << "\n";
   for (const std::string& label : order) {
     const Backend& b = by[label];
-    const double max_it = b.iterations.empty() ? NAN : *std::max_element(b.iterations.begin(), b.iterations.end());
+    const double max_it =
+        b.iterations.empty() ? NAN : *std::max_element(b.iterations.begin(), b.iterations.end());
     md << "| " << Cell(label) << " | " << b.runs << " | " << b.converged << " | "
        << Fmt("%.4g", Median(b.iterations)) << " | " << Fmt("%.0f", max_it) << " | "
        << Fmt("%.3g", Median(b.times)) << " | " << Fmt("%.3g", b.max_gap) << " |";
-    for (std::size_t k = 0; k < rms.size(); ++k) md << " " << Fmt("%.4g", b.n[k] ? std::sqrt(b.sq[k] / b.n[k]) : NAN) << " |";
+    for (std::size_t k = 0; k < rms.size(); ++k)
+      md << " " << Fmt("%.4g", b.n[k] ? std::sqrt(b.sq[k] / b.n[k]) : NAN) << " |";
     md << "\n";
   }
   return md.str();

@@ -37,7 +37,8 @@ std::string Stem(const std::string& path) {
 bool ValidSensor(const std::string& name) {
   if (name.empty() || name[0] == '.') return false;
   for (char c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') return false;
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
+      return false;
   }
   return true;
 }
@@ -54,7 +55,8 @@ YAML::Node Merged(const YAML::Node& base, const YAML::Node& over) {
   return out;
 }
 
-std::vector<Listed> FromGlob(const ConfigNode& experiment, const std::string& pattern,
+std::vector<Listed> FromGlob(const ConfigNode& experiment,
+                             const std::string& pattern,
                              const std::string& config_path) {
   const std::string resolved = ResolveConfigPath(config_path, pattern);
   const std::string folder = ResolveConfigPath(config_path, "x");
@@ -84,7 +86,8 @@ std::vector<Listed> FromList(const ConfigNode& experiment) {
     const ConfigNode& e = list[i];
     if (raw[i].IsScalar()) {
       const std::string path = raw[i].as<std::string>();
-      out.push_back({Stem(path), path, experiment.Where("logs") + " entry " + std::to_string(i + 1), {}, {}});
+      out.push_back(
+          {Stem(path), path, experiment.Where("logs") + " entry " + std::to_string(i + 1), {}, {}});
       continue;
     }
     if (!raw[i].IsMap() || !e.Has("path")) {
@@ -95,7 +98,8 @@ std::vector<Listed> FromList(const ConfigNode& experiment) {
     Listed l{e.GetString("sensor", Stem(path)), path, e.Where(""), e.Raw("data"), e.Raw("model")};
     for (const char* key : {"data", "model"}) {
       const YAML::Node n = raw[i][key];
-      if (n.IsDefined() && !n.IsNull() && !n.IsMap()) e.AddError(key, "expected a map of overrides");
+      if (n.IsDefined() && !n.IsNull() && !n.IsMap())
+        e.AddError(key, "expected a map of overrides");
     }
     out.push_back(std::move(l));
   }
@@ -156,8 +160,9 @@ std::vector<FleetLog> ParseFleetLogs(const ConfigNode& cfg, const std::string& c
   const ConfigNode experiment = cfg.Section("experiment");
   std::vector<Listed> listed;
   if (experiment.Has("logs") == experiment.Has("manifest")) {
-    experiment.AddError("logs", "give the fleet's logs either here (a glob or a list) or as "
-                                "experiment.manifest (a CSV file sensor,path), one of the two");
+    experiment.AddError("logs",
+                        "give the fleet's logs either here (a glob or a list) or as "
+                        "experiment.manifest (a CSV file sensor,path), one of the two");
     experiment.Accept("manifest");
     return {};
   }
@@ -173,7 +178,8 @@ std::vector<FleetLog> ParseFleetLogs(const ConfigNode& cfg, const std::string& c
   std::map<std::string, std::string> where_of;
   for (const Listed& l : listed) {
     if (!ValidSensor(l.sensor)) {
-      throw Error(l.where + ": sensor '" + l.sensor + "' is not a file name (letters, digits, "
+      throw Error(l.where + ": sensor '" + l.sensor +
+                  "' is not a file name (letters, digits, "
                   "_ - . only); give the entry a `sensor` name");
     }
     const auto [it, inserted] = where_of.emplace(l.sensor, l.where);
@@ -181,7 +187,9 @@ std::vector<FleetLog> ParseFleetLogs(const ConfigNode& cfg, const std::string& c
       throw Error(l.where + ": sensor '" + l.sensor + "' is also " + it->second +
                   "; give each log its own `sensor` name");
     }
-    logs.push_back({l.sensor, l.path, ResolveConfigPath(config_path, l.path),
+    logs.push_back({l.sensor,
+                    l.path,
+                    ResolveConfigPath(config_path, l.path),
                     LogConfigText(root, l, config_path)});
   }
   return logs;

@@ -4,12 +4,11 @@
 // `optimizer` sections, one thread per calibration. Its row holds, per free
 // entry of the layout (theta space, where the Fisher standard errors
 // apply), the estimate, its standard error and the truth in that space.
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
-
-#include <Eigen/Cholesky>
 
 #include "apps/pemcal/commands.h"
 #include "apps/pemcal/compare_backends.h"
@@ -51,7 +50,8 @@ bool CholeskyParametersOf(const NamedValue& cov, Eigen::VectorXd* p) {
 /// P.noise_log_sd and P.noise_cholesky_offdiag (framework/spd_parameters.h)
 /// come from the truth's P.noise_covariance.
 Eigen::VectorXd TruthTheta(const ParameterLayout& layout, const std::vector<NamedValue>& truth) {
-  Eigen::VectorXd t = Eigen::VectorXd::Constant(layout.size(), std::numeric_limits<double>::quiet_NaN());
+  Eigen::VectorXd t =
+      Eigen::VectorXd::Constant(layout.size(), std::numeric_limits<double>::quiet_NaN());
   for (const ParameterBlock& b : layout.blocks()) {
     const NamedValue* v = FindNamedValue(truth, b.name);
     if (v != nullptr && v->values.size() == b.size()) {
@@ -80,7 +80,8 @@ ExperimentTable RunMonteCarlo(const ExperimentContext& ctx) {
   const ModelChoice model = ParseModelSection(model_section);
   ParseOptimizerSection(cfg.Section("optimizer"));  // its problems before any run
   if (!cfg.Has("simulation")) {
-    cfg.AddError("simulation", "missing; a montecarlo experiment simulates every run's log from it");
+    cfg.AddError("simulation",
+                 "missing; a montecarlo experiment simulates every run's log from it");
   }
   const ConfigNode simulation = cfg.Section("simulation");
   simulation.Accept("seed");  // run i uses RunSeed(experiment.seed, i) instead
@@ -102,7 +103,8 @@ ExperimentTable RunMonteCarlo(const ExperimentContext& ctx) {
   // for every shard).
   std::vector<std::string> entries;
   {
-    const auto log = std::make_shared<const Sequence>(simulator->Run(RunSeed(ctx.seed, 0), nullptr));
+    const auto log =
+        std::make_shared<const Sequence>(simulator->Run(RunSeed(ctx.seed, 0), nullptr));
     entries = CreateCalibrationProblem(model, log, cfg)->layout().FreeEntryNames();
   }
   ExperimentTable table;
@@ -119,7 +121,8 @@ ExperimentTable RunMonteCarlo(const ExperimentContext& ctx) {
     request.threads = 1;  // the runs are the parallel work
     request.log = std::make_shared<const Sequence>(simulator->Run(seed, &truth));
     const CalibrationOutcome out = Calibrate(request, nullptr);
-    ExperimentRow row{index, seed, ToString(out.summary.termination), CalibrationExitStatus(out), {}};
+    ExperimentRow row{
+        index, seed, ToString(out.summary.termination), CalibrationExitStatus(out), {}};
     if (!out.fisher_invertible) return row;  // no standard errors: empty fields
     const ParameterLayout& layout = out.problem->layout();
     if (layout.FreeEntryNames() != entries) {
@@ -134,8 +137,8 @@ ExperimentTable RunMonteCarlo(const ExperimentContext& ctx) {
     }
     return row;
   };
-  table.rows = RunInParallel(ctx.Indices(), ctx.seed, ctx.threads, table.columns.size(), run,
-                             ctx.progress);
+  table.rows =
+      RunInParallel(ctx.Indices(), ctx.seed, ctx.threads, table.columns.size(), run, ctx.progress);
   return table;
 }
 

@@ -40,16 +40,17 @@ ReportFigure ErrorAgainstBound(const BlockStatistics& s, int number) {
   ReportFigure f;
   f.id = "error-" + std::to_string(number);
   f.title = s.block + ": error against the Fisher bound";
-  f.caption = "One dot per run: the RMS over the block's entries of estimate - truth against the "
-              "RMS of their standard errors. RMSE " + Num(s.rmse) + ", root-mean bound " +
-              Num(s.bound) + ", ratio " + Num(s.rmse / s.bound) + ".";
+  f.caption =
+      "One dot per run: the RMS over the block's entries of estimate - truth against the "
+      "RMS of their standard errors. RMSE " +
+      Num(s.rmse) + ", root-mean bound " + Num(s.bound) + ", ratio " + Num(s.rmse / s.bound) + ".";
   f.panels.push_back(p);
   return f;
 }
 
 ReportFigure Coverage(const std::vector<BlockStatistics>& stats) {
-  PlotPanel p = PlotPanel::Titled("coverage of the 95 % intervals", "block (number in the table)",
-                                  "share of |err| <= 1.96 se");
+  PlotPanel p = PlotPanel::Titled(
+      "coverage of the 95 % intervals", "block (number in the table)", "share of |err| <= 1.96 se");
   PlotSeries dots;
   dots.label = "coverage";
   dots.mark = PlotSeries::Mark::kDots;
@@ -70,7 +71,8 @@ ReportFigure Coverage(const std::vector<BlockStatistics>& stats) {
 
 }  // namespace
 
-std::string ExperimentReportHtml(const ExperimentTable& table, const ExperimentReference& reference) {
+std::string ExperimentReportHtml(const ExperimentTable& table,
+                                 const ExperimentReference& reference) {
   const std::vector<BlockStatistics> stats = SummarizeExperiment(table);
   HtmlReport html("pemcal experiment: " + table.source);
   html.Heading("Monte Carlo experiment", "summary");
@@ -79,11 +81,18 @@ std::string ExperimentReportHtml(const ExperimentTable& table, const ExperimentR
   std::vector<std::vector<std::string>> rows;
   for (std::size_t i = 0; i < stats.size(); ++i) {
     const BlockStatistics& s = stats[i];
-    rows.push_back({std::to_string(i + 1), s.block, std::to_string(s.runs), Num(s.rmse),
-                    Num(s.bound), Num(s.rmse / s.bound), Num(s.coverage),
-                    s.derived ? "-" : Num(s.nees), std::to_string(s.failures)});
+    rows.push_back({std::to_string(i + 1),
+                    s.block,
+                    std::to_string(s.runs),
+                    Num(s.rmse),
+                    Num(s.bound),
+                    Num(s.rmse / s.bound),
+                    Num(s.coverage),
+                    s.derived ? "-" : Num(s.nees),
+                    std::to_string(s.failures)});
   }
-  html.Table("blocks", {"#", "block", "runs", "RMSE", "bound", "ratio", "coverage", "NEES", "failures"},
+  html.Table("blocks",
+             {"#", "block", "runs", "RMSE", "bound", "ratio", "coverage", "NEES", "failures"},
              rows);
   if (!reference.rmse.empty()) {
     std::vector<std::vector<std::string>> ref;
@@ -100,7 +109,8 @@ std::string ExperimentReportHtml(const ExperimentTable& table, const ExperimentR
   }
   html.Figure(Coverage(stats), 640, 300);
   for (std::size_t i = 0; i < stats.size(); ++i) {
-    if (stats[i].runs > 0) html.Figure(ErrorAgainstBound(stats[i], static_cast<int>(i + 1)), 420, 320);
+    if (stats[i].runs > 0)
+      html.Figure(ErrorAgainstBound(stats[i], static_cast<int>(i + 1)), 420, 320);
   }
   return html.Html();
 }

@@ -43,8 +43,8 @@ std::string SbatchFileName(const std::string& prefix, const std::string& pattern
 std::string JobName(const std::string& prefix) {
   std::string name = "pemcal-";
   for (char c : fs::path(prefix).filename().string()) {
-    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                       (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                       c == '.' || c == '_' || c == '-';
     name += plain ? c : '_';
   }
   return name;
@@ -57,13 +57,15 @@ void CheckRequest(const SlurmRequest& r) {
                 std::to_string(r.options.cpus_per_task) + " given)");
   }
   for (char c : r.options.partition) {
-    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
-                    c == '.' || c == ',';
-    if (!ok) throw Error("--slurm-partition: '" + r.options.partition + "' is not a partition name");
+    const bool ok =
+        std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' || c == ',';
+    if (!ok)
+      throw Error("--slurm-partition: '" + r.options.partition + "' is not a partition name");
   }
   const std::string& t = r.options.time_limit;
   if (t.empty() || t.find_first_not_of("0123456789:-") != std::string::npos) {
-    throw Error("--slurm-time: '" + t + "' is not a Slurm time limit (e.g. 30, 01:00:00, 2-00:00:00)");
+    throw Error("--slurm-time: '" + t +
+                "' is not a Slurm time limit (e.g. 30, 01:00:00, 2-00:00:00)");
   }
   std::error_code ec;
   if (r.pemcal_binary.empty() || !fs::is_regular_file(r.pemcal_binary, ec)) {
@@ -85,7 +87,8 @@ std::string PrefixAndRuns(const SlurmRequest& r) {
   std::string prefix = r.output_prefix.value_or("");
   if (!r.output_prefix) {
     if (!experiment.Has("output")) {
-      experiment.AddError("output", "missing; give the tables' prefix here or with --output PREFIX");
+      experiment.AddError("output",
+                          "missing; give the tables' prefix here or with --output PREFIX");
     }
     prefix = ResolveConfigPath(r.config_path, experiment.GetString("output", ""));
   }
@@ -105,34 +108,61 @@ std::string CommonDirectives(const SlurmRequest& r) {
   return out;
 }
 
-std::string ArrayScript(const SlurmRequest& r, const std::string& prefix,
+std::string ArrayScript(const SlurmRequest& r,
+                        const std::string& prefix,
                         const std::string& merge_path) {
   const std::string n = std::to_string(r.shards);
   const std::string cpus = std::to_string(r.options.cpus_per_task);
   std::string s =
       "#!/bin/bash\n"
-      "# A Monte Carlo study in " + n + " shards on Slurm, written by\n"
-      "#   pemcal experiment CONFIG --slurm " + n + "\n"
-      "# Submit it once: sbatch " + ShellQuote(prefix + ".slurm.sh") + "\n"
-      "# Task I of this job array runs shard I/" + n + " (the runs whose index % " + n +
+      "# A Monte Carlo study in " +
+      n +
+      " shards on Slurm, written by\n"
+      "#   pemcal experiment CONFIG --slurm " +
+      n +
+      "\n"
+      "# Submit it once: sbatch " +
+      ShellQuote(prefix + ".slurm.sh") +
+      "\n"
+      "# Task I of this job array runs shard I/" +
+      n + " (the runs whose index % " + n +
       " is I - 1)\n"
-      "# and writes $prefix.shard-I-of-" + n + ".csv and .md. Task 1 first submits the merge\n"
+      "# and writes $prefix.shard-I-of-" +
+      n +
+      ".csv and .md. Task 1 first submits the merge\n"
       "# job, $merge_script, with --dependency=afterok on this array: it starts\n"
       "# when every task has succeeded, is cancelled if one fails, and writes\n"
       "# $prefix.csv and $prefix.md, the rows and summary one process gives.\n"
       "# Where jobs may not submit jobs, run the merge once the array is done:\n"
-      "#   sbatch " + ShellQuote(merge_path) + "\n"
-      "#SBATCH --job-name=" + JobName(prefix) + "\n"
-      "#SBATCH --array=1-" + n + "\n"
-      "#SBATCH --cpus-per-task=" + cpus + "\n" + CommonDirectives(r) +
+      "#   sbatch " +
+      ShellQuote(merge_path) +
+      "\n"
+      "#SBATCH --job-name=" +
+      JobName(prefix) +
+      "\n"
+      "#SBATCH --array=1-" +
+      n +
+      "\n"
+      "#SBATCH --cpus-per-task=" +
+      cpus + "\n" + CommonDirectives(r) +
       "#SBATCH --output=" + SbatchFileName(prefix, ".shard-%a-of-" + n + ".log") +
       "\n"
       "set -euo pipefail\n"
-      "pemcal=" + ShellQuote(r.pemcal_binary) + "\n"
-      "config=" + ShellQuote(Absolute(r.config_path)) + "\n"
-      "prefix=" + ShellQuote(prefix) + "\n"
-      "merge_script=" + ShellQuote(merge_path) + "\n"
-      "shards=" + n + "\n"
+      "pemcal=" +
+      ShellQuote(r.pemcal_binary) +
+      "\n"
+      "config=" +
+      ShellQuote(Absolute(r.config_path)) +
+      "\n"
+      "prefix=" +
+      ShellQuote(prefix) +
+      "\n"
+      "merge_script=" +
+      ShellQuote(merge_path) +
+      "\n"
+      "shards=" +
+      n +
+      "\n"
       "task=\"$SLURM_ARRAY_TASK_ID\"\n"
       "# Once per submission: not again if Slurm requeues task 1.\n"
       "if [ \"$task\" -eq 1 ] && [ \"${SLURM_RESTART_COUNT:-0}\" -eq 0 ]; then\n"
@@ -147,25 +177,39 @@ std::string ArrayScript(const SlurmRequest& r, const std::string& prefix,
   return s;
 }
 
-std::string MergeScript(const SlurmRequest& r, const std::string& prefix,
+std::string MergeScript(const SlurmRequest& r,
+                        const std::string& prefix,
                         const std::string& array_path) {
   const std::string n = std::to_string(r.shards);
   return "#!/bin/bash\n"
-         "# The merge job of " + ShellQuote(array_path) + "\n"
+         "# The merge job of " +
+         ShellQuote(array_path) +
+         "\n"
          "# (its task 1 submits this script, to start when every shard has succeeded):\n"
-         "# $prefix.csv and $prefix.md from the " + n + " shards' CSVs.\n"
-         "#SBATCH --job-name=" + JobName(prefix) + "-merge\n"
-         "#SBATCH --cpus-per-task=1\n" + CommonDirectives(r) +
-         "#SBATCH --output=" + SbatchFileName(prefix, ".merge.log") + "\n"
+         "# $prefix.csv and $prefix.md from the " +
+         n +
+         " shards' CSVs.\n"
+         "#SBATCH --job-name=" +
+         JobName(prefix) +
+         "-merge\n"
+         "#SBATCH --cpus-per-task=1\n" +
+         CommonDirectives(r) + "#SBATCH --output=" + SbatchFileName(prefix, ".merge.log") +
+         "\n"
          "set -euo pipefail\n"
-         "pemcal=" + ShellQuote(r.pemcal_binary) + "\n"
-         "prefix=" + ShellQuote(prefix) + "\n"
-         "shards=" + n + "\n"
+         "pemcal=" +
+         ShellQuote(r.pemcal_binary) +
+         "\n"
+         "prefix=" +
+         ShellQuote(prefix) +
+         "\n"
+         "shards=" +
+         n +
+         "\n"
          "csvs=()\n"
          "for ((i = 1; i <= shards; i++)); do csvs+=(\"$prefix.shard-$i-of-$shards.csv\"); done\n"
          "# --config: its experiment.reference, printed beside the measured table.\n"
-         "\"$pemcal\" merge \"${csvs[@]}\" --config " + ShellQuote(Absolute(r.config_path)) +
-         " --output \"$prefix\"" +
+         "\"$pemcal\" merge \"${csvs[@]}\" --config " +
+         ShellQuote(Absolute(r.config_path)) + " --output \"$prefix\"" +
          (r.report_path ? " --report " + ShellQuote(Absolute(*r.report_path)) : std::string()) +
          "\n";
 }
@@ -199,8 +243,10 @@ SlurmScripts WriteSlurmScripts(const SlurmRequest& request) {
   WriteFileAtomically(out.array_path, out.array_text);
   for (const std::string& path : {out.merge_path, out.array_path}) {
     std::error_code ec;
-    fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                    fs::perm_options::add, ec);
+    fs::permissions(path,
+                    fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add,
+                    ec);
     if (ec) throw Error(path + ": cannot make it executable: " + ec.message());
   }
   return out;

@@ -29,20 +29,20 @@ struct SlurmOptions {
 };
 
 struct SlurmRequest {
-  std::string config_path;     ///< the experiment YAML
-  int shards = 0;              ///< N: array tasks 1..N (at most the runs)
+  std::string config_path;  ///< the experiment YAML
+  int shards = 0;           ///< N: array tasks 1..N (at most the runs)
   /// PREFIX: the merged PREFIX.csv and PREFIX.md; unset: experiment.output
   /// (relative to the config's folder).
   std::optional<std::string> output_prefix;
-  std::string pemcal_binary;   ///< the program the jobs run
-  std::optional<int> runs;     ///< passed on as each task's --runs
+  std::string pemcal_binary;               ///< the program the jobs run
+  std::optional<int> runs;                 ///< passed on as each task's --runs
   std::optional<std::string> report_path;  ///< passed on as the merge's --report
   SlurmOptions options;
 };
 
 struct SlurmScripts {
-  std::string array_path;      ///< PREFIX.slurm.sh (absolute)
-  std::string merge_path;      ///< PREFIX.merge.slurm.sh (absolute)
+  std::string array_path;  ///< PREFIX.slurm.sh (absolute)
+  std::string merge_path;  ///< PREFIX.merge.slurm.sh (absolute)
   std::string array_text, merge_text;
   std::string sbatch_command;  ///< the one command that submits everything
 };

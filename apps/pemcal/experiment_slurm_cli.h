@@ -5,10 +5,9 @@
 #ifndef PEMCAL_APPS_PEMCAL_EXPERIMENT_SLURM_CLI_H_
 #define PEMCAL_APPS_PEMCAL_EXPERIMENT_SLURM_CLI_H_
 
+#include <CLI/CLI.hpp>
 #include <ostream>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "apps/pemcal/experiment.h"
 #include "apps/pemcal/experiment_slurm.h"
@@ -23,15 +22,18 @@ struct SlurmCli {
 
   void AddTo(CLI::App* experiment) {
     slurm = experiment
-                ->add_option("--slurm", shards,
+                ->add_option("--slurm",
+                             shards,
                              "write PREFIX.slurm.sh, a Slurm job array of N shards whose task 1 "
                              "submits PREFIX.merge.slurm.sh (the merge, after every shard), print "
                              "the one sbatch command that submits them, and run nothing; "
                              "--threads is then each task's CPUs (default 1)")
                 ->check(CLI::Range(1, 1000000));
-    experiment->add_option("--slurm-partition", options.partition,
+    experiment->add_option("--slurm-partition",
+                           options.partition,
                            "with --slurm: the partition of both jobs (default: the cluster's)");
-    experiment->add_option("--slurm-time", options.time_limit,
+    experiment->add_option("--slurm-time",
+                           options.time_limit,
                            "with --slurm: the time limit of each task and of the merge "
                            "(default 01:00:00)");
   }
@@ -39,7 +41,9 @@ struct SlurmCli {
 
   /// Writes the scripts for `request` (its runs, threads, output prefix and
   /// report); the sbatch command on `out`, what was written on `log`.
-  int Run(const ExperimentRequest& request, const std::string& shard, std::ostream* out,
+  int Run(const ExperimentRequest& request,
+          const std::string& shard,
+          std::ostream* out,
           std::ostream* log) const {
     if (!shard.empty()) throw Error("--shard: not with --slurm, whose tasks each run one shard");
     SlurmRequest r;

@@ -25,7 +25,9 @@ std::string Num(double v) {
   return b;
 }
 
-double Field(const std::string& text) { return text.empty() ? NAN : std::strtod(text.c_str(), nullptr); }
+double Field(const std::string& text) {
+  return text.empty() ? NAN : std::strtod(text.c_str(), nullptr);
+}
 
 // The table's blocks: per block, the column of each entry's estimate (its
 // .se and .truth follow it), in column order.
@@ -43,8 +45,11 @@ std::vector<std::pair<std::string, std::vector<int>>> Blocks(const ExperimentTab
 }
 
 // The error, standard error pairs of one run's entries; false when a field is missing.
-bool RunEntries(const ExperimentRow& r, const std::vector<int>& cols, Eigen::VectorXd* x,
-                Eigen::VectorXd* se, Eigen::VectorXd* truth) {
+bool RunEntries(const ExperimentRow& r,
+                const std::vector<int>& cols,
+                Eigen::VectorXd* x,
+                Eigen::VectorXd* se,
+                Eigen::VectorXd* truth) {
   const int m = static_cast<int>(cols.size());
   x->resize(m), se->resize(m), truth->resize(m);
   for (int j = 0; j < m; ++j) {
@@ -85,7 +90,9 @@ void Finalize(BlockStatistics* s) {
 
 // Sigma = L L^T from p = (log diag L, strict lower L), and the delta-method
 // s.d. of each entry of Sigma (row-major) from the s.d. of p's entries.
-Eigen::VectorXd Covariance(const Eigen::VectorXd& p, int n, const Eigen::VectorXd* se,
+Eigen::VectorXd Covariance(const Eigen::VectorXd& p,
+                           int n,
+                           const Eigen::VectorXd* se,
                            Eigen::VectorXd* sd) {
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
   std::vector<std::pair<int, int>> at;
@@ -118,7 +125,9 @@ void AddDerived(const ExperimentTable& t,
   std::map<std::string, std::vector<int>> by_name(blocks.begin(), blocks.end());
   for (const auto& [name, sd_cols] : blocks) {
     const std::string suffix = kLogSd;
-    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    if (name.size() <= suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
     const std::string prefix = name.substr(0, name.size() - suffix.size());
     const auto off = by_name.find(prefix + kOffDiag);
     const int n = static_cast<int>(sd_cols.size());
@@ -135,7 +144,8 @@ void AddDerived(const ExperimentTable& t,
         s.failures += r.fields[cols[0]].empty();
         continue;
       }
-      const Eigen::VectorXd err = Covariance(x, n, &se, &sd) - Covariance(truth, n, nullptr, &unused);
+      const Eigen::VectorXd err =
+          Covariance(x, n, &se, &sd) - Covariance(truth, n, nullptr, &unused);
       AddRun(err, sd, false, &s);
     }
     Finalize(&s);
@@ -170,20 +180,24 @@ std::vector<BlockStatistics> SummarizeExperiment(const ExperimentTable& t) {
 std::string ExperimentMarkdown(const ExperimentTable& t, const ExperimentReference& reference) {
   const std::vector<BlockStatistics> stats = SummarizeExperiment(t);
   std::map<std::string, int> statuses;
-  for (const ExperimentRow& r : t.rows) ++statuses[r.status + " (exit " + std::to_string(r.exit_status) + ")"];
+  for (const ExperimentRow& r : t.rows)
+    ++statuses[r.status + " (exit " + std::to_string(r.exit_status) + ")"];
   std::ostringstream md;
   md << "# Monte Carlo experiment\n\n" << t.rows.size() << " runs";
-  if (!t.rows.empty()) md << " (indices " << t.rows.front().index << " to " << t.rows.back().index << ")";
+  if (!t.rows.empty())
+    md << " (indices " << t.rows.front().index << " to " << t.rows.back().index << ")";
   md << "; status:";
   for (const auto& [status, count] : statuses) md << " " << status << " " << count << ";";
-  md << "\n\nPer block of theta (the optimizer's parameters), over the runs with an estimate: RMSE = "
+  md << "\n\nPer block of theta (the optimizer's parameters), over the runs with an estimate: RMSE "
+        "= "
         "sqrt of the mean of err^2 over runs and entries (err = estimate - truth); bound = sqrt "
         "of the mean of se^2 (the root-mean Fisher bound); ratio = RMSE / bound (1 at the bound); "
         "coverage = share of |err| <= 1.96 se (0.95 when the intervals hold); NEES = mean over "
         "runs of sum_j (err_j / se_j)^2 with each entry's own standard error (the correlations "
         "within a block are left out; its expectation is the number of entries); failures = runs "
         "without an estimate.\n\n";
-  md << "| block | entries | runs | RMSE | bound | ratio | coverage | NEES (expected) | failures |\n";
+  md << "| block | entries | runs | RMSE | bound | ratio | coverage | NEES (expected) | failures "
+        "|\n";
   md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   bool derived = false;
   for (const BlockStatistics& s : stats) {
@@ -204,14 +218,16 @@ std::string ExperimentMarkdown(const ExperimentTable& t, const ExperimentReferen
   if (!reference.rmse.empty()) {
     md << "\n## Against the reference\n\n";
     if (!reference.source.empty()) md << "Reference: " << reference.source << ".\n\n";
-    md << "| block | reference RMSE | RMSE | bound | RMSE / reference |\n|---|---:|---:|---:|---:|\n";
+    md << "| block | reference RMSE | RMSE | bound | RMSE / reference "
+          "|\n|---|---:|---:|---:|---:|\n";
     for (const auto& [block, value] : reference.rmse) {
       const BlockStatistics* s = nullptr;
       for (const BlockStatistics& b : stats) {
         if (b.block == block) s = &b;
       }
-      md << "| " << block << " | " << Num(value) << " | " << (s ? Num(s->rmse) : "not in this table")
-         << " | " << (s ? Num(s->bound) : "-") << " | " << (s ? Num(s->rmse / value) : "-") << " |\n";
+      md << "| " << block << " | " << Num(value) << " | "
+         << (s ? Num(s->rmse) : "not in this table") << " | " << (s ? Num(s->bound) : "-") << " | "
+         << (s ? Num(s->rmse / value) : "-") << " |\n";
     }
   }
   return md.str();

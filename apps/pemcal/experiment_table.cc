@@ -99,8 +99,8 @@ ExperimentTable ParseExperimentCsv(const std::string& text, const std::string& s
   const std::size_t fixed = std::size(kExperimentColumns);
   for (std::size_t i = 0; i < fixed; ++i) {
     if (i >= header.size() || header[i] != kExperimentColumns[i]) {
-      throw Error(NotATable(source,
-                            "line 1: the header must start with index,seed,status,exit_status"));
+      throw Error(
+          NotATable(source, "line 1: the header must start with index,seed,status,exit_status"));
     }
   }
   table.columns.assign(header.begin() + fixed, header.end());
@@ -118,7 +118,8 @@ ExperimentTable ParseExperimentCsv(const std::string& text, const std::string& s
     if (!ParseLong(cells[0], &index) || index < 0) {
       throw Error(where + "index '" + cells[0] + "' is not a run index (0, 1, ...)");
     }
-    if (!ParseUnsigned(cells[1], &row.seed)) throw Error(where + "seed '" + cells[1] + "' is not a seed");
+    if (!ParseUnsigned(cells[1], &row.seed))
+      throw Error(where + "seed '" + cells[1] + "' is not a seed");
     if (!ParseLong(cells[3], &exit_status)) {
       throw Error(where + "exit_status '" + cells[3] + "' is not an integer");
     }
@@ -140,7 +141,8 @@ ExperimentTable ParseExperimentCsv(const std::string& text, const std::string& s
     }
     table.rows.push_back(std::move(row));
   }
-  std::sort(table.rows.begin(), table.rows.end(),
+  std::sort(table.rows.begin(),
+            table.rows.end(),
             [](const ExperimentRow& a, const ExperimentRow& b) { return a.index < b.index; });
   return table;
 }
@@ -153,7 +155,8 @@ ExperimentTable MergeExperimentTables(const std::vector<ExperimentTable>& tables
   for (const ExperimentTable& t : tables) {
     if (t.columns != merged.columns) {
       std::size_t i = 0;
-      while (i < t.columns.size() && i < merged.columns.size() && t.columns[i] == merged.columns[i]) ++i;
+      while (i < t.columns.size() && i < merged.columns.size() && t.columns[i] == merged.columns[i])
+        ++i;
       const std::string theirs = i < t.columns.size() ? "'" + t.columns[i] + "'" : "none";
       const std::string ours = i < merged.columns.size() ? "'" + merged.columns[i] + "'" : "none";
       throw Error(t.source + ": its header differs from " + tables[0].source + "'s (column " +
@@ -169,7 +172,8 @@ ExperimentTable MergeExperimentTables(const std::vector<ExperimentTable>& tables
       merged.rows.push_back(r);
     }
   }
-  std::sort(merged.rows.begin(), merged.rows.end(),
+  std::sort(merged.rows.begin(),
+            merged.rows.end(),
             [](const ExperimentRow& a, const ExperimentRow& b) { return a.index < b.index; });
   return merged;
 }

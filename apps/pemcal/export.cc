@@ -32,14 +32,17 @@ void CheckRosTopic(const ExportRequest& request, const imu::FormatRequirements* 
   }
   const std::string problem = imu::RosTopicProblem(*request.rostopic);
   if (!problem.empty()) {
-    throw Error("--rostopic: '" + *request.rostopic + "' " + problem + " (e.g. /imu0, /camera/imu)");
+    throw Error("--rostopic: '" + *request.rostopic + "' " + problem +
+                " (e.g. /imu0, /camera/imu)");
   }
 }
 
 // The warning for a written file that lacks keys its reader requires: the
 // keys (with their units), then what to do, each distinct advice once.
-void WarnOfMissingKeys(const std::string& path, const imu::FormatRequirements& req,
-                       const std::vector<imu::RequiredKey>& missing, std::ostream* log) {
+void WarnOfMissingKeys(const std::string& path,
+                       const imu::FormatRequirements& req,
+                       const std::vector<imu::RequiredKey>& missing,
+                       std::ostream* log) {
   if (!log || missing.empty()) return;
   std::string names, advice;
   for (const imu::RequiredKey& k : missing) {
@@ -49,8 +52,8 @@ void WarnOfMissingKeys(const std::string& path, const imu::FormatRequirements& r
     }
   }
   const bool one = missing.size() == 1;
-  *log << "warning: " << path << " lacks " << (one ? "a key" : "keys") << " that "
-       << req.consumer << " requires: " << names << ".\n  The file is written, but its reader refuses it "
+  *log << "warning: " << path << " lacks " << (one ? "a key" : "keys") << " that " << req.consumer
+       << " requires: " << names << ".\n  The file is written, but its reader refuses it "
        << "until " << (one ? "that key is" : "they are") << " added. To do: "
        << (advice.empty() ? std::string("add ") + (one ? "it" : "them") + " to the file" : advice)
        << ".\n";
@@ -88,8 +91,8 @@ void ExportCommand(const ExportRequest& request, std::ostream* log) {
   // leaves the warning by itself.
   if (req) {
     for (const auto& [suffix, text] : files) {
-      WarnOfMissingKeys(request.output_path + suffix, *req,
-                        imu::RequiredKeysMissing(text, req->keys), log);
+      WarnOfMissingKeys(
+          request.output_path + suffix, *req, imu::RequiredKeysMissing(text, req->keys), log);
     }
   }
 }

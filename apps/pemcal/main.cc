@@ -3,10 +3,9 @@
 // message on stderr and a non-zero exit status.
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
 
 #include "apps/pemcal/check.h"
 #include "apps/pemcal/commands.h"
@@ -33,8 +32,8 @@ int main(int argc, char** argv) {
       "calibrate", "Estimate a model's parameters from a log; writes the result YAML");
   calibrate->add_option("config", cal.config_path, "experiment YAML")->required();
   calibrate->add_option("--data", cal_data, "log file (overrides data.path)");
-  calibrate->add_option("--output", cal_output,
-                        "result YAML (overrides output.path; moves no other output)");
+  calibrate->add_option(
+      "--output", cal_output, "result YAML (overrides output.path; moves no other output)");
   std::string cal_report;
   calibrate->add_option("--report", cal_report, "HTML report to write (overrides output.report)");
   calibrate->footer(
@@ -45,10 +44,13 @@ int main(int argc, char** argv) {
       "  smoothed attitude     output.smoothed_orientation_csv (not moved by --output)\n"
       "  HTML report           --report, else output.report (not moved by --output)\n");
   int cal_threads = 0;
-  CLI::Option* cal_threads_opt = calibrate->add_option(
-      "--threads", cal_threads,
-      "threads per evaluation (overrides optimizer.threads; default 0: one per core); the result is the same for any")
-      ->check(CLI::Range(0, 1024));
+  CLI::Option* cal_threads_opt =
+      calibrate
+          ->add_option("--threads",
+                       cal_threads,
+                       "threads per evaluation (overrides optimizer.threads; default 0: one per "
+                       "core); the result is the same for any")
+          ->check(CLI::Range(0, 1024));
 
   SimulateRequest sim;
   std::string sim_truth;
@@ -59,7 +61,8 @@ int main(int argc, char** argv) {
       ->required();
   simulate->add_option("--output", sim.output_path, "log CSV to write")->required();
   simulate->add_option("--truth", sim_truth, "YAML with the true parameters");
-  CLI::Option* seed_opt = simulate->add_option("--seed", sim_seed, "random seed (default: simulation.seed)");
+  CLI::Option* seed_opt =
+      simulate->add_option("--seed", sim_seed, "random seed (default: simulation.seed)");
 
   ApplyRequest apply;
   CLI::App* apply_cmd =
@@ -71,22 +74,27 @@ int main(int argc, char** argv) {
   apply_cmd->add_option("result", apply.result_path, "result YAML of `pemcal calibrate`")
       ->required();
   apply_cmd
-      ->add_option("--data", apply.data_path,
+      ->add_option("--data",
+                   apply.data_path,
                    "log CSV, read with the units and columns the calibration used (the "
                    "result's data_format)")
       ->required();
   apply_cmd->add_option("--output", apply.output_path, "calibrated CSV to write")->required();
-  apply_cmd->add_option("--orientation", apply.orientation_path,
-                        "also write the filtered attitude (t,qw,qx,qy,qz,sd_x_deg,...) to this CSV");
-  apply_cmd->add_option("--smoothed-orientation", apply.smoothed_orientation_path,
+  apply_cmd->add_option(
+      "--orientation",
+      apply.orientation_path,
+      "also write the filtered attitude (t,qw,qx,qy,qz,sd_x_deg,...) to this CSV");
+  apply_cmd->add_option("--smoothed-orientation",
+                        apply.smoothed_orientation_path,
                         "also write the RTS-smoothed attitude to this CSV");
   apply_cmd
-      ->add_option("--orientation-frame", apply.orientation_frame,
-                   "north_west_up (default) | east_north_up")
+      ->add_option(
+          "--orientation-frame", apply.orientation_frame, "north_west_up (default) | east_north_up")
       ->check(CLI::IsMember({"north_west_up", "east_north_up"}));
   std::string apply_config;
   CLI::Option* apply_config_opt = apply_cmd->add_option(
-      "--config", apply_config,
+      "--config",
+      apply_config,
       "the configuration calibrated with: its data section then says how to read the log "
       "(default: the result's data_format and reproduce.config)");
 
@@ -108,7 +116,8 @@ int main(int argc, char** argv) {
   report_cmd->add_option("result", rep.result_path, "result YAML of `pemcal calibrate`")
       ->required();
   report_cmd->add_option("--data", rep_data, "log file (default: the result's data)");
-  report_cmd->add_option("--config", rep_config,
+  report_cmd->add_option("--config",
+                         rep_config,
                          "experiment YAML it was calibrated with (default: the result's "
                          "reproduce.config)");
   report_cmd->add_option("--output", rep.output_path, "HTML file to write")->required();
@@ -122,12 +131,14 @@ int main(int argc, char** argv) {
           "config", cmp.config_path, "experiment YAML (model, compare, and data or simulation)")
       ->required();
   compare->add_option("--data", cmp_data, "log file (overrides data.path)");
-  compare->add_option("--output-prefix", cmp_prefix,
-                      "prefix of the tables (overrides compare.output_prefix)");
+  compare->add_option(
+      "--output-prefix", cmp_prefix, "prefix of the tables (overrides compare.output_prefix)");
   int cmp_threads = 0;
   CLI::Option* cmp_threads_opt =
-      compare->add_option("--threads", cmp_threads,
-                          "threads per evaluation (overrides each entry's threads; 0: one per core)")
+      compare
+          ->add_option("--threads",
+                       cmp_threads,
+                       "threads per evaluation (overrides each entry's threads; 0: one per core)")
           ->check(CLI::Range(0, 1024));
 
   CheckRequest chk;
@@ -135,20 +146,26 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = app.add_subcommand(
       "check", "Test whether a stored calibration still holds for a new log of the sensor");
   check_cmd
-      ->add_option("result", chk.result_path,
-                   "result YAML of `pemcal calibrate` (the stored calibration)")
+      ->add_option(
+          "result", chk.result_path, "result YAML of `pemcal calibrate` (the stored calibration)")
       ->required();
-  check_cmd->add_option("--data", chk.data_path,
-                        "the new log, read as the old calibration read its log (the result's "
-                        "data_format)")
+  check_cmd
+      ->add_option("--data",
+                   chk.data_path,
+                   "the new log, read as the old calibration read its log (the result's "
+                   "data_format)")
       ->required();
-  check_cmd->add_option("--level", chk.level,
-                        "reject when the overall p-value is below it, 0 < level < 1 (default 0.001)");
-  check_cmd->add_option("--config", chk_config,
+  check_cmd->add_option(
+      "--level",
+      chk.level,
+      "reject when the overall p-value is below it, 0 < level < 1 (default 0.001)");
+  check_cmd->add_option("--config",
+                        chk_config,
                         "experiment YAML it was calibrated with (default: the result's "
                         "reproduce.config)");
   check_cmd->add_option("--output", chk_output, "YAML of the check to write");
-  check_cmd->add_flag("--include-gyroscope-bias", chk.include_gyroscope_bias,
+  check_cmd->add_flag("--include-gyroscope-bias",
+                      chk.include_gyroscope_bias,
                       "test gyroscope.bias too (by default reported only: MEMS gyroscope biases "
                       "change at every power-on)");
   int chk_threads = 0;

@@ -18,6 +18,8 @@
 // library: no run-time dependency, the same output from the command line,
 // the installed package and the Python module, and a file whose size is
 // bounded by its pixels rather than by the log's length.
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,8 +30,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "apps/pemcal/report_sections.h"
@@ -77,8 +77,9 @@ void SummaryTable(const ConfigNode& result, HtmlReport* page) {
     rows.push_back({"mean NIS / expected",
                     Fmt(diag.GetDouble("mean_nis", kNaN, -HUGE_VAL, HUGE_VAL), 4) + " / " +
                         Fmt(diag.GetDouble("expected_mean_nis", kNaN, -HUGE_VAL, HUGE_VAL))});
-    rows.push_back({"share of NIS above chi2 0.999 (expect 0.001)",
-                    Fmt(diag.GetDouble("fraction_nis_above_chi2_999", kNaN, -HUGE_VAL, HUGE_VAL), 3)});
+    rows.push_back(
+        {"share of NIS above chi2 0.999 (expect 0.001)",
+         Fmt(diag.GetDouble("fraction_nis_above_chi2_999", kNaN, -HUGE_VAL, HUGE_VAL), 3)});
     // Results of earlier versions have the figure of lags 1-10 under its old key.
     const bool windowed = diag.Has("max_autocorrelation");
     std::string lags = "lags 1-10";
@@ -92,14 +93,17 @@ void SummaryTable(const ConfigNode& result, HtmlReport* page) {
     rows.push_back(
         {"largest autocorrelation, " + lags + " / bound",
          Fmt(diag.GetDouble(windowed ? "max_autocorrelation" : "max_autocorrelation_lags_1_10",
-                            kNaN, -HUGE_VAL, HUGE_VAL),
+                            kNaN,
+                            -HUGE_VAL,
+                            HUGE_VAL),
              3) +
              " / " + Fmt(diag.GetDouble("autocorrelation_bound", kNaN, -HUGE_VAL, HUGE_VAL), 3)});
   }
   const ConfigNode fit = diag.Section("model_fit");
   if (fit.IsDefined()) {
-    rows.push_back({"model fit", fit.GetString("verdict", "-") +
-                                     (fit.Has("reason") ? ": " + fit.GetString("reason", "") : "")});
+    rows.push_back({"model fit",
+                    fit.GetString("verdict", "-") +
+                        (fit.Has("reason") ? ": " + fit.GetString("reason", "") : "")});
     if (fit.Has("to_try")) rows.push_back({"to try", fit.GetString("to_try", "")});
   }
   page->KeyValues("summary", rows);
@@ -124,24 +128,30 @@ void SelectionTable(const ConfigNode& result, HtmlReport* page) {
       return v.IsDefined() ? ValueText(v) : std::string("-");
     };
     const bool predicted = Find(c, {"predicted_statistic_2dV"}).IsDefined();
-    rows.push_back({get("block"), get("dof"),
-                    predicted ? get("predicted_statistic_2dV") + " (predicted)" : get("statistic_2dV"),
-                    get("chi2_quantile"), get("bic_penalty"),
-                    get("kept") == "true" ? "kept" : "not kept", get("reason")});
+    rows.push_back(
+        {get("block"),
+         get("dof"),
+         predicted ? get("predicted_statistic_2dV") + " (predicted)" : get("statistic_2dV"),
+         get("chi2_quantile"),
+         get("bic_penalty"),
+         get("kept") == "true" ? "kept" : "not kept",
+         get("reason")});
   }
   page->Table("selection",
-              {"block", "dof", "2 dV", "chi2 quantile", "BIC penalty", "decision", "reason"}, rows);
+              {"block", "dof", "2 dV", "chi2 quantile", "BIC penalty", "decision", "reason"},
+              rows);
 }
 
 ReportFigure NisFigure(const Diagnostics& d, const Sequence& log) {
   const int m = d.measurement_dim;
   const double lo = ChiSquareQuantile(0.025, m), hi = ChiSquareQuantile(0.975, m);
   ReportFigure fig{"nis", "Normalised innovation squared over time", "", {}};
-  fig.caption = "NIS = e^T S^-1 e of every innovation at the estimate (grey) and its 1 s moving "
-                "mean (red). A filter whose model and noise fit the log has NIS ~ chi-square(" +
-                std::to_string(m) + "): mean " + std::to_string(m) +
-                ", 95 % of the samples inside the shaded band [" + Fmt(lo, 3) + ", " + Fmt(hi, 3) +
-                "]. Stretches far above it show where the model does not describe the log.";
+  fig.caption =
+      "NIS = e^T S^-1 e of every innovation at the estimate (grey) and its 1 s moving "
+      "mean (red). A filter whose model and noise fit the log has NIS ~ chi-square(" +
+      std::to_string(m) + "): mean " + std::to_string(m) +
+      ", 95 % of the samples inside the shaded band [" + Fmt(lo, 3) + ", " + Fmt(hi, 3) +
+      "]. Stretches far above it show where the model does not describe the log.";
   PlotPanel p = PlotPanel::Titled("NIS", "t [s]", "NIS", true);
   p.band_low = lo;
   p.band_high = hi;
@@ -193,14 +203,15 @@ bool CostFigure(const ConfigNode& result, ReportFigure* fig) {
     stages.push_back({label, std::move(costs)});
   }
   if (stages.empty() || !std::isfinite(floor_cost)) return false;
-  *fig = {"cost", "Cost per iteration",
+  *fig = {"cost",
+          "Cost per iteration",
           "V - min V (+0.001, so that the minimum shows on the log axis) at the start and after "
           "every iteration of each minimisation, in the order run: the base model and each "
           "candidate of the model selection, then the final fit. Costs of nested models of one "
           "log are comparable; a candidate starts where the kept model ended.",
           {}};
-  PlotPanel p = PlotPanel::Titled("convergence", "iteration (all minimisations, in order)",
-                                  "V - min V + 0.001", true);
+  PlotPanel p = PlotPanel::Titled(
+      "convergence", "iteration (all minimisations, in order)", "V - min V + 0.001", true);
   int x0 = 0;
   int color = 0;
   for (const auto& [label, costs] : stages) {
@@ -245,14 +256,17 @@ bool UncertaintyFigures(const ConfigNode& result, HtmlReport* page) {
               c.data(), n, n);
     }
   }
-  page->SvgFigure("correlation", "Correlations of the free parameters",
+  page->SvgFigure("correlation",
+                  "Correlations of the free parameters",
                   "From the inverse Fisher information at the estimate (red +1, blue -1; grey: "
                   "not defined, the information is singular). Hover a cell for its pair and value.",
                   RenderCorrelationSvg(names, correlation, "correlation-1"));
 
-  ReportFigure eig{"eigenvalues", "Identifiability: eigenvalues of the scaled Fisher information",
+  ReportFigure eig{"eigenvalues",
+                   "Identifiability: eigenvalues of the scaled Fisher information",
                    "Eigenvalues of the Fisher information scaled to unit diagonal, smallest "
-                   "first. A value below the threshold " + Fmt(id.threshold) +
+                   "first. A value below the threshold " +
+                       Fmt(id.threshold) +
                        " is a direction the recording does not determine (a weak direction, "
                        "listed below with what to record). Non-positive values are not drawn.",
                    {}};
@@ -284,19 +298,25 @@ bool UncertaintyFigures(const ConfigNode& result, HtmlReport* page) {
   if (rows.empty()) {
     page->Paragraph("No weak direction: every eigenvalue is above the threshold.", "note");
   } else {
-    page->Table("weak-directions", {"weak direction", "scaled eigenvalue", "parameters", "to fix it"},
+    page->Table("weak-directions",
+                {"weak direction", "scaled eigenvalue", "parameters", "to fix it"},
                 rows);
   }
   return true;
 }
 
-std::string BuildPage(const ConfigNode& result, const CalibrationProblem& problem,
-                      const Eigen::VectorXd& theta, const Diagnostics& d, const Sequence& log);
+std::string BuildPage(const ConfigNode& result,
+                      const CalibrationProblem& problem,
+                      const Eigen::VectorXd& theta,
+                      const Diagnostics& d,
+                      const Sequence& log);
 
 }  // namespace
 
-std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& problem,
-                            const Eigen::VectorXd& theta, const Diagnostics& diagnostics,
+std::string BuildReportHtml(const ConfigNode& result,
+                            const CalibrationProblem& problem,
+                            const Eigen::VectorXd& theta,
+                            const Diagnostics& diagnostics,
                             const Sequence& log) {
   try {
     return BuildPage(result, problem, theta, diagnostics, log);
@@ -309,8 +329,11 @@ std::string BuildReportHtml(const ConfigNode& result, const CalibrationProblem& 
 
 namespace {
 
-std::string BuildPage(const ConfigNode& result, const CalibrationProblem& problem,
-                      const Eigen::VectorXd& theta, const Diagnostics& d, const Sequence& log) {
+std::string BuildPage(const ConfigNode& result,
+                      const CalibrationProblem& problem,
+                      const Eigen::VectorXd& theta,
+                      const Diagnostics& d,
+                      const Sequence& log) {
   HtmlReport page("pemcal calibration report: " + result.GetString("model", "?") + " model, " +
                   result.GetString("status", "?"));
   page.Paragraph("Log: " + result.GetString("data", "-") + " (" + std::to_string(log.size()) +
@@ -353,8 +376,10 @@ std::string BuildPage(const ConfigNode& result, const CalibrationProblem& proble
 
 }  // namespace
 
-RebuiltProblem RebuildProblem(const ConfigNode& result, const std::optional<std::string>& config_arg,
-                              const std::string& data_path, const std::string& output_path,
+RebuiltProblem RebuildProblem(const ConfigNode& result,
+                              const std::optional<std::string>& config_arg,
+                              const std::string& data_path,
+                              const std::string& output_path,
                               const char* output_role) {
   const ConfigNode reproduce = result.Section("reproduce");
   if (!reproduce.IsDefined()) {
@@ -393,8 +418,8 @@ RebuiltProblem RebuildProblem(const ConfigNode& result, const std::optional<std:
   out.log = std::make_shared<const Sequence>(LoadSequence(data_path, load));
   const std::unique_ptr<ModelConfig> with_free =
       model.plugin->WithFreeBlocks(*model.config, free, nullptr, nullptr);
-  out.problem = CreateCalibrationProblem(*model.plugin, with_free ? *with_free : *model.config,
-                                         out.log, cfg);
+  out.problem =
+      CreateCalibrationProblem(*model.plugin, with_free ? *with_free : *model.config, out.log, cfg);
   const ParameterLayout& layout = out.problem->layout();
   if (static_cast<int>(theta_values.size()) != layout.size()) {
     throw Error(reproduce.Where("theta") + ": " + std::to_string(theta_values.size()) +
@@ -425,8 +450,7 @@ void ReportCommand(const ReportRequest& request, std::ostream* log) {
   const std::unique_ptr<Objective> objective = problem->MakeObjective(DerivativeMethod::kAutoDiff);
   objective->SetThreads(request.threads.value_or(0));
   double cost = kNaN;
-  const bool ok =
-      objective->Evaluate(problem->layout().FreeValues(theta), &cost, nullptr, nullptr);
+  const bool ok = objective->Evaluate(problem->layout().FreeValues(theta), &cost, nullptr, nullptr);
   const double tolerance =
       (rebuilt.refrozen ? 1e-4 : 1e-9) * std::max(1.0, std::abs(expected_cost));
   if (!ok || !(std::abs(cost - expected_cost) <= tolerance)) {
@@ -435,12 +459,10 @@ void ReportCommand(const ReportRequest& request, std::ostream* log) {
                 ": the log or the configuration (" + config_path +
                 ") is not the one calibrated; give them with --data and --config");
   }
-  const std::string html =
-      BuildReportHtml(result, *problem, theta, problem->Diagnose(theta), *seq);
+  const std::string html = BuildReportHtml(result, *problem, theta, problem->Diagnose(theta), *seq);
   WriteFileAtomically(request.output_path, html);
   if (log) {
-    *log << "report written to " << request.output_path << " (" << html.size() / 1024
-         << " KiB)\n";
+    *log << "report written to " << request.output_path << " (" << html.size() / 1024 << " KiB)\n";
   }
 }
 

@@ -42,11 +42,14 @@ void HeadlineBox(const ResultSummary& s, HtmlReport* page) {
     const std::string word = v.text.substr(0, v.text.find_first_of(" :;("));
     line += (line.empty() ? "" : "; ") + v.label + ": " + word;
   }
-  page->Paragraph("Result: " + line + ". Estimates with their standard errors (Fisher "
+  page->Paragraph("Result: " + line +
+                  ". Estimates with their standard errors (Fisher "
                   "information; they assume the model describes the log, see below).");
   std::vector<std::vector<std::string>> rows;
   for (const SummaryBlock& b : s.blocks) {
-    rows.push_back({b.name, Lines(b, false), b.errors.empty() ? "-" : Lines(b, true),
+    rows.push_back({b.name,
+                    Lines(b, false),
+                    b.errors.empty() ? "-" : Lines(b, true),
                     b.unit.empty() ? "-" : UnitText(b.unit)});
   }
   page->Table("headline-parameters", {"quantity", "estimate", "standard error", "unit"}, rows);
@@ -86,8 +89,8 @@ void ParameterTable(const ConfigNode& result, HtmlReport* page) {
   // correction, a log-s.d.): listed after the parameters.
   for (const auto& [name, value] : se_leaves) {
     if (Find(params, Split(name)).IsDefined()) continue;
-    std::vector<std::string> row = {name, unit(name), "(estimated; see parameters)",
-                                    ValueText(value)};
+    std::vector<std::string> row = {
+        name, unit(name), "(estimated; see parameters)", ValueText(value)};
     if (with_sandwich) row.push_back(lookup(sandwich, name));
     rows.push_back(std::move(row));
   }
@@ -102,19 +105,20 @@ void ModelFitParagraph(const ConfigNode& result, HtmlReport* page) {
   const std::string figures = ModelFitExplanation(result, true);
   std::string text =
       "How the model-fit verdict is reached (docs/model.md, the misfit gate): a measurement "
-      "model fits poorly when its mean NIS exceeds " + Fmt(kMisfitNisFactor) +
+      "model fits poorly when its mean NIS exceeds " +
+      Fmt(kMisfitNisFactor) +
       " times its measurement dimension, or when a component of its whitened innovations keeps "
-      "an autocorrelation above " + Fmt(kMisfitAutocorrelation) + " at some lag of " +
-      Fmt(1000 * kWhitenessLagMinS) + "-" + Fmt(1000 * kWhitenessLagMaxS) + " ms. Here: " +
-      figures + ". ";
-  text += "The gate is not set at the white-noise bound, because no real sensor is white at "
-          "that resolution (its noise is coloured and quantised, and a hand moves the sensor a "
-          "little while it rests), so every real log would fail it; its limits were measured on "
-          "the bundled real logs and on simulated misspecified ones. ";
-  text += verdict == "poor"
-              ? "A limit is exceeded, so the fit is poor: " +
-                    TextAt(result, "diagnostics.model_fit.reason") + "."
-              : "Both figures are inside the limits, so the fit is good.";
+      "an autocorrelation above " +
+      Fmt(kMisfitAutocorrelation) + " at some lag of " + Fmt(1000 * kWhitenessLagMinS) + "-" +
+      Fmt(1000 * kWhitenessLagMaxS) + " ms. Here: " + figures + ". ";
+  text +=
+      "The gate is not set at the white-noise bound, because no real sensor is white at "
+      "that resolution (its noise is coloured and quantised, and a hand moves the sensor a "
+      "little while it rests), so every real log would fail it; its limits were measured on "
+      "the bundled real logs and on simulated misspecified ones. ";
+  text += verdict == "poor" ? "A limit is exceeded, so the fit is poor: " +
+                                  TextAt(result, "diagnostics.model_fit.reason") + "."
+                            : "Both figures are inside the limits, so the fit is good.";
   page->Paragraph(text);
 }
 
@@ -127,7 +131,8 @@ void StandardErrorParagraph(const ConfigNode& result, HtmlReport* page) {
       "When the standard errors can be trusted: they are the square roots of the diagonal of "
       "the inverse Fisher information at the estimate, the spread the estimate would have over "
       "repeated recordings of the same motion if the model described the sensor exactly. That "
-      "needs a converged fit (here: " + std::string(converged ? "yes" : "no") +
+      "needs a converged fit (here: " +
+      std::string(converged ? "yes" : "no") +
       "), an identifiable estimate (here: " + (identifiable ? "yes" : "no") +
       ") and a model that fits the log (here: " + (fit.empty() ? "not assessed" : fit) +
       "). Even then they assume the model is right: an effect it leaves out (a temperature "

@@ -68,13 +68,15 @@ std::vector<std::string> Split(const std::string& dotted) {
   std::size_t start = 0;
   while (true) {
     const std::size_t dot = dotted.find('.', start);
-    parts.push_back(dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    parts.push_back(
+        dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
     if (dot == std::string::npos) return parts;
     start = dot + 1;
   }
 }
 
-void Leaves(const YAML::Node& node, const std::string& prefix,
+void Leaves(const YAML::Node& node,
+            const std::string& prefix,
             std::vector<std::pair<std::string, YAML::Node>>* out) {
   if (!node.IsMap()) {
     out->push_back({prefix, node});

@@ -5,12 +5,12 @@
 #ifndef PEMCAL_APPS_PEMCAL_RESULT_NODES_H_
 #define PEMCAL_APPS_PEMCAL_RESULT_NODES_H_
 
+#include <yaml-cpp/yaml.h>
+
 #include <limits>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "framework/config.h"
 
@@ -31,7 +31,8 @@ YAML::Node Find(const YAML::Node& node, const std::vector<std::string>& parts, s
 /// "a.b.c" -> {"a", "b", "c"}.
 std::vector<std::string> Split(const std::string& dotted);
 /// The leaves (scalars and lists) below a map, with their dotted names.
-void Leaves(const YAML::Node& node, const std::string& prefix,
+void Leaves(const YAML::Node& node,
+            const std::string& prefix,
             std::vector<std::pair<std::string, YAML::Node>>* out);
 /// A top-level key of the result (undefined when absent).
 YAML::Node Root(const ConfigNode& result, const std::string& key);

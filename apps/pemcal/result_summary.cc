@@ -122,10 +122,9 @@ SummaryVerdict StatusVerdict(const ConfigNode& result, std::vector<std::string>*
     }
     return {"status", text, true};
   }
-  improve->push_back(std::string(status == "max_iterations"
-                                     ? "raise optimizer.max_iterations, or "
-                                     : "") +
-                     "free fewer blocks (model.free), or start closer (model.initial)");
+  improve->push_back(
+      std::string(status == "max_iterations" ? "raise optimizer.max_iterations, or " : "") +
+      "free fewer blocks (model.free), or start closer (model.initial)");
   return {"status",
           "did not converge: " + (status.empty() ? std::string("?") : status) +
               (TextAt(result, "message").empty() ? "" : " (" + TextAt(result, "message") + ")") +
@@ -139,11 +138,12 @@ SummaryVerdict IdentifiabilityVerdict(const ConfigNode& result, std::vector<std:
   if (flag.IsDefined() && flag.Scalar() == "true") {
     const YAML::Node smallest = Find(id, {"smallest_scaled_eigenvalues"});
     const std::vector<double> e = Flat(smallest);
-    return {"identifiable",
-            "yes" + (e.empty() ? std::string()
-                               : " (smallest scaled eigenvalue " + Fmt(e.front(), 3) +
-                                     ", threshold " + Fmt(NumberAt(result, "identifiability.threshold"), 3) + ")"),
-            true};
+    return {
+        "identifiable",
+        "yes" + (e.empty() ? std::string()
+                           : " (smallest scaled eigenvalue " + Fmt(e.front(), 3) + ", threshold " +
+                                 Fmt(NumberAt(result, "identifiability.threshold"), 3) + ")"),
+        true};
   }
   const std::string reason = TextAt(result, "identifiability.reason");
   if (!reason.empty()) return {"identifiable", reason, false};
@@ -177,8 +177,8 @@ SummaryVerdict FitVerdict(const ConfigNode& result, std::vector<std::string>* im
 // A path as one shell word.
 std::string Shell(const std::string& path) {
   const bool plain = !path.empty() && std::all_of(path.begin(), path.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::string("_./-+:=@%").find(c) !=
-                                                              std::string::npos;
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string("_./-+:=@%").find(c) != std::string::npos;
   });
   if (plain) return path;
   std::string out = "'";
@@ -186,7 +186,8 @@ std::string Shell(const std::string& path) {
   return out + "'";
 }
 
-std::vector<std::string> Commands(const ConfigNode& result, const std::string& result_path,
+std::vector<std::string> Commands(const ConfigNode& result,
+                                  const std::string& result_path,
                                   const std::string& report_path) {
   if (result_path.empty()) return {};  // the result was only returned, not written
   const std::string r = Shell(result_path);
@@ -261,7 +262,8 @@ std::string ModelFitExplanation(const ConfigNode& result, bool with_bound) {
   return out;
 }
 
-ResultSummary SummarizeResult(const ConfigNode& result, const std::string& result_path,
+ResultSummary SummarizeResult(const ConfigNode& result,
+                              const std::string& result_path,
                               const std::string& report_path) {
   ResultSummary s;
   s.blocks = ReadBlocks(result);

@@ -43,7 +43,7 @@ struct SummaryBlock {
 struct SummaryVerdict {
   std::string label;  ///< "status", "identifiable", "model fit", "rest norm"
   std::string text;
-  bool ok = true;     ///< false: a reason not to rely on the estimate as it is
+  bool ok = true;  ///< false: a reason not to rely on the estimate as it is
 };
 
 struct ResultSummary {
@@ -60,7 +60,8 @@ struct ResultSummary {
 /// `result_path`: where the result is (for the commands); `report_path`:
 /// the report written with it ("" when none was: the commands then include
 /// `pemcal report`).
-ResultSummary SummarizeResult(const ConfigNode& result, const std::string& result_path,
+ResultSummary SummarizeResult(const ConfigNode& result,
+                              const std::string& result_path,
                               const std::string& report_path);
 
 /// The terminal text (under 25 lines for the bundled models' blocks).

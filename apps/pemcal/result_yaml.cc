@@ -1,9 +1,9 @@
 #include "apps/pemcal/result_yaml.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <sstream>
-
-#include <yaml-cpp/yaml.h>
 
 namespace pemcal {
 

@@ -8,11 +8,14 @@
 namespace pemcal {
 namespace accgyro {
 
-std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup, const AccGyroConfig& config,
+std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup,
+                                         const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta) {
-  const imu::RestNorms norms =
-      imu::ComputeRestNorms(*setup.filter->log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
-                            config.gravity, setup.rests);
+  const imu::RestNorms norms = imu::ComputeRestNorms(*setup.filter->log,
+                                                     GainOf(theta),
+                                                     theta.segment<3>(kAccBiasOffset),
+                                                     config.gravity,
+                                                     setup.rests);
   return imu::RestNormChecks(norms);
 }
 

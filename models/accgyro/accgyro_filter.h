@@ -64,10 +64,10 @@ struct AccGyroSystem {
   Vec3<T> tilt;
   bool invertible;
   // The lever-arm term (used only when AccGyroFilter::lever_arm_active).
-  Mat3<T> gain;                ///< D
-  Mat3<T> gyro_gain_inverse;   ///< G^-1
-  Vec3<T> lever_arm;           ///< r (m)
-  T motion_variance;           ///< s_m^2 ((m/s^2)^2), when motion_noise_active
+  Mat3<T> gain;               ///< D
+  Mat3<T> gyro_gain_inverse;  ///< G^-1
+  Vec3<T> lever_arm;          ///< r (m)
+  T motion_variance;          ///< s_m^2 ((m/s^2)^2), when motion_noise_active
   /// Per-system parts of the lever-arm noise (LeverArmNoise), when it is on:
   /// D [r]x G^-1 G^-T [r]x^T D^T and G^-1 L_g.
   Mat3<T> slope_noise_shape;
@@ -89,7 +89,7 @@ struct AccGyroFilter {
   /// uses the covariances in theta.
   Eigen::Matrix3d acc_noise_cov = Eigen::Matrix3d::Identity() * 1e-2;
   Eigen::Matrix3d gyro_noise_cov = Eigen::Matrix3d::Identity() * 1e-4;
-  double gravity = 9.81;              ///< m/s^2
+  double gravity = 9.81;  ///< m/s^2
   /// Rests whose gyroscope samples enter the rest likelihood.
   std::vector<SampleRange> gyro_rests;
   /// rest_step[k]: the step k -> k+1 lies inside a rest and the attitude is
@@ -97,7 +97,7 @@ struct AccGyroFilter {
   std::vector<char> rest_step;
   /// Whether the first part starts from the initial_tilt block.
   bool tilt_estimated = false;
-  double yaw_variance = 1.0;          ///< P0 yaw variance (rad^2); unobservable
+  double yaw_variance = 1.0;  ///< P0 yaw variance (rad^2); unobservable
   /// Extra accelerometer variance per sample ((m/s^2)^2), 0 at rest: the
   /// motion-inflated Sigma_a of docs/theory.md section 6 item 2. Empty = none.
   std::vector<double> extra_acc_variance;
@@ -165,23 +165,23 @@ struct AccGyroFilter {
       slope_noise_shape = A * A.transpose();
       rate_noise_factor = G_inv * L_g;
     }
-    return AccGyroSystem<T>{GyroIntegration<T>(b_g, G_inv, Sigma_g),
-                            GravityMeasurement<T>(D, b_a, gravity),
-                            D_inv,
-                            b_a,
-                            b_g,
-                            Sigma_a,
-                            Sigma_g,
-                            L_g,
-                            tilt,
-                            invertible,
-                            D,
-                            G_inv,
-                            r,
-                            motion_noise_active ? T(exp(T(2.0) * theta[kMotionNoiseOffset]))
-                                                : T(0.0),
-                            slope_noise_shape,
-                            rate_noise_factor};
+    return AccGyroSystem<T>{
+        GyroIntegration<T>(b_g, G_inv, Sigma_g),
+        GravityMeasurement<T>(D, b_a, gravity),
+        D_inv,
+        b_a,
+        b_g,
+        Sigma_a,
+        Sigma_g,
+        L_g,
+        tilt,
+        invertible,
+        D,
+        G_inv,
+        r,
+        motion_noise_active ? T(exp(T(2.0) * theta[kMotionNoiseOffset])) : T(0.0),
+        slope_noise_shape,
+        rate_noise_factor};
   }
 
   /// The held run that starts at sample k (framework/held_runs.h): the
@@ -224,7 +224,8 @@ struct AccGyroFilter {
   /// The measurement model of sample k: gravity, plus D a_r on turning
   /// samples when the lever arm is on. `offset` is storage for D a_r.
   template <typename T>
-  OffsetMeasurement<T, GravityMeasurement<T>> MeasurementAt(const AccGyroSystem<T>& s, int k,
+  OffsetMeasurement<T, GravityMeasurement<T>> MeasurementAt(const AccGyroSystem<T>& s,
+                                                            int k,
                                                             Vec3<T>* offset) const {
     if (!LeverArmAt(k)) return {s.measurement, nullptr};
     Vec3<T> omega, alpha;
@@ -327,8 +328,14 @@ struct AccGyroFilter {
   /// to the sink's Auxiliary() as an innovation with S = Sigma_g.
   template <typename T, class Sink>
   bool AuxiliaryCost(const AccGyroSystem<T>& s, T* cost, Sink& sink) const {
-    return imu::GyroRestLikelihood(*log, gyro_rests, s.gyro_bias, s.gyro_noise_cov,
-                                   s.gyro_noise_chol, ekf.rest_batching, cost, sink);
+    return imu::GyroRestLikelihood(*log,
+                                   gyro_rests,
+                                   s.gyro_bias,
+                                   s.gyro_noise_cov,
+                                   s.gyro_noise_chol,
+                                   ekf.rest_batching,
+                                   cost,
+                                   sink);
   }
 };
 
@@ -336,10 +343,12 @@ using AccGyroCost = PredictionErrorCost<AccGyroFilter>;
 
 /// theta from (D, b_a, b_g), with G = I, the given noise covariances and no
 /// tilt correction.
-Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a,
+Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D,
+                          const Eigen::Vector3d& b_a,
                           const Eigen::Vector3d& b_g,
                           const Eigen::Matrix3d& acc_noise_cov = Eigen::Matrix3d::Identity() * 1e-2,
-                          const Eigen::Matrix3d& gyro_noise_cov = Eigen::Matrix3d::Identity() * 1e-4,
+                          const Eigen::Matrix3d& gyro_noise_cov = Eigen::Matrix3d::Identity() *
+                                                                  1e-4,
                           const Eigen::Matrix3d& G = Eigen::Matrix3d::Identity());
 /// D from theta.
 Eigen::Matrix3d GainOf(const Eigen::VectorXd& theta);

@@ -1,11 +1,10 @@
 #include "models/accgyro/accgyro_plugin.h"
 
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
-
-#include <Eigen/QR>
 
 #include "framework/error.h"
 #include "framework/local_slope.h"
@@ -24,9 +23,12 @@ PEMCAL_AUTODIFF_CLASS(pemcal::accgyro::AccGyroCost)
 namespace pemcal {
 namespace accgyro {
 
-Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a,
-                          const Eigen::Vector3d& b_g, const Eigen::Matrix3d& acc_noise_cov,
-                          const Eigen::Matrix3d& gyro_noise_cov, const Eigen::Matrix3d& G) {
+Eigen::VectorXd PackTheta(const Eigen::Matrix3d& D,
+                          const Eigen::Vector3d& b_a,
+                          const Eigen::Vector3d& b_g,
+                          const Eigen::Matrix3d& acc_noise_cov,
+                          const Eigen::Matrix3d& gyro_noise_cov,
+                          const Eigen::Matrix3d& G) {
   Eigen::VectorXd theta = Eigen::VectorXd::Zero(kNumParameters);
   SetBlock(&theta, kGainOffset, D);
   SetBlock(&theta, kGyroGainOffset, G);
@@ -99,8 +101,9 @@ std::string AccGyroAdvice(const std::vector<std::string>& entries) {
   return out.empty() ? "record a longer log with more varied motion" : out;
 }
 
-std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f, const ParameterLayout& layout,
-                                   const Eigen::VectorXd& theta) {
+std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f,
+                                      const ParameterLayout& layout,
+                                      const Eigen::VectorXd& theta) {
   const auto system = f.MakeSystem(theta.data());
   Quat<double> q0 = Quat<double>::Identity();
   Mat3<double> P0;
@@ -116,19 +119,23 @@ std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& f, const ParameterLay
   }
   if (f.lever_arm_active) out.push_back({kBlockLeverArm, 3, 1, theta.segment<3>(kLeverArmOffset)});
   if (f.motion_noise_active) {
-    out.push_back({"accelerometer.motion_noise_sd", 1, 1,
-                   Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset])), "m/s^2"});
+    out.push_back({"accelerometer.motion_noise_sd",
+                   1,
+                   1,
+                   Eigen::VectorXd::Constant(1, std::exp(theta[kMotionNoiseOffset])),
+                   "m/s^2"});
   }
   out.push_back(
       {"initial_orientation", 4, 1, Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z()), "1"});
   return out;
 }
 
-std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
+std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup,
+                                         const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta) {
   const Sequence& log = *setup.filter->log;
-  return imu::AccelerometerFigures(log, GainOf(theta), theta.segment<3>(kAccBiasOffset),
-                                   config.gravity, setup.rests);
+  return imu::AccelerometerFigures(
+      log, GainOf(theta), theta.segment<3>(kAccBiasOffset), config.gravity, setup.rests);
 }
 
 namespace {
@@ -145,15 +152,15 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     // and the calibrated motion mask (not smooth in theta: held by the
     // sandwich's refreeze).
     if (HasFrozenWeights(config_)) {
-      SetFrozenWeights(
-          {config_.robust.max_outer_iterations, config_.robust.weight_tolerance,
-           [this](const Eigen::VectorXd& theta, bool smooth_only) {
-             return RefreezeAccGyro(config_, theta, setup_.filter.get(), smooth_only);
-           },
-           [this] {
-             setup_.filter->extra_acc_variance = initial_extra_acc_variance_;
-             setup_.filter->noise_scale.clear();
-           }});
+      SetFrozenWeights({config_.robust.max_outer_iterations,
+                        config_.robust.weight_tolerance,
+                        [this](const Eigen::VectorXd& theta, bool smooth_only) {
+                          return RefreezeAccGyro(config_, theta, setup_.filter.get(), smooth_only);
+                        },
+                        [this] {
+                          setup_.filter->extra_acc_variance = initial_extra_acc_variance_;
+                          setup_.filter->noise_scale.clear();
+                        }});
     }
   }
 
@@ -165,12 +172,14 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     const auto free = [&](const char* b) { return layout().Find(b)->free; };
     std::vector<std::string> tries;
     if (!free(kBlockGyroBias) || !free(kBlockGyroGain) || !free(kBlockLeverArm)) {
-      tries.push_back("model.free: auto, which tests the gyroscope bias and gain and the lever "
-                      "arm (or free the ones not yet free)");
+      tries.push_back(
+          "model.free: auto, which tests the gyroscope bias and gain and the lever "
+          "arm (or free the ones not yet free)");
     }
     if (config_.motion_accel_sigma == 0.0) {
-      tries.push_back("model.motion_accel_sigma: 1.0 when the hand also moved the sensor along "
-                      "a path (the turns then only carry the attitude)");
+      tries.push_back(
+          "model.motion_accel_sigma: 1.0 when the hand also moved the sensor along "
+          "a path (the turns then only carry the attitude)");
     }
     if (config_.robust.loss == RobustLoss::kGaussian) {
       tries.push_back("model.robust.loss: student_t when some samples are spikes or knocks");
@@ -185,7 +194,8 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
     return ReportAccGyro(*setup_.filter, layout(), theta);
   }
 
-  bool Attitude(const Eigen::VectorXd& theta, AttitudeEstimate estimate,
+  bool Attitude(const Eigen::VectorXd& theta,
+                AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
     return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log->t, out);
   }
@@ -204,16 +214,18 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
         {"stationary.start_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.begin])},
         {"stationary.end_s", 1, 1, Eigen::VectorXd::Constant(1, log.t[setup_.rest.end - 1])}};
     if (!setup_.knocks.empty()) {
-      out.push_back({"stationary.knocks", 1, 1,
+      out.push_back({"stationary.knocks",
+                     1,
+                     1,
                      Eigen::VectorXd::Constant(1, static_cast<double>(setup_.knocks.size()))});
     }
     const int acc_clipped = setup_.acc_saturation.count();
     const int gyro_clipped = setup_.gyro_saturation.count();
     if (acc_clipped + gyro_clipped > 0) {
-      out.push_back({"saturation.accelerometer_samples", 1, 1,
-                     Eigen::VectorXd::Constant(1, acc_clipped)});
-      out.push_back({"saturation.gyroscope_samples", 1, 1,
-                     Eigen::VectorXd::Constant(1, gyro_clipped)});
+      out.push_back(
+          {"saturation.accelerometer_samples", 1, 1, Eigen::VectorXd::Constant(1, acc_clipped)});
+      out.push_back(
+          {"saturation.gyroscope_samples", 1, 1, Eigen::VectorXd::Constant(1, gyro_clipped)});
     }
     if (!f.extra_acc_variance.empty()) {
       long moving = 0;
@@ -255,7 +267,9 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
       out += "): " + std::string(done);
     };
     sensor(setup_.acc_saturation, "accelerometer", "m/s^2", "those samples are left out");
-    sensor(setup_.gyro_saturation, "gyroscope", "rad/s",
+    sensor(setup_.gyro_saturation,
+           "gyroscope",
+           "rad/s",
            "each run is repaired from the samples either side (framework/saturation.h), the "
            "attitude gets the repair's uncertainty about the clipped axis, and the "
            "accelerometer is left out up to the next rest (at most 1 s); a wider range or "
@@ -276,8 +290,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
        << Fmt(std::sqrt(f.acc_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.acc_noise_cov(2, 2)))
        << ", gyroscope [rad/s]: " << Fmt(std::sqrt(f.gyro_noise_cov(0, 0))) << " "
        << Fmt(std::sqrt(f.gyro_noise_cov(1, 1))) << " " << Fmt(std::sqrt(f.gyro_noise_cov(2, 2)))
-       << KnockNote() << SaturationNote()
-       << "\n  " << setup_.start_note
+       << KnockNote() << SaturationNote() << "\n  " << setup_.start_note
        << "\n  filtered: " << f.parts.size() << " part(s), free blocks:";
     for (const auto& b : layout().blocks()) {
       if (b.free) ss << " " << b.name;
@@ -316,15 +329,13 @@ class AccGyroPlugin : public ModelPlugin {
     return ApplyAccGyro(parameters, log);
   }
 
-  std::vector<std::string> BlockNames() const override {
-    return kTable.ListText();
-  }
+  std::vector<std::string> BlockNames() const override { return kTable.ListText(); }
 
   std::vector<std::pair<std::string, std::string>> ExportFormats() const override {
     return imu::ImuExportFormats();
   }
-  std::vector<std::pair<std::string, std::string>> Export(const ConfigNode& result,
-                                                          const std::string& format) const override {
+  std::vector<std::pair<std::string, std::string>> Export(
+      const ConfigNode& result, const std::string& format) const override {
     return imu::ExportImu(imu::ReadImuCalibration(result), format);
   }
 
@@ -353,8 +364,8 @@ class AccGyroPlugin : public ModelPlugin {
     c->select = false;
     if (!theta) return c;
     auto has = [&](const char* b) { return std::find(free.begin(), free.end(), b) != free.end(); };
-    Eigen::VectorXd t = has(kBlockGain) && has(kBlockGyroGain) ? ToUpperTriangularGauge(*theta)
-                                                                : *theta;
+    Eigen::VectorXd t =
+        has(kBlockGain) && has(kBlockGyroGain) ? ToUpperTriangularGauge(*theta) : *theta;
     // The start values of D, b_a, G and r are the configuration's; b_g, the
     // noise and the tilt correction come from the start vector.
     c->initial_gain = GainOf(t);
@@ -425,8 +436,8 @@ Eigen::VectorXd ToUpperTriangularGauge(const Eigen::VectorXd& theta) {
   Eigen::VectorXd out = theta;
   const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Ur = U;
   for (int i = 0; i < 9; ++i) out[kGainOffset + i] = Ur.data()[i];
-  const Eigen::Matrix3d G =
-      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(theta.data() + kGyroGainOffset);
+  const Eigen::Matrix3d G = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      theta.data() + kGyroGainOffset);
   const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Gr = G * Q.transpose();
   for (int i = 0; i < 9; ++i) out[kGyroGainOffset + i] = Gr.data()[i];
   out.segment<3>(kLeverArmOffset) = Q * theta.segment<3>(kLeverArmOffset);
@@ -451,32 +462,36 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* bloc
   }
   c.select_level = select.GetDouble("level", c.select_level, 0.5, 1.0 - 1e-12);
   c.select_bic = select.GetBool("bic", c.select_bic);
-  c.select_candidates = select.Has("candidates") ? select.GetStringList("candidates")
-                                                 : DefaultSelectionCandidates();
+  c.select_candidates =
+      select.Has("candidates") ? select.GetStringList("candidates") : DefaultSelectionCandidates();
   for (const auto& name : c.select_candidates) {
     if (!is_block(name) || name == kBlockGain || name == kBlockAccBias) {
-      select.AddError("candidates", "'" + name + "' is not a candidate block; expected any of: " +
-                                        known + " (except the gain and bias, always free)");
+      select.AddError("candidates",
+                      "'" + name + "' is not a candidate block; expected any of: " + known +
+                          " (except the gain and bias, always free)");
     }
   }
   for (const auto& name : c.free) {
     if (!is_block(name)) {
-      model.AddError("free", "unknown parameter block '" + name + "'; expected any of: " + known +
-                                 " (or free: auto)");
+      model.AddError(
+          "free",
+          "unknown parameter block '" + name + "'; expected any of: " + known + " (or free: auto)");
     }
   }
   const ConfigNode acc = model.Section("initial").Section("accelerometer");
   // Given start values of D or b_a are used as given unless start: static.
   const bool initial_given = acc.Has("gain_misalignment") || acc.Has("bias");
-  c.static_start = model.GetChoice("start", initial_given ? "initial" : "static",
-                                   {"static", "initial"}) == "static";
+  c.static_start =
+      model.GetChoice("start", initial_given ? "initial" : "static", {"static", "initial"}) ==
+      "static";
   c.initial_gain = acc.GetMatrix3("gain_misalignment", c.initial_gain);
   c.initial_acc_bias = acc.GetVector("bias", c.initial_acc_bias, 3);
-  c.initial_gyro_gain = model.Section("initial").Section("gyroscope").GetMatrix3(
-      "gain_misalignment", c.initial_gyro_gain);
+  c.initial_gyro_gain = model.Section("initial")
+                            .Section("gyroscope")
+                            .GetMatrix3("gain_misalignment", c.initial_gyro_gain);
   c.initial_lever_arm = acc.GetVector("lever_arm", c.initial_lever_arm, 3);
-  c.angular_acceleration_window_s = model.GetDouble(
-      "angular_acceleration_window_s", c.angular_acceleration_window_s, 1e-3, 10.0);
+  c.angular_acceleration_window_s =
+      model.GetDouble("angular_acceleration_window_s", c.angular_acceleration_window_s, 1e-3, 10.0);
   // Checked on the configured start, after it is read.
   const bool gyro_gain_free =
       std::find(c.free.begin(), c.free.end(), kBlockGyroGain) != c.free.end();
@@ -554,7 +569,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   std::vector<int> rest_counts;
   for (std::size_t p = 0; p < seq.parts.size(); ++p) {
     if (seq.parts[p].size() < 2) continue;
-    detections[p] = p == 0 ? setup.detection : DetectStationary(seq, seq.parts[p], config.stationary);
+    detections[p] =
+        p == 0 ? setup.detection : DetectStationary(seq, seq.parts[p], config.stationary);
     for (const SampleRange& rest : detections[p].segments) {
       Eigen::Vector3d mean;
       Eigen::Matrix3d unused;
@@ -563,8 +579,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
       rest_counts.push_back(rest.size());
       all_rests.push_back(rest);
     }
-    setup.knocks.insert(setup.knocks.end(), detections[p].knocks.begin(),
-                        detections[p].knocks.end());
+    setup.knocks.insert(
+        setup.knocks.end(), detections[p].knocks.begin(), detections[p].knocks.end());
   }
   setup.rests = all_rests;
   setup.acc_saturation = DetectSaturation(seq.acc, all_rests, config.saturation);
@@ -622,9 +638,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
       }
     }
     if (lever_arm_active) {
-      const LocalSlopes slopes =
-          EstimateLocalSlopes(seq.t, filter->log->gyro, part, 0.0, config.angular_acceleration_window_s,
-                              gyro_var);
+      const LocalSlopes slopes = EstimateLocalSlopes(
+          seq.t, filter->log->gyro, part, 0.0, config.angular_acceleration_window_s, gyro_var);
       for (int k = part.begin; k < part.end; ++k) {
         filter->gyro_rate_slope[k] = slopes.slope[k - part.begin];
         filter->gyro_rate_slope_variance[k] = slopes.variance[k - part.begin];
@@ -636,8 +651,7 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
     if (!det.segments.empty() && det.segments.front().begin <= part.begin + start_slack) {
       const SampleRange rest = det.segments.front();
       MeanAndCovariance(seq.acc, rest, &fp.initial_acc_mean, &unused);
-      fp.tilt_variance =
-          std::max(acc_var / (config.gravity * config.gravity * rest.size()), 1e-10);
+      fp.tilt_variance = std::max(acc_var / (config.gravity * config.gravity * rest.size()), 1e-10);
     } else {
       const int n0 = std::max(1, std::min(part.size(), static_cast<int>(0.1 / period)));
       MeanAndCovariance(seq.acc, {part.begin, part.begin + n0}, &fp.initial_acc_mean, &unused);
@@ -664,7 +678,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
         int e = k;
         double angle_sd = 0.0;
         for (; e < seq.size() && gyro_repair.error_sd[e][a] > 0.0; ++e) {
-          if (e + 1 < seq.size()) angle_sd += gyro_repair.error_sd[e][a] * (seq.t[e + 1] - seq.t[e]);
+          if (e + 1 < seq.size())
+            angle_sd += gyro_repair.error_sd[e][a] * (seq.t[e + 1] - seq.t[e]);
         }
         for (int i = k; i < e; ++i) filter->clip_variance[i][a] = angle_sd * angle_sd / (e - k);
         k = e;
@@ -673,8 +688,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   }
 
   // The rest likelihood uses the same rests as the nuisance estimates.
-  filter->gyro_rests = config.pool_rests ? setup.detection.segments
-                                         : std::vector<SampleRange>{setup.rest};
+  filter->gyro_rests =
+      config.pool_rests ? setup.detection.segments : std::vector<SampleRange>{setup.rest};
   if (config.hold_attitude_at_rest) {
     filter->rest_step.assign(seq.size(), 0);
     for (const SampleRange& r : filter->gyro_rests) {
@@ -704,8 +719,12 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   }
 
   ParameterLayout& layout = setup.layout;
-  Eigen::VectorXd theta0 = PackTheta(gain0, acc_bias0, gyro_mean, filter->acc_noise_cov,
-                                     filter->gyro_noise_cov, config.initial_gyro_gain);
+  Eigen::VectorXd theta0 = PackTheta(gain0,
+                                     acc_bias0,
+                                     gyro_mean,
+                                     filter->acc_noise_cov,
+                                     filter->gyro_noise_cov,
+                                     config.initial_gyro_gain);
   theta0.segment<3>(kLeverArmOffset) = config.initial_lever_arm;
   theta0[kMotionNoiseOffset] = std::log(
       config.initial_motion_noise_sd > 0.0 ? config.initial_motion_noise_sd : kMotionNoiseStart);
@@ -722,7 +741,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   return setup;
 }
 
-std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& filter,
+std::vector<char> MotionMask(const AccGyroConfig& config,
+                             const AccGyroFilter& filter,
                              const Eigen::VectorXd& theta) {
   const Sequence& log = *filter.log;
   const AccGyroSystem<double> s = filter.MakeSystem(theta.data());
@@ -763,8 +783,10 @@ bool HasFrozenWeights(const AccGyroConfig& config) {
          (config.calibrated_motion_detector && config.motion_accel_sigma > 0.0);
 }
 
-double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
-                       AccGyroFilter* filter, bool smooth_only) {
+double RefreezeAccGyro(const AccGyroConfig& config,
+                       const Eigen::VectorXd& theta,
+                       AccGyroFilter* filter,
+                       bool smooth_only) {
   double change = 0.0;
   const int n = filter->log->size();
   if (!smooth_only && config.calibrated_motion_detector && config.motion_accel_sigma > 0.0) {
@@ -781,10 +803,15 @@ double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta
     const AccGyroSystem<double> system = filter->MakeSystem(theta.data());
     // A non-owning view: the cost runs once, here.
     const AccGyroCost cost(std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), filter));
-    change = std::max(change, RefreezeRobustWeights<AccGyroCost::kMeasurementDim>(
-                                  cost, theta, 0,
-                                  [&](int k) { return filter->NominalMeasurementNoise(system, k); },
-                                  config.robust, n, &filter->noise_scale));
+    change = std::max(change,
+                      RefreezeRobustWeights<AccGyroCost::kMeasurementDim>(
+                          cost,
+                          theta,
+                          0,
+                          [&](int k) { return filter->NominalMeasurementNoise(system, k); },
+                          config.robust,
+                          n,
+                          &filter->noise_scale));
   }
   return change;
 }

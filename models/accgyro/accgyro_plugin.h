@@ -138,7 +138,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
 /// rate flags are widened by half a detector window on each side (a hand turn
 /// starts and ends with small rates); the norm flags are not, so that a spike
 /// in the accelerometer norm inflates its own sample only.
-std::vector<char> MotionMask(const AccGyroConfig& config, const AccGyroFilter& filter,
+std::vector<char> MotionMask(const AccGyroConfig& config,
+                             const AccGyroFilter& filter,
                              const Eigen::VectorXd& theta);
 
 /// Whether the configuration has theta-dependent accelerometer weights: a
@@ -152,23 +153,28 @@ bool HasFrozenWeights(const AccGyroConfig& config);
 /// change of a weight w = 1 / noise_scale, or 1 when a sample's motion flag
 /// changed; +infinity when the filter cannot be run at theta (the robust
 /// weights are then left as they were).
-double RefreezeAccGyro(const AccGyroConfig& config, const Eigen::VectorXd& theta,
-                       AccGyroFilter* filter, bool smooth_only = false);
+double RefreezeAccGyro(const AccGyroConfig& config,
+                       const Eigen::VectorXd& theta,
+                       AccGyroFilter* filter,
+                       bool smooth_only = false);
 
 /// The result's quantities of the accgyro blocks at theta (the covariances,
 /// not their Cholesky parameters; G, r, s_m when used; the initial
 /// orientation of the first part).
-std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& filter, const ParameterLayout& layout,
+std::vector<NamedValue> ReportAccGyro(const AccGyroFilter& filter,
+                                      const ParameterLayout& layout,
                                       const Eigen::VectorXd& theta);
 /// What to record to determine a weak direction of these free entries.
 std::string AccGyroAdvice(const std::vector<std::string>& entries);
 /// The report's accelerometer figures at theta (models/imu/imu_report.h),
 /// with the rests of every part of the set-up's log.
-std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup, const AccGyroConfig& config,
+std::vector<ReportFigure> AccGyroFigures(const AccGyroSetup& setup,
+                                         const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta);
 /// The fit checks at theta (accgyro_checks.cc): the rest norms before and
 /// after calibration (models/imu/rest_norm.h), as rest_norm.* entries.
-std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup, const AccGyroConfig& config,
+std::vector<NamedValue> AccGyroFitChecks(const AccGyroSetup& setup,
+                                         const AccGyroConfig& config,
                                          const Eigen::VectorXd& theta);
 /// Calibrated accelerometer and gyroscope samples from a result's
 /// `parameters` section: D^-1 (y_a - b_a), G^-1 (y_g - b_g).

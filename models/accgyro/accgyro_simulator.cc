@@ -11,8 +11,13 @@ namespace accgyro {
 
 std::vector<ProfileSegment> SimulationOptions::PosterProfile() {
   const double full_turn = 2.0 * M_PI;
-  return {{1.0, -1, 0.0}, {4.0, 0, full_turn}, {1.0, -1, 0.0}, {4.0, 1, full_turn},
-          {1.0, -1, 0.0}, {4.0, 2, full_turn}, {1.0, -1, 0.0}};
+  return {{1.0, -1, 0.0},
+          {4.0, 0, full_turn},
+          {1.0, -1, 0.0},
+          {4.0, 1, full_turn},
+          {1.0, -1, 0.0},
+          {4.0, 2, full_turn},
+          {1.0, -1, 0.0}};
 }
 
 SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) {
@@ -69,12 +74,18 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
 Eigen::Vector3d TurnAxis(int axis) {
   static const double h = std::sqrt(0.5);
   switch (axis) {
-    case 0: return Eigen::Vector3d::UnitX();
-    case 1: return Eigen::Vector3d::UnitY();
-    case 2: return Eigen::Vector3d::UnitZ();
-    case 3: return Eigen::Vector3d(h, h, 0.0);
-    case 4: return Eigen::Vector3d(h, 0.0, h);
-    default: return Eigen::Vector3d(0.0, h, h);
+    case 0:
+      return Eigen::Vector3d::UnitX();
+    case 1:
+      return Eigen::Vector3d::UnitY();
+    case 2:
+      return Eigen::Vector3d::UnitZ();
+    case 3:
+      return Eigen::Vector3d(h, h, 0.0);
+    case 4:
+      return Eigen::Vector3d(h, 0.0, h);
+    default:
+      return Eigen::Vector3d(0.0, h, h);
   }
 }
 
@@ -96,8 +107,10 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   if (o.acc_noise_log_sigma > 0.0 || o.gyro_noise_log_sigma > 0.0) {
     std::mt19937_64 noise_rng(seed ^ 0x9e3779b97f4a7c15ULL);
     std::normal_distribution<double> noise_normal(0.0, 1.0);
-    for (int i = 0; i < 3; ++i) truth.acc_noise_sd[i] *= std::exp(o.acc_noise_log_sigma * noise_normal(noise_rng));
-    for (int i = 0; i < 3; ++i) truth.gyro_noise_sd[i] *= std::exp(o.gyro_noise_log_sigma * noise_normal(noise_rng));
+    for (int i = 0; i < 3; ++i)
+      truth.acc_noise_sd[i] *= std::exp(o.acc_noise_log_sigma * noise_normal(noise_rng));
+    for (int i = 0; i < 3; ++i)
+      truth.gyro_noise_sd[i] *= std::exp(o.gyro_noise_log_sigma * noise_normal(noise_rng));
   }
   const Eigen::Vector3d rpy = o.initial_rpy_deg * M_PI / 180.0;
   truth.initial_orientation = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
@@ -130,7 +143,8 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
           if (o.rate_perturbation > 0.0) {
             const Eigen::Vector3d before = perturbation;
             for (int i = 0; i < 3; ++i) {
-              perturbation[i] = decay * perturbation[i] + drive * perturbation_normal(perturbation_rng);
+              perturbation[i] =
+                  decay * perturbation[i] + drive * perturbation_normal(perturbation_rng);
             }
             w += perturbation;
             a += (perturbation - before) / dt;
@@ -158,9 +172,9 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
     for (int i = 0; i < 3; ++i) ng[i] = truth.gyro_noise_sd[i] * normal(rng);
     // Irregular sampling: the step after sample k lasts dt_k; the rate
     // profile is per step, so a turn's angle varies a little with the jitter.
-    const double dt_k =
-        o.timing_jitter > 0.0 ? dt * (1.0 + o.timing_jitter * (2.0 * uniform(timing_rng) - 1.0))
-                              : dt;
+    const double dt_k = o.timing_jitter > 0.0
+                            ? dt * (1.0 + o.timing_jitter * (2.0 * uniform(timing_rng) - 1.0))
+                            : dt;
     seq.t.push_back(o.timing_jitter > 0.0 ? t : k * dt);
     t += dt_k;
     const Eigen::Vector3d& r = o.lever_arm;
@@ -195,16 +209,18 @@ std::vector<NamedValue> TruthValues(const SimulationOptions& o, const SimulatedT
     return Eigen::VectorXd(Eigen::Map<Eigen::VectorXd>(r.data(), 9));
   };
   const Eigen::Quaterniond& q = truth.initial_orientation;
-  return {{"accelerometer.gain_misalignment", 3, 3, mat(truth.gain)},
-          {"accelerometer.bias", 3, 1, truth.acc_bias},
-          {"accelerometer.noise_covariance", 3, 3,
-           mat(NoiseCovariance(truth.acc_noise_sd, o.acc_sigma))},
-          {"gyroscope.bias", 3, 1, truth.gyro_bias},
-          {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
-          {"gyroscope.noise_covariance", 3, 3,
-           mat(NoiseCovariance(truth.gyro_noise_sd, o.gyro_sigma))},
-          {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())},
-          {"accelerometer.lever_arm", 3, 1, o.lever_arm}};
+  return {
+      {"accelerometer.gain_misalignment", 3, 3, mat(truth.gain)},
+      {"accelerometer.bias", 3, 1, truth.acc_bias},
+      {"accelerometer.noise_covariance",
+       3,
+       3,
+       mat(NoiseCovariance(truth.acc_noise_sd, o.acc_sigma))},
+      {"gyroscope.bias", 3, 1, truth.gyro_bias},
+      {"gyroscope.gain_misalignment", 3, 3, mat(truth.gyro_gain)},
+      {"gyroscope.noise_covariance", 3, 3, mat(NoiseCovariance(truth.gyro_noise_sd, o.gyro_sigma))},
+      {"initial_orientation", 4, 1, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())},
+      {"accelerometer.lever_arm", 3, 1, o.lever_arm}};
 }
 
 namespace {

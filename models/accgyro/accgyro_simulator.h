@@ -62,8 +62,8 @@ struct SimulationOptions {
   Eigen::Vector3d initial_rpy_deg = Eigen::Vector3d::Zero();
   std::vector<ProfileSegment> profile;
   int repeat = 1;
-  double acc_sigma = 0.3;    ///< m/s^2
-  double gyro_sigma = 0.1;   ///< rad/s
+  double acc_sigma = 0.3;   ///< m/s^2
+  double gyro_sigma = 0.1;  ///< rad/s
   Eigen::Matrix3d gain = Eigen::Matrix3d::Identity();
   Eigen::Vector3d acc_bias = Eigen::Vector3d::Zero();
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();

@@ -5,7 +5,8 @@ namespace imu {
 namespace trace_internal {
 
 void SmoothAttitudes(const std::vector<AttitudeSample>& predicted,
-                     const std::vector<char>& has_predicted, std::vector<AttitudeSample>* out) {
+                     const std::vector<char>& has_predicted,
+                     std::vector<AttitudeSample>* out) {
   // Backward from the last sample; a sample that was not predicted from its
   // predecessor starts a part, so the chain stops there and the previous
   // part's last sample keeps its filtered value.

@@ -19,10 +19,9 @@
 #ifndef PEMCAL_MODELS_IMU_ATTITUDE_TRACE_H_
 #define PEMCAL_MODELS_IMU_ATTITUDE_TRACE_H_
 
-#include <vector>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <vector>
 
 #include "framework/ekf.h"
 #include "framework/model_plugin.h"
@@ -57,14 +56,17 @@ struct AttitudeSink {
 
 /// The backward pass of the file comment, in place on the filtered *out.
 void SmoothAttitudes(const std::vector<AttitudeSample>& predicted,
-                     const std::vector<char>& has_predicted, std::vector<AttitudeSample>* out);
+                     const std::vector<char>& has_predicted,
+                     std::vector<AttitudeSample>* out);
 }  // namespace trace_internal
 
 /// One entry per sample of the log (`samples`, times `t`); entries of
 /// samples no part covers stay the identity with zero covariance. False
 /// when the filter cannot be run at theta.
 template <class Cost>
-bool FilteredAttitudes(const Cost& cost, const Eigen::VectorXd& theta, const std::vector<double>& t,
+bool FilteredAttitudes(const Cost& cost,
+                       const Eigen::VectorXd& theta,
+                       const std::vector<double>& t,
                        std::vector<AttitudeSample>* out) {
   out->assign(t.size(), AttitudeSample{});
   for (std::size_t k = 0; k < t.size(); ++k) (*out)[k].t = t[k];
@@ -76,7 +78,9 @@ bool FilteredAttitudes(const Cost& cost, const Eigen::VectorXd& theta, const std
 /// The RTS-smoothed attitude (file comment), one entry per sample as
 /// FilteredAttitudes. False when the filter cannot be run at theta.
 template <class Cost>
-bool SmoothedAttitudes(const Cost& cost, const Eigen::VectorXd& theta, const std::vector<double>& t,
+bool SmoothedAttitudes(const Cost& cost,
+                       const Eigen::VectorXd& theta,
+                       const std::vector<double>& t,
                        std::vector<AttitudeSample>* out) {
   out->assign(t.size(), AttitudeSample{});
   for (std::size_t k = 0; k < t.size(); ++k) (*out)[k].t = t[k];
@@ -91,8 +95,11 @@ bool SmoothedAttitudes(const Cost& cost, const Eigen::VectorXd& theta, const std
 
 /// FilteredAttitudes or SmoothedAttitudes.
 template <class Cost>
-bool AttitudeTrace(const Cost& cost, const Eigen::VectorXd& theta, AttitudeEstimate estimate,
-                   const std::vector<double>& t, std::vector<AttitudeSample>* out) {
+bool AttitudeTrace(const Cost& cost,
+                   const Eigen::VectorXd& theta,
+                   AttitudeEstimate estimate,
+                   const std::vector<double>& t,
+                   std::vector<AttitudeSample>* out) {
   return estimate == AttitudeEstimate::kSmoothed ? SmoothedAttitudes(cost, theta, t, out)
                                                  : FilteredAttitudes(cost, theta, t, out);
 }

@@ -1,9 +1,8 @@
 #include "models/imu/ellipsoid_fit.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Eigenvalues>
 
 namespace pemcal {
 namespace imu {
@@ -46,7 +45,8 @@ bool CoversMoreThanAPlane(const std::vector<Eigen::Vector3d>& samples,
   for (std::size_t i = 0; i < samples.size(); ++i) {
     if (keep.empty() || keep[i]) spread += (samples[i] - mu) * (samples[i] - mu).transpose();
   }
-  const Eigen::Vector3d extent = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(spread).eigenvalues();
+  const Eigen::Vector3d extent =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(spread).eigenvalues();
   return extent[0] > kMinThickness * kMinThickness * extent[2];
 }
 
@@ -60,9 +60,8 @@ EllipsoidFit FitScatter(const Scatter& scatter, const Eigen::Vector3d& mu, doubl
     fit.why = "the eigen decomposition of the design did not converge";
     return fit;
   }
-  fit.eigenvalue_ratio = eig.eigenvalues()[1] > 0.0
-                             ? std::max(0.0, eig.eigenvalues()[0]) / eig.eigenvalues()[1]
-                             : 1.0;
+  fit.eigenvalue_ratio =
+      eig.eigenvalues()[1] > 0.0 ? std::max(0.0, eig.eigenvalues()[0]) / eig.eigenvalues()[1] : 1.0;
   const Row v = eig.eigenvectors().col(0);
   Eigen::Matrix3d A;
   A << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
@@ -75,8 +74,9 @@ EllipsoidFit FitScatter(const Scatter& scatter, const Eigen::Vector3d& mu, doubl
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ea(A);
   if (!(ea.eigenvalues()[0] > 1e-9 * ea.eigenvalues()[2])) {
-    fit.why = "the samples lie on a quadric that is not an ellipsoid (not one field of constant "
-              "norm, or too few directions)";
+    fit.why =
+        "the samples lie on a quadric that is not an ellipsoid (not one field of constant "
+        "norm, or too few directions)";
     return fit;
   }
   const Eigen::Vector3d o_u = -0.5 * ea.eigenvectors() *
@@ -88,8 +88,8 @@ EllipsoidFit FitScatter(const Scatter& scatter, const Eigen::Vector3d& mu, doubl
   }
   // M_y = A / (k s^2); D = M_y^-1/2 = s sqrt(k) A^-1/2.
   const Eigen::Vector3d inv_sqrt = ea.eigenvalues().cwiseSqrt().cwiseInverse();
-  fit.D = s * std::sqrt(k) * ea.eigenvectors() * inv_sqrt.asDiagonal() *
-          ea.eigenvectors().transpose();
+  fit.D =
+      s * std::sqrt(k) * ea.eigenvectors() * inv_sqrt.asDiagonal() * ea.eigenvectors().transpose();
   fit.o = mu + s * o_u;
   fit.ok = fit.D.allFinite() && fit.o.allFinite();
   if (!fit.ok) fit.why = "the fit is not finite";
@@ -97,10 +97,12 @@ EllipsoidFit FitScatter(const Scatter& scatter, const Eigen::Vector3d& mu, doubl
 }
 
 // |D^-1 (y - o)| - 1 of every sample.
-std::vector<double> NormResiduals(const EllipsoidFit& fit, const std::vector<Eigen::Vector3d>& samples) {
+std::vector<double> NormResiduals(const EllipsoidFit& fit,
+                                  const std::vector<Eigen::Vector3d>& samples) {
   const Eigen::Matrix3d D_inv = fit.D.inverse();
   std::vector<double> r(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) r[i] = (D_inv * (samples[i] - fit.o)).norm() - 1.0;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    r[i] = (D_inv * (samples[i] - fit.o)).norm() - 1.0;
   return r;
 }
 
@@ -126,7 +128,8 @@ EllipsoidFit FitEllipsoid(const std::vector<Eigen::Vector3d>& samples) {
   EllipsoidFit fit;
   const int n = static_cast<int>(samples.size());
   if (n < 20) {
-    fit.why = std::to_string(n) + " samples; the ellipsoid fit needs at least 20 in varied directions";
+    fit.why =
+        std::to_string(n) + " samples; the ellipsoid fit needs at least 20 in varied directions";
     return fit;
   }
   Eigen::Vector3d mu;
@@ -158,7 +161,8 @@ EllipsoidFit FitEllipsoid(const std::vector<Eigen::Vector3d>& samples) {
 }
 
 EllipsoidFit FitEllipsoidRobust(const std::vector<Eigen::Vector3d>& samples,
-                                const std::vector<double>& t, const RobustEllipsoidOptions& options) {
+                                const std::vector<double>& t,
+                                const RobustEllipsoidOptions& options) {
   const int n = static_cast<int>(samples.size());
   EllipsoidFit plain = FitEllipsoid(samples);
   if (!plain.ok && n >= 20 && plain.why == kPlanar) return plain;
@@ -238,7 +242,8 @@ EllipsoidFit FitEllipsoidRobust(const std::vector<Eigen::Vector3d>& samples,
   return fit;
 }
 
-EllipsoidFit FitSphereStart(const std::vector<Eigen::Vector3d>& samples, const std::vector<char>& keep) {
+EllipsoidFit FitSphereStart(const std::vector<Eigen::Vector3d>& samples,
+                            const std::vector<char>& keep) {
   // |y|^2 = 2 o . y + c, linear in (o, c); r^2 = c + |o|^2.
   Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
   Eigen::Vector4d rhs = Eigen::Vector4d::Zero();

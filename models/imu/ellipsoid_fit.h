@@ -71,7 +71,8 @@ EllipsoidFit FitEllipsoidRobust(const std::vector<Eigen::Vector3d>& samples,
 /// empty) by linear least squares, D = r I; or D = (median |y|) I, o = 0
 /// when the sphere is not determined either. `why` says which ("sphere",
 /// "median norm"); not ok only without samples.
-EllipsoidFit FitSphereStart(const std::vector<Eigen::Vector3d>& samples, const std::vector<char>& keep);
+EllipsoidFit FitSphereStart(const std::vector<Eigen::Vector3d>& samples,
+                            const std::vector<char>& keep);
 
 }  // namespace imu
 }  // namespace pemcal

@@ -48,7 +48,8 @@ class GyroIntegration {
 
   /// gain_inverse is G^-1 of y_g = G omega + b_g + v (the identity for the
   /// poster's model); gyro_noise_cov is Sigma_g of v.
-  GyroIntegration(const Vec3<T>& gyro_bias, const Mat3<T>& gain_inverse,
+  GyroIntegration(const Vec3<T>& gyro_bias,
+                  const Mat3<T>& gain_inverse,
                   const Mat3<T>& gyro_noise_cov)
       : gyro_bias_(gyro_bias),
         gain_inverse_(gain_inverse),
@@ -59,8 +60,8 @@ class GyroIntegration {
         bias_is_constant_(LanesAllZero(gyro_bias) && LanesAllZero(gain_inverse)),
         noise_is_constant_(LanesAllZero(gyro_noise_cov_)) {}
 
-  State Propagate(const State& q, const Vec3<double>& y_gyro, double dt, Mat3<T>* F,
-                  Mat3<T>* Q) const {
+  State Propagate(
+      const State& q, const Vec3<double>& y_gyro, double dt, Mat3<T>* F, Mat3<T>* Q) const {
     // Each shortcut below computes the values of the general path with the
     // same operations in the same order, so that a pass whose lanes do not
     // reach b_g, G or Sigma_g (one chunk of several,
@@ -74,7 +75,8 @@ class GyroIntegration {
       q_next = Normalized<T>(
           QuatProduct(q, ExpQuat<double>(Increment(gain_inverse_value_, y_gyro, bias_value_, dt))));
     } else {
-      q_next = Normalized<T>(QuatProduct(q, ExpQuat<T>(Increment(gain_inverse_, y_gyro, gyro_bias_, dt))));
+      q_next = Normalized<T>(
+          QuatProduct(q, ExpQuat<T>(Increment(gain_inverse_, y_gyro, gyro_bias_, dt))));
     }
     const Mat3<T> R = RotationMatrix<T>(q_next);
     F->setIdentity();
@@ -95,8 +97,10 @@ class GyroIntegration {
  private:
   // dt G^-1 (y_g - b_g), written out (the same order for every scalar).
   template <typename S>
-  static Vec3<S> Increment(const Mat3<S>& gain_inverse, const Vec3<double>& y_gyro,
-                           const Vec3<S>& bias, double dt) {
+  static Vec3<S> Increment(const Mat3<S>& gain_inverse,
+                           const Vec3<double>& y_gyro,
+                           const Vec3<S>& bias,
+                           double dt) {
     Vec3<S> rate_error;
     for (int i = 0; i < 3; ++i) rate_error[i] = y_gyro[i] - bias[i];
     Vec3<S> phi;

@@ -10,12 +10,14 @@ namespace imu {
 Eigen::Matrix3d InverseOrThrow(const Eigen::Matrix3d& M, const std::string& where) {
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(M);
   if (!lu.isInvertible()) {
-    throw Error(where + ": the gain/misalignment matrix is singular (no inverse to calibrate with)");
+    throw Error(where +
+                ": the gain/misalignment matrix is singular (no inverse to calibrate with)");
   }
   return lu.inverse();
 }
 
-void ApplyInverseAffine(const Eigen::Matrix3d& M_inv, const Eigen::Vector3d& b,
+void ApplyInverseAffine(const Eigen::Matrix3d& M_inv,
+                        const Eigen::Vector3d& b,
                         std::vector<Eigen::Vector3d>* samples) {
   for (Eigen::Vector3d& y : *samples) y = M_inv * (y - b);
 }

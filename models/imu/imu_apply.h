@@ -5,10 +5,9 @@
 #ifndef PEMCAL_MODELS_IMU_IMU_APPLY_H_
 #define PEMCAL_MODELS_IMU_IMU_APPLY_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/config.h"
 
@@ -19,7 +18,8 @@ namespace imu {
 Eigen::Matrix3d InverseOrThrow(const Eigen::Matrix3d& M, const std::string& where);
 
 /// samples[k] = M_inv (samples[k] - b) for every k.
-void ApplyInverseAffine(const Eigen::Matrix3d& M_inv, const Eigen::Vector3d& b,
+void ApplyInverseAffine(const Eigen::Matrix3d& M_inv,
+                        const Eigen::Vector3d& b,
                         std::vector<Eigen::Vector3d>* samples);
 
 /// The 3x3 matrix / 3-vector `key` of a result's section; a missing key is

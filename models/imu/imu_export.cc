@@ -1,12 +1,11 @@
 #include "models/imu/imu_export.h"
 
+#include <Eigen/LU>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
-
-#include <Eigen/LU>
-#include <Eigen/QR>
 
 #include "framework/error.h"
 #include "models/imu/imu_apply.h"
@@ -97,8 +96,9 @@ std::string OpenVins(const ImuCalibration& c) {
   out += "# and gyroscope_random_walk to imu0 from an Allan-variance analysis.\n";
   out += "imu0:\n";
   out += "  T_i_b:\n";
-  out += "    - [1.0, 0.0, 0.0, 0.0]\n    - [0.0, 1.0, 0.0, 0.0]\n"
-         "    - [0.0, 0.0, 1.0, 0.0]\n    - [0.0, 0.0, 0.0, 1.0]\n";
+  out +=
+      "    - [1.0, 0.0, 0.0, 0.0]\n    - [0.0, 1.0, 0.0, 0.0]\n"
+      "    - [0.0, 0.0, 1.0, 0.0]\n    - [0.0, 0.0, 0.0, 1.0]\n";
   out += "  accelerometer_noise_density: " + Num(NoiseDensity(c.Sigma_a, c.sample_rate_hz)) + "\n";
   out += "  gyroscope_noise_density: " + Num(NoiseDensity(c.Sigma_g, c.sample_rate_hz)) + "\n";
   out += "  model: \"rpng\"\n";
@@ -278,13 +278,25 @@ const std::vector<FormatRequirements>& ImuFormatRequirements() {
     const RequiredKey gyro_nd{"gyroscope_noise_density", "rad/s/sqrt(Hz)", ""};
     auto key = [](const char* name) { return RequiredKey{name, "", ""}; };
     return std::vector<FormatRequirements>{
-        {"kalibr", "Kalibr's IMU configuration reader (kalibr_common ImuParameters)",
-         {acc_nd, acc_rw, gyro_nd, gyro_rw, key("update_rate"), key("rostopic")}, true},
-        {"openvins", "OpenVINS (imu0 of its IMU configuration, print_and_load_noise)",
-         {acc_nd, acc_rw, gyro_nd, gyro_rw}, true},
-        {"imucal", "imucal's CalibrationInfo.from_json_file",
-         {key("_format_version"), key("cal_type"), key("K_a"), key("R_a"), key("b_a"), key("K_g"),
-          key("R_g"), key("K_ga"), key("b_g")},
+        {"kalibr",
+         "Kalibr's IMU configuration reader (kalibr_common ImuParameters)",
+         {acc_nd, acc_rw, gyro_nd, gyro_rw, key("update_rate"), key("rostopic")},
+         true},
+        {"openvins",
+         "OpenVINS (imu0 of its IMU configuration, print_and_load_noise)",
+         {acc_nd, acc_rw, gyro_nd, gyro_rw},
+         true},
+        {"imucal",
+         "imucal's CalibrationInfo.from_json_file",
+         {key("_format_version"),
+          key("cal_type"),
+          key("K_a"),
+          key("R_a"),
+          key("b_a"),
+          key("K_g"),
+          key("R_g"),
+          key("K_ga"),
+          key("b_g")},
          false}};
   }();
   return table;
@@ -311,9 +323,7 @@ std::vector<RequiredKey> RequiredKeysMissing(const std::string& text,
 
 std::string RosTopicProblem(const std::string& topic) {
   if (topic.empty()) return "is empty";
-  const auto letter = [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z');
-  };
+  const auto letter = [](char ch) { return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z'); };
   if (!letter(topic[0]) && topic[0] != '/' && topic[0] != '~') {
     return "starts with '" + topic.substr(0, 1) + "'; a ROS name starts with a letter, '/' or '~'";
   }

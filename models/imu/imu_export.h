@@ -32,11 +32,10 @@
 #ifndef PEMCAL_MODELS_IMU_IMU_EXPORT_H_
 #define PEMCAL_MODELS_IMU_IMU_EXPORT_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/config.h"
 
@@ -44,12 +43,12 @@ namespace pemcal {
 namespace imu {
 
 struct ImuCalibration {
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();  ///< accelerometer gain/misalignment
-  Eigen::Vector3d b_a = Eigen::Vector3d::Zero();    ///< m/s^2
-  Eigen::Matrix3d G = Eigen::Matrix3d::Identity();  ///< gyroscope gain/misalignment
-  Eigen::Vector3d b_g = Eigen::Vector3d::Zero();    ///< rad/s
-  Eigen::Matrix3d Sigma_a = Eigen::Matrix3d::Zero(); ///< (m/s^2)^2 per sample
-  Eigen::Matrix3d Sigma_g = Eigen::Matrix3d::Zero(); ///< (rad/s)^2 per sample
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();    ///< accelerometer gain/misalignment
+  Eigen::Vector3d b_a = Eigen::Vector3d::Zero();      ///< m/s^2
+  Eigen::Matrix3d G = Eigen::Matrix3d::Identity();    ///< gyroscope gain/misalignment
+  Eigen::Vector3d b_g = Eigen::Vector3d::Zero();      ///< rad/s
+  Eigen::Matrix3d Sigma_a = Eigen::Matrix3d::Zero();  ///< (m/s^2)^2 per sample
+  Eigen::Matrix3d Sigma_g = Eigen::Matrix3d::Zero();  ///< (rad/s)^2 per sample
   double sample_rate_hz = 0.0;
   std::string source;  ///< the result file, named in the exported files
 };

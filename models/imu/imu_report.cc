@@ -1,11 +1,10 @@
 #include "models/imu/imu_report.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
-
-#include <Eigen/LU>
 
 #include "models/imu/imu_rests.h"
 #include "models/imu/rest_norm.h"
@@ -17,8 +16,12 @@ namespace {
 
 // The norm over time, raw and calibrated, each value clamped to [lo, hi]
 // (the frame of a zoomed panel: what lies outside is drawn on its edge).
-PlotPanel NormPanel(const Sequence& log, const std::vector<Eigen::Vector3d>& calibrated,
-                    double gravity, const std::vector<SampleRange>& rests, double lo, double hi) {
+PlotPanel NormPanel(const Sequence& log,
+                    const std::vector<Eigen::Vector3d>& calibrated,
+                    double gravity,
+                    const std::vector<SampleRange>& rests,
+                    double lo,
+                    double hi) {
   const int n = log.size();
   PlotPanel p = PlotPanel::Titled("norm of the specific force", "t [s]", "norm [m/s^2]");
   PlotSeries raw{"raw", 1, PlotSeries::Mark::kLine, {}, {}};
@@ -54,20 +57,25 @@ PlotPanel NormPanel(const Sequence& log, const std::vector<Eigen::Vector3d>& cal
 // (raw or calibrated; the raw one, unless the calibration made it worse), at
 // least 4 s.d. of the calibrated single samples at rest, so that the noise
 // band fits.
-ReportFigure ZoomedNormFigure(const Sequence& log, const std::vector<Eigen::Vector3d>& calibrated,
-                              const Eigen::Matrix3d& D, const Eigen::Vector3d& b_a, double gravity,
+ReportFigure ZoomedNormFigure(const Sequence& log,
+                              const std::vector<Eigen::Vector3d>& calibrated,
+                              const Eigen::Matrix3d& D,
+                              const Eigen::Vector3d& b_a,
+                              double gravity,
                               const std::vector<SampleRange>& rests) {
   const RestNorms r = ComputeRestNorms(log, D, b_a, gravity, rests);
   double half = std::max(5.0 * std::max(r.rms_raw, r.rms_calibrated), 4.0 * r.sample_sd_calibrated);
   if (!(half > 0.0) || !std::isfinite(half)) half = 0.05 * gravity;  // no rest: +-5 %
   ReportFigure fig{
-      "norm-zoom", "Accelerometer norm near g",
+      "norm-zoom",
+      "Accelerometer norm near g",
       "The norms of the figure above on g +- " + FormatNumber(half, 3) +
           " m/s^2 (5 times the larger rest-norm RMS, at least 4 s.d. of the calibrated samples "
           "at rest); values outside, the turns and much of the raw norm, are drawn on the "
-          "frame's edge. Over the " + std::to_string(r.rests) +
-          " rests, the RMS of the rest means' norm minus g is " + FormatNumber(r.rms_raw, 3) +
-          " m/s^2 raw and " + FormatNumber(r.rms_calibrated, 3) + " m/s^2 calibrated.",
+          "frame's edge. Over the " +
+          std::to_string(r.rests) + " rests, the RMS of the rest means' norm minus g is " +
+          FormatNumber(r.rms_raw, 3) + " m/s^2 raw and " + FormatNumber(r.rms_calibrated, 3) +
+          " m/s^2 calibrated.",
       {}};
   fig.panels.push_back(NormPanel(log, calibrated, gravity, rests, gravity - half, gravity + half));
   fig.panels.back().title = "norm of the specific force near g (clipped at the frame)";
@@ -76,8 +84,10 @@ ReportFigure ZoomedNormFigure(const Sequence& log, const std::vector<Eigen::Vect
 
 }  // namespace
 
-std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen::Matrix3d& D,
-                                               const Eigen::Vector3d& b_a, double gravity,
+std::vector<ReportFigure> AccelerometerFigures(const Sequence& log,
+                                               const Eigen::Matrix3d& D,
+                                               const Eigen::Vector3d& b_a,
+                                               double gravity,
                                                const std::vector<SampleRange>& rests) {
   const int n = log.size();
   const Eigen::Matrix3d D_inv = D.inverse();
@@ -85,9 +95,11 @@ std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen:
   for (int k = 0; k < n; ++k) calibrated[k] = D_inv * (log.acc[k] - b_a);
 
   ReportFigure sphere{
-      "sphere", "Accelerometer samples against the sphere of radius g",
+      "sphere",
+      "Accelerometer samples against the sphere of radius g",
       "Raw samples y_a and calibrated samples D^-1 (y_a - b_a), every sample of the log, "
-      "projected on three body planes; the dashed circle has radius g = " + FormatNumber(gravity) +
+      "projected on three body planes; the dashed circle has radius g = " +
+          FormatNumber(gravity) +
           " m/s^2. At rest a calibrated sample lies on the sphere; in a turn the hand's "
           "acceleration (and the lever arm) moves it off.",
       {}};
@@ -112,13 +124,16 @@ std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen:
     sphere.panels.push_back(std::move(p));
   }
 
-  ReportFigure norm{"norm", "Accelerometer norm over time",
+  ReportFigure norm{"norm",
+                    "Accelerometer norm over time",
                     "|y_a| before and |D^-1 (y_a - b_a)| after calibration; the shaded intervals "
                     "are the rests the model detected, where the calibrated norm should equal g.",
                     {}};
   const double inf = std::numeric_limits<double>::infinity();
   norm.panels.push_back(NormPanel(log, calibrated, gravity, rests, -inf, inf));
-  return {std::move(sphere), std::move(norm), ZoomedNormFigure(log, calibrated, D, b_a, gravity, rests)};
+  return {std::move(sphere),
+          std::move(norm),
+          ZoomedNormFigure(log, calibrated, D, b_a, gravity, rests)};
 }
 
 }  // namespace imu

@@ -12,9 +12,8 @@
 #ifndef PEMCAL_MODELS_IMU_IMU_REPORT_H_
 #define PEMCAL_MODELS_IMU_IMU_REPORT_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "framework/report_figure.h"
 #include "framework/sequence.h"
@@ -23,8 +22,10 @@ namespace pemcal {
 namespace imu {
 
 /// `rests`: the rest segments (sample indices) to shade.
-std::vector<ReportFigure> AccelerometerFigures(const Sequence& log, const Eigen::Matrix3d& D,
-                                               const Eigen::Vector3d& b_a, double gravity,
+std::vector<ReportFigure> AccelerometerFigures(const Sequence& log,
+                                               const Eigen::Matrix3d& D,
+                                               const Eigen::Vector3d& b_a,
+                                               double gravity,
                                                const std::vector<SampleRange>& rests);
 
 }  // namespace imu

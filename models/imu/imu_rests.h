@@ -18,9 +18,9 @@ namespace imu {
 
 /// The rests of the first part of a log and the nuisance estimates they give.
 struct FirstRest {
-  StationaryResult detection;     ///< the rest detector on the first part
-  SampleRange rest;               ///< its first rest
-  Eigen::Vector3d acc_mean;       ///< mean accelerometer of the first rest (m/s^2)
+  StationaryResult detection;  ///< the rest detector on the first part
+  SampleRange rest;            ///< its first rest
+  Eigen::Vector3d acc_mean;    ///< mean accelerometer of the first rest (m/s^2)
   /// Gyroscope bias estimate (rad/s) and both noise covariances: of every
   /// rest of the first part when pooled, else of the first rest; their
   /// diagonals at least 1e-8 (m/s^2)^2 and 1e-10 (rad/s)^2 (a quantised
@@ -35,7 +35,9 @@ struct FirstRest {
 /// wrong) and that the gyroscope is in rad/s (models/imu/log_units.h); a
 /// time column whose sample period is implausible is reported first. Every
 /// unit problem found is in the one Error.
-FirstRest AnalyseFirstRest(const Sequence& seq, const StationaryOptions& options, bool pool_rests,
+FirstRest AnalyseFirstRest(const Sequence& seq,
+                           const StationaryOptions& options,
+                           bool pool_rests,
                            double gravity);
 
 /// "0.1234": v with `precision` significant digits, for messages.

@@ -49,8 +49,8 @@ std::optional<std::string> TimeUnitProblem(const Sequence& seq) {
   // The period in the file's own numbers, and the unit that puts it closest
   // (in ratio) to 10 ms among those that put it inside the range.
   const double raw = period / seq.units.time_to_s;
-  const std::pair<const char*, double> units[] = {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6},
-                                                  {"ns", 1e-9}};
+  const std::pair<const char*, double> units[] = {
+      {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
   const char* best = nullptr;
   double best_distance = 0.0, best_period = 0.0;
   for (const auto& [name, factor] : units) {
@@ -76,7 +76,8 @@ std::optional<std::string> TimeUnitProblem(const Sequence& seq) {
   return out;
 }
 
-std::optional<std::string> AccelerometerUnitProblem(double norm, double gravity,
+std::optional<std::string> AccelerometerUnitProblem(double norm,
+                                                    double gravity,
                                                     const DataUnits& units,
                                                     const std::string& what) {
   if (norm >= 0.7 * gravity && norm <= 1.3 * gravity) return std::nullopt;
@@ -89,11 +90,13 @@ std::optional<std::string> AccelerometerUnitProblem(double norm, double gravity,
   } else if (units.acc_name == "m/s^2" && std::abs(norm - 1.0) < 0.3) {
     hint = "; it looks like the log is in g: set data.units.accelerometer: g";
   } else if (units.acc_name == "g" && std::abs(norm / 9.80665 - gravity) < 0.3 * gravity) {
-    hint = "; it looks like the log is in m/s^2 while data.units.accelerometer says g: set "
-           "data.units.accelerometer: m/s^2";
+    hint =
+        "; it looks like the log is in m/s^2 while data.units.accelerometer says g: set "
+        "data.units.accelerometer: m/s^2";
   } else {
-    hint = "; check data.units.accelerometer (m/s^2, g, or the factor to m/s^2 of raw counts) "
-           "and model.gravity";
+    hint =
+        "; check data.units.accelerometer (m/s^2, g, or the factor to m/s^2 of raw counts) "
+        "and model.gravity";
   }
   return what + " is " + Fmt(norm) + " but gravity is " + Fmt(gravity) + " m/s^2" + hint;
 }
@@ -120,7 +123,8 @@ std::optional<std::string> AccelerometerUnitProblem(double norm, double gravity,
 //      to that angle, so with the right unit a gravity angle above 60 deg
 //      needs an integral above 15 deg; an integral below a quarter of the
 //      angle is a gyroscope 4 or more times too small.
-std::optional<std::string> GyroscopeUnitProblem(const Sequence& seq, const SampleRange& part,
+std::optional<std::string> GyroscopeUnitProblem(const Sequence& seq,
+                                                const SampleRange& part,
                                                 const SampleRange& rest,
                                                 const Eigen::Vector3d& bias) {
   if (rest.size() > 0 && bias.norm() > 1.0) {
@@ -160,8 +164,11 @@ std::optional<std::string> GyroscopeUnitProblem(const Sequence& seq, const Sampl
     if (angle > 60.0 && turned_deg < angle / 4.0) {
       return "by t = " + Fmt(seq.Elapsed(b + block - 1)) +
              " s the accelerometer shows the sensor turned by at least " + Fmt(angle, 3) +
-             " deg since the rest at " + SpanText(seq, rest) + ", but the gyroscope's rates "
-             "add up to only " + Fmt(turned_deg, 3) + " deg: they are far too small for rad/s; "
+             " deg since the rest at " + SpanText(seq, rest) +
+             ", but the gyroscope's rates "
+             "add up to only " +
+             Fmt(turned_deg, 3) +
+             " deg: they are far too small for rad/s; "
              "it looks like the log is in rad/s while data.units.gyroscope says deg/s: set "
              "data.units.gyroscope: rad/s";
     }

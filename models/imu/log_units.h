@@ -12,11 +12,10 @@
 #ifndef PEMCAL_MODELS_IMU_LOG_UNITS_H_
 #define PEMCAL_MODELS_IMU_LOG_UNITS_H_
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/sequence.h"
 
@@ -37,14 +36,16 @@ std::optional<std::string> TimeUnitProblem(const Sequence& seq);
 /// described by `what`) farther than 30 % from `gravity`: the problem, with
 /// the data.units.accelerometer that fits (g, m/s^2 or, for a numeric
 /// factor, the factor that would give gravity).
-std::optional<std::string> AccelerometerUnitProblem(double norm, double gravity,
+std::optional<std::string> AccelerometerUnitProblem(double norm,
+                                                    double gravity,
                                                     const DataUnits& units,
                                                     const std::string& what);
 
 /// The gyroscope of `part` does not look like rad/s, judged from the rest
 /// `rest` and its mean rate `bias` (rad/s): the first of three tests that
 /// fails (see the .cc). With an empty `rest` only the range test runs.
-std::optional<std::string> GyroscopeUnitProblem(const Sequence& seq, const SampleRange& part,
+std::optional<std::string> GyroscopeUnitProblem(const Sequence& seq,
+                                                const SampleRange& part,
                                                 const SampleRange& rest,
                                                 const Eigen::Vector3d& bias);
 
@@ -53,7 +54,8 @@ double MedianAccelerometerNorm(const Sequence& seq);
 
 /// "source: problem" for one, "source: N unit problems: (1) ...; (2) ..."
 /// for several.
-std::string CombineUnitProblems(const std::string& source, const std::vector<std::string>& problems);
+std::string CombineUnitProblems(const std::string& source,
+                                const std::vector<std::string>& problems);
 
 /// "a-b s": the span of samples r in seconds from the log's start.
 std::string SpanText(const Sequence& seq, const SampleRange& r);

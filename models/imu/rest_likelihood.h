@@ -13,8 +13,8 @@
 #include <cmath>
 #include <vector>
 
-#include "framework/ekf.h"
 #include "framework/eigen_types.h"
+#include "framework/ekf.h"
 #include "framework/held_runs.h"
 #include "framework/scalar.h"
 #include "framework/sequence.h"
@@ -29,9 +29,14 @@ namespace imu {
 /// enters as its mean, y_mean - b_g with S = Sigma_g / n, and its scatter:
 /// the same sum (the terms are linear-Gaussian in b_g), in one update a rest.
 template <typename T, class Sink>
-bool GyroRestLikelihood(const Sequence& seq, const std::vector<SampleRange>& rests,
-                        const Vec3<T>& bias, const Mat3<T>& cov, const Mat3<T>& chol,
-                        bool batched, T* cost, Sink& sink) {
+bool GyroRestLikelihood(const Sequence& seq,
+                        const std::vector<SampleRange>& rests,
+                        const Vec3<T>& bias,
+                        const Mat3<T>& cov,
+                        const Mat3<T>& chol,
+                        bool batched,
+                        T* cost,
+                        Sink& sink) {
   using std::log;
   Innovation<T, 3> inn;
   inn.S = cov;
@@ -41,8 +46,7 @@ bool GyroRestLikelihood(const Sequence& seq, const std::vector<SampleRange>& res
   for (const SampleRange& r : rests) {
     if constexpr (internal::TakesHeldBatches<Sink, T, 3>::value) {
       if (batched && r.end - r.begin >= 2) {
-        const SampleMoments<3> m =
-            MomentsOf<3>(r.begin, r.end, [&](int k) { return seq.gyro[k]; });
+        const SampleMoments<3> m = MomentsOf<3>(r.begin, r.end, [&](int k) { return seq.gyro[k]; });
         const double n = static_cast<double>(m.count);
         Innovation<T, 3> mean;
         mean.e = m.mean.template cast<T>() - bias;

@@ -1,14 +1,15 @@
 #include "models/imu/rest_norm.h"
 
-#include <cmath>
-
 #include <Eigen/LU>
+#include <cmath>
 
 namespace pemcal {
 namespace imu {
 
-RestNorms ComputeRestNorms(const Sequence& log, const Eigen::Matrix3d& D,
-                           const Eigen::Vector3d& b_a, double gravity,
+RestNorms ComputeRestNorms(const Sequence& log,
+                           const Eigen::Matrix3d& D,
+                           const Eigen::Vector3d& b_a,
+                           double gravity,
                            const std::vector<SampleRange>& rests) {
   RestNorms out;
   const Eigen::Matrix3d D_inv = D.inverse();

@@ -14,10 +14,9 @@
 #ifndef PEMCAL_MODELS_IMU_REST_NORM_H_
 #define PEMCAL_MODELS_IMU_REST_NORM_H_
 
+#include <Eigen/Core>
 #include <limits>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/model_plugin.h"
 #include "framework/sequence.h"
@@ -40,8 +39,10 @@ struct RestNorms {
 
 /// The figures of the rests `rests` (sample indices into `log`; empty or
 /// out-of-range ones are skipped) at D (invertible) and b_a.
-RestNorms ComputeRestNorms(const Sequence& log, const Eigen::Matrix3d& D,
-                           const Eigen::Vector3d& b_a, double gravity,
+RestNorms ComputeRestNorms(const Sequence& log,
+                           const Eigen::Matrix3d& D,
+                           const Eigen::Vector3d& b_a,
+                           double gravity,
                            const std::vector<SampleRange>& rests);
 
 /// The figures as the result's diagnostics entries: rest_norm.rms_raw,

@@ -1,9 +1,8 @@
 #include "models/imu/sphere_fit.h"
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <cmath>
 
 namespace pemcal {
 namespace imu {
@@ -21,8 +20,12 @@ Eigen::Matrix3d TOf(const Params& p) {
 
 // Weighted residuals sqrt(n_j) (|T (y_j - b)| - r) and, when J is given,
 // their Jacobian; false when a calibrated mean is zero.
-bool Residuals(const Params& p, const std::vector<Eigen::Vector3d>& y,
-               const std::vector<int>& n, double r, Eigen::VectorXd* e, Eigen::MatrixXd* J) {
+bool Residuals(const Params& p,
+               const std::vector<Eigen::Vector3d>& y,
+               const std::vector<int>& n,
+               double r,
+               Eigen::VectorXd* e,
+               Eigen::MatrixXd* J) {
   const int m = static_cast<int>(y.size());
   const Eigen::Matrix3d T = TOf(p);
   const Eigen::Vector3d b = p.tail<3>();
@@ -38,8 +41,8 @@ bool Residuals(const Params& p, const std::vector<Eigen::Vector3d>& y,
     if (!J) continue;
     const Eigen::Vector3d g = u / norm;  // d|u|/du
     // d|u|/dT_ik = g_i d_k (upper entries); d|u|/db = -T^T g.
-    const double dT[6] = {g[0] * d[0], g[0] * d[1], g[0] * d[2],
-                          g[1] * d[1], g[1] * d[2], g[2] * d[2]};
+    const double dT[6] = {
+        g[0] * d[0], g[0] * d[1], g[0] * d[2], g[1] * d[1], g[1] * d[2], g[2] * d[2]};
     for (int c = 0; c < 6; ++c) (*J)(j, c) = w * dT[c];
     J->row(j).tail<3>() = -w * (T.transpose() * g).transpose();
   }
@@ -48,7 +51,8 @@ bool Residuals(const Params& p, const std::vector<Eigen::Vector3d>& y,
 
 }  // namespace
 
-SphereFit FitSphere(const std::vector<Eigen::Vector3d>& means, const std::vector<int>& counts,
+SphereFit FitSphere(const std::vector<Eigen::Vector3d>& means,
+                    const std::vector<int>& counts,
                     double r) {
   SphereFit fit;
   const int m = static_cast<int>(means.size());

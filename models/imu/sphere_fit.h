@@ -28,8 +28,8 @@ namespace pemcal {
 namespace imu {
 
 struct SphereFit {
-  bool ok = false;           ///< the fit converged and every parameter is determined
-  std::string why;           ///< when not ok: what was missing
+  bool ok = false;  ///< the fit converged and every parameter is determined
+  std::string why;  ///< when not ok: what was missing
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();  ///< T^-1, upper triangular
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   double rms_residual = 0.0;  ///< sqrt(sum n_j e_j^2 / sum n_j), units of r
@@ -37,7 +37,8 @@ struct SphereFit {
 };
 
 /// The fit of rest means `means` with sample counts `counts` to the norm r.
-SphereFit FitSphere(const std::vector<Eigen::Vector3d>& means, const std::vector<int>& counts,
+SphereFit FitSphere(const std::vector<Eigen::Vector3d>& means,
+                    const std::vector<int>& counts,
                     double r);
 
 }  // namespace imu

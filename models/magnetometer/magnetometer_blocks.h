@@ -29,16 +29,29 @@ inline constexpr const char* kBlockMagNoiseSd = "magnetometer.noise_log_sd";
 inline constexpr const char* kBlockMagNoiseOff = "magnetometer.noise_cholesky_offdiag";
 
 inline constexpr BlockSpec kMagnetometerBlocks[] = {
-    {kBlockMagGain, 3, 3, "log unit",
+    {kBlockMagGain,
+     3,
+     3,
+     "log unit",
      "free by default; D_m in y_m = D_m R^T m_n + o_m (soft iron, scale, misalignment, |m|)"},
     {kBlockMagBias, 3, 1, "log unit", "free by default; o_m, hard iron and offset"},
-    {kBlockDip, 1, 1, "rad",
+    {kBlockDip,
+     1,
+     1,
+     "rad",
      "free by default; delta in m_n = (cos delta, 0, sin delta), negative below the horizon"},
-    {kBlockMagNoiseSd, 3, 1, "log(log unit)",
+    {kBlockMagNoiseSd,
+     3,
+     1,
+     "log(log unit)",
      "default: from the first rest; log of the Cholesky diagonal of Sigma_m",
      BlockKind::kNoise},
-    {kBlockMagNoiseOff, 3, 1, "log unit",
-     "default: from the first rest; Cholesky off-diagonal of Sigma_m", BlockKind::kNoise},
+    {kBlockMagNoiseOff,
+     3,
+     1,
+     "log unit",
+     "default: from the first rest; Cholesky off-diagonal of Sigma_m",
+     BlockKind::kNoise},
 };
 
 inline constexpr int kMagOffset = accgyro::kNumParameters;

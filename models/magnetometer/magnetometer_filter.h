@@ -69,12 +69,12 @@ class FieldMeasurement {
 
 template <typename T>
 struct MagSystem {
-  imu::GyroIntegration<T> process;    ///< the inertial system's (the EKF refers to it)
+  imu::GyroIntegration<T> process;  ///< the inertial system's (the EKF refers to it)
   accgyro::AccGyroSystem<T> inertial;
   FieldMeasurement<T> field;
   Mat3<T> mag_gain_inverse;  ///< D_m^-1
   Vec3<T> mag_bias;
-  Mat3<T> mag_noise_cov;     ///< Sigma_m
+  Mat3<T> mag_noise_cov;  ///< Sigma_m
   bool invertible;
 };
 

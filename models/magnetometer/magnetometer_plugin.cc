@@ -1,14 +1,13 @@
 #include "models/magnetometer/magnetometer_plugin.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <utility>
 #include <set>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
+#include <utility>
 
 #include "framework/availability.h"
 #include "framework/error.h"
@@ -27,8 +26,8 @@ namespace pemcal {
 namespace magnetometer {
 namespace {
 
-const char* const kDefaultFree[] = {accgyro::kBlockGain, accgyro::kBlockAccBias, kBlockMagGain,
-                                    kBlockMagBias, kBlockDip};
+const char* const kDefaultFree[] = {
+    accgyro::kBlockGain, accgyro::kBlockAccBias, kBlockMagGain, kBlockMagBias, kBlockDip};
 // Distinct values a working magnetometer axis shows over a calibration's
 // turns; a stuck or saturated one shows a handful.
 constexpr int kMinDistinctValues = 10;
@@ -43,7 +42,8 @@ std::string Fmt(double v) { return imu::FormatNumber(v); }
 // The magnetometer column must carry a signal: fresh samples, each axis
 // varying over more than a few values. Returns the number of fresh samples;
 // *warning says so when some samples (fewer than half) are empty.
-int CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh,
+int CheckMagnetometerColumn(const Sequence& log,
+                            const std::vector<char>& fresh,
                             std::string* warning) {
   int fresh_count = 0, finite = 0;
   for (std::size_t k = 0; k < log.mag.size(); ++k) {
@@ -81,7 +81,9 @@ int CheckMagnetometerColumn(const Sequence& log, const std::vector<char>& fresh,
 }
 
 // Mean of the fresh magnetometer samples of a range, and their count.
-int FreshMean(const Sequence& log, const std::vector<char>& fresh, SampleRange r,
+int FreshMean(const Sequence& log,
+              const std::vector<char>& fresh,
+              SampleRange r,
               Eigen::Vector3d* mean) {
   int n = 0;
   mean->setZero();
@@ -115,13 +117,14 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     if (inertial_weights || mag_weights || gate) {
       const RobustOptions& outer = inertial_weights ? c.robust : config_.robust;
       SetFrozenWeights(
-          {outer.max_outer_iterations, outer.weight_tolerance,
+          {outer.max_outer_iterations,
+           outer.weight_tolerance,
            [this, inertial_weights, mag_weights, gate](const Eigen::VectorXd& theta,
                                                        bool smooth_only) {
              double change = 0.0;
              if (inertial_weights) {
-               change = accgyro::RefreezeAccGyro(config_.inertial, theta,
-                                                 setup_.filter->inertial.get(), smooth_only);
+               change = accgyro::RefreezeAccGyro(
+                   config_.inertial, theta, setup_.filter->inertial.get(), smooth_only);
              }
              if (gate && !smooth_only) change = std::max(change, RegateDisturbances(theta));
              if (mag_weights) change = std::max(change, RefreezeMagWeights(theta));
@@ -148,13 +151,17 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     for (NamedValue& v : out) {
       // With the magnetometer the initial orientation has a yaw: x along the
       // horizontal field.
-      if (v.name == "initial_orientation") v.values = Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z());
+      if (v.name == "initial_orientation")
+        v.values = Eigen::Vector4d(q0.w(), q0.x(), q0.y(), q0.z());
     }
     out.push_back({kBlockMagGain, 3, 3, theta.segment<9>(kMagGainOffset)});
     out.push_back({kBlockMagBias, 3, 1, theta.segment<3>(kMagBiasOffset)});
     out.push_back({kBlockDip, 1, 1, theta.segment<1>(kDipOffset)});
-    out.push_back({"magnetometer.dip_angle_deg", 1, 1,
-                   Eigen::VectorXd::Constant(1, theta[kDipOffset] * 180.0 / M_PI), "deg"});
+    out.push_back({"magnetometer.dip_angle_deg",
+                   1,
+                   1,
+                   Eigen::VectorXd::Constant(1, theta[kDipOffset] * 180.0 / M_PI),
+                   "deg"});
     out.push_back(
         {"magnetometer.noise_covariance", 3, 3, RowMajor(s.mag_noise_cov), "(log unit)^2"});
     return out;
@@ -162,14 +169,23 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
 
   std::vector<NamedValue> Extras() const override {
     const Sequence& log = setup_.filter->log();
-    std::vector<NamedValue> out = {{"stationary.start_s", 1, 1,
-             Eigen::VectorXd::Constant(1, log.t[setup_.inertial.rest.begin])},
-            {"stationary.end_s", 1, 1,
-             Eigen::VectorXd::Constant(1, log.t[setup_.inertial.rest.end - 1])},
-            {"magnetometer_data.fresh_samples", 1, 1,
-             Eigen::VectorXd::Constant(1, setup_.fresh_samples)},
-            {"magnetometer_data.ellipsoid_rms_residual", 1, 1,
-             Eigen::VectorXd::Constant(1, setup_.ellipsoid.rms_residual)}};
+    std::vector<NamedValue> out = {
+        {"stationary.start_s",
+         1,
+         1,
+         Eigen::VectorXd::Constant(1, log.t[setup_.inertial.rest.begin])},
+        {"stationary.end_s",
+         1,
+         1,
+         Eigen::VectorXd::Constant(1, log.t[setup_.inertial.rest.end - 1])},
+        {"magnetometer_data.fresh_samples",
+         1,
+         1,
+         Eigen::VectorXd::Constant(1, setup_.fresh_samples)},
+        {"magnetometer_data.ellipsoid_rms_residual",
+         1,
+         1,
+         Eigen::VectorXd::Constant(1, setup_.ellipsoid.rms_residual)}};
     if (config_.gate.norm_tolerance > 0.0) {
       long gated = 0;
       for (char d : setup_.filter->disturbed) gated += d != 0;
@@ -179,8 +195,8 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
       // Fresh samples whose final weight is below 1/2: the disturbed field.
       long low = 0;
       for (double v : setup_.filter->noise_scale) low += v > 2.0;
-      out.push_back({"magnetometer_data.downweighted_samples", 1, 1,
-                     Eigen::VectorXd::Constant(1, low)});
+      out.push_back(
+          {"magnetometer_data.downweighted_samples", 1, 1, Eigen::VectorXd::Constant(1, low)});
     }
     return out;
   }
@@ -195,13 +211,15 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     std::vector<std::string> tries;
     const auto free = [&](const char* b) { return layout().Find(b)->free; };
     if (!free(kBlockMagNoiseSd)) {
-      tries.push_back("for the magnetometer, free magnetometer.noise_log_sd and "
-                      "magnetometer.noise_cholesky_offdiag (its rest spread may understate the "
-                      "turns')");
+      tries.push_back(
+          "for the magnetometer, free magnetometer.noise_log_sd and "
+          "magnetometer.noise_cholesky_offdiag (its rest spread may understate the "
+          "turns')");
     }
     if (config_.robust.loss == RobustLoss::kGaussian) {
-      tries.push_back("model.magnetometer.robust: {loss: student_t} when iron or a magnet near "
-                      "the sensor disturbs the field at times");
+      tries.push_back(
+          "model.magnetometer.robust: {loss: student_t} when iron or a magnet near "
+          "the sensor disturbs the field at times");
     }
     if (config_.gate.norm_tolerance == 0.0 || config_.gate.norm_tolerance > 0.05) {
       tries.push_back("a tighter model.magnetometer.disturbance_gate.norm_tolerance (e.g. 0.05)");
@@ -232,7 +250,8 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     return out;
   }
 
-  bool Attitude(const Eigen::VectorXd& theta, AttitudeEstimate estimate,
+  bool Attitude(const Eigen::VectorXd& theta,
+                AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
     return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log().t, out);
   }
@@ -248,8 +267,8 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     const Sequence& log = setup_.filter->log();
     std::ostringstream ss;
     ss << "rest detected: " << Fmt(log.Elapsed(setup_.inertial.rest.begin)) << " s to "
-       << Fmt(log.Elapsed(setup_.inertial.rest.end - 1)) << " s\n  magnetometer: "
-       << setup_.fresh_samples << " fresh samples of " << log.size();
+       << Fmt(log.Elapsed(setup_.inertial.rest.end - 1))
+       << " s\n  magnetometer: " << setup_.fresh_samples << " fresh samples of " << log.size();
     if (config_.gate.norm_tolerance > 0.0) {
       ss << ", " << setup_.gated_samples << " set aside at the start (another field)";
     }
@@ -266,9 +285,11 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   // The disturbance gate at theta's D_m, o_m; 1 when it changed, else 0.
   double RegateDisturbances(const Eigen::VectorXd& theta) {
     MagFilter& f = *setup_.filter;
-    std::vector<char> gated =
-        GateDisturbances(config_.gate, f.log(), f.fresh, BlockMatrix<3, 3>(theta.data(), kMagGainOffset),
-                         theta.segment<3>(kMagBiasOffset));
+    std::vector<char> gated = GateDisturbances(config_.gate,
+                                               f.log(),
+                                               f.fresh,
+                                               BlockMatrix<3, 3>(theta.data(), kMagGainOffset),
+                                               theta.segment<3>(kMagBiasOffset));
     const bool changed = gated != f.disturbed;
     f.disturbed = std::move(gated);
     return changed ? 1.0 : 0.0;
@@ -279,8 +300,13 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
     MagFilter& f = *setup_.filter;
     const MagSystem<double> system = f.MakeSystem(theta.data());
     return RefreezeRobustWeights<3>(
-        cost(), theta, 1, [&](int) { return system.mag_noise_cov; }, config_.robust,
-        f.log().size(), &f.noise_scale);
+        cost(),
+        theta,
+        1,
+        [&](int) { return system.mag_noise_cov; },
+        config_.robust,
+        f.log().size(),
+        &f.noise_scale);
   }
 
   MagSetup setup_;
@@ -315,7 +341,9 @@ class MagPlugin : public ModelPlugin {
       throw Error(log.source + ": no magnetometer columns (mx, my, mz) to calibrate");
     }
     imu::ApplyInverseAffine(
-        imu::InverseOrThrow(D_m, parameters.Where("magnetometer.gain_misalignment")), o_m, &out.mag);
+        imu::InverseOrThrow(D_m, parameters.Where("magnetometer.gain_misalignment")),
+        o_m,
+        &out.mag);
     return out;
   }
   std::vector<std::string> BlockNames() const override { return MagTable().ListText(); }
@@ -326,8 +354,8 @@ class MagPlugin : public ModelPlugin {
   std::vector<std::pair<std::string, std::string>> ExportFormats() const override {
     return imu::ImuExportFormats();
   }
-  std::vector<std::pair<std::string, std::string>> Export(const ConfigNode& result,
-                                                          const std::string& format) const override {
+  std::vector<std::pair<std::string, std::string>> Export(
+      const ConfigNode& result, const std::string& format) const override {
     return imu::ExportImu(imu::ReadImuCalibration(result), format);
   }
 };
@@ -357,8 +385,10 @@ MagConfig ParseMagConfig(const ConfigNode& model) {
   const ConfigNode init = model.Section("initial").Section("magnetometer");
   if (init.IsDefined()) {
     for (const char* key : {"gain_misalignment", "bias", "dip_angle_deg"}) {
-      if (!init.Has(key)) init.AddError(key, "missing; give all three of gain_misalignment, bias "
-                                             "and dip_angle_deg, or none (start from the data)");
+      if (!init.Has(key))
+        init.AddError(key,
+                      "missing; give all three of gain_misalignment, bias "
+                      "and dip_angle_deg, or none (start from the data)");
     }
     c.initial_given = true;
     c.initial_gain = init.GetMatrix3("gain_misalignment", c.initial_gain);
@@ -395,8 +425,10 @@ FieldAlignment AlignField(const std::vector<Eigen::Vector3d>& up,
   for (std::size_t t = 0; t < n; ++t) up_mean += up[t];
   up_mean /= n;
   Eigen::Matrix3d up_spread = Eigen::Matrix3d::Zero();
-  for (std::size_t t = 0; t < n; ++t) up_spread += (up[t] - up_mean) * (up[t] - up_mean).transpose();
-  const Eigen::Vector3d extent = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(up_spread).eigenvalues();
+  for (std::size_t t = 0; t < n; ++t)
+    up_spread += (up[t] - up_mean) * (up[t] - up_mean).transpose();
+  const Eigen::Vector3d extent =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(up_spread).eigenvalues();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> eig(scatter);
   if (eig.info() != Eigen::Success || !(extent[0] > 0.01 * extent[2])) {
     // No misalignment; the dip from the mean vertical component.
@@ -427,8 +459,10 @@ FieldAlignment AlignField(const std::vector<Eigen::Vector3d>& up,
   return out;
 }
 
-std::vector<char> GateDisturbances(const DisturbanceGate& gate, const Sequence& log,
-                                   const std::vector<char>& fresh, const Eigen::Matrix3d& D_m,
+std::vector<char> GateDisturbances(const DisturbanceGate& gate,
+                                   const Sequence& log,
+                                   const std::vector<char>& fresh,
+                                   const Eigen::Matrix3d& D_m,
                                    const Eigen::Vector3d& o_m) {
   const int n = log.size();
   std::vector<char> out(n, 0);
@@ -457,8 +491,9 @@ std::vector<char> GateDisturbances(const DisturbanceGate& gate, const Sequence& 
 MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequence> log) {
   const Sequence& seq = *log;
   if (!seq.has_magnetometer()) {
-    throw Error(seq.source + ": no magnetometer columns (mx, my, mz); the magnetometer model needs "
-                             "them (model name accgyro calibrates without)");
+    throw Error(seq.source +
+                ": no magnetometer columns (mx, my, mz); the magnetometer model needs "
+                "them (model name accgyro calibrates without)");
   }
   MagSetup out;
   out.inertial = accgyro::SetUpAccGyro(config.inertial, log);
@@ -496,8 +531,7 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
     out.ellipsoid = imu::FitSphereStart(samples, {});
     out.start_warning = "the magnetometer's ellipsoid is not determined by this log (" + why +
                         "); started from " +
-                        (out.ellipsoid.why == "sphere" ? "a sphere fit"
-                                                       : "the median field norm") +
+                        (out.ellipsoid.why == "sphere" ? "a sphere fit" : "the median field norm") +
                         ": see the identifiability verdict of the magnetometer blocks";
     fit_note = out.ellipsoid.why == "sphere" ? "sphere fit (no ellipsoid: " + why + ")"
                                              : "median norm (no ellipsoid: " + why + ")";
@@ -533,8 +567,8 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
 
   if (config.gate.norm_tolerance > 0.0) {
     filter->disturbed = GateDisturbances(config.gate, seq, filter->fresh, D_m, o_m);
-    out.gated_samples = static_cast<int>(
-        std::count(filter->disturbed.begin(), filter->disturbed.end(), char{1}));
+    out.gated_samples =
+        static_cast<int>(std::count(filter->disturbed.begin(), filter->disturbed.end(), char{1}));
   }
 
   // Sigma_m from the fresh samples of the first rest; else from the fit.
@@ -566,8 +600,8 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
       static_cast<int>(std::lround(0.5 * config.inertial.stationary.window_s / period)) + 2;
   for (int p = 0; p < filter->NumParts(); ++p) {
     const SampleRange part = filter->Part(p);
-    SampleRange window{part.begin,
-                       std::min(part.end, part.begin + std::max(1, static_cast<int>(0.1 / period)))};
+    SampleRange window{
+        part.begin, std::min(part.end, part.begin + std::max(1, static_cast<int>(0.1 / period)))};
     if (p == 0 && rest.begin <= part.begin + start_slack) window = {part.begin, rest.end};
     MagPart mp;
     const int n = FreshMean(seq, filter->fresh, window, &mp.mean);
@@ -593,7 +627,8 @@ MagSetup SetUpMagnetometer(const MagConfig& config, std::shared_ptr<const Sequen
     for (const std::string& b : held) out.start_warning += "; " + b + " held at the start";
   }
   if (!column_warning.empty()) {
-    out.start_warning = column_warning + (out.start_warning.empty() ? "" : "; " + out.start_warning);
+    out.start_warning =
+        column_warning + (out.start_warning.empty() ? "" : "; " + out.start_warning);
   }
   Eigen::VectorXd theta0(kNumParameters);
   theta0.head(accgyro::kNumParameters) = inertial_theta;

@@ -64,8 +64,10 @@ struct DisturbanceGate {
 };
 
 /// fresh[k] && the gate of the comment above at sample k.
-std::vector<char> GateDisturbances(const DisturbanceGate& gate, const Sequence& log,
-                                   const std::vector<char>& fresh, const Eigen::Matrix3d& D_m,
+std::vector<char> GateDisturbances(const DisturbanceGate& gate,
+                                   const Sequence& log,
+                                   const std::vector<char>& fresh,
+                                   const Eigen::Matrix3d& D_m,
                                    const Eigen::Vector3d& o_m);
 
 struct MagConfig : public ModelConfig {

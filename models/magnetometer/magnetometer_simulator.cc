@@ -21,8 +21,10 @@ MagSimulationOptions ParseMagSimulationOptions(const ConfigNode& simulation, dou
   return o;
 }
 
-Sequence SimulateMagnetometer(const MagSimulationOptions& o, std::uint64_t seed,
-                              accgyro::SimulatedTruth* inertial_truth, MagTruth* truth_out) {
+Sequence SimulateMagnetometer(const MagSimulationOptions& o,
+                              std::uint64_t seed,
+                              accgyro::SimulatedTruth* inertial_truth,
+                              MagTruth* truth_out) {
   accgyro::SimulatedTruth in;
   Sequence seq = accgyro::Simulate(o.inertial, seed, &in);
   // The magnetometer's own stream: the inertial samples of a seed are the
@@ -41,8 +43,8 @@ Sequence SimulateMagnetometer(const MagSimulationOptions& o, std::uint64_t seed,
       seq.mag[k] = seq.mag[k - 1];  // held: the sensor has no new sample
       continue;
     }
-    seq.mag[k] = truth.gain * (in.orientation[k].toRotationMatrix().transpose() * m_n) +
-                 truth.bias + e;
+    seq.mag[k] =
+        truth.gain * (in.orientation[k].toRotationMatrix().transpose() * m_n) + truth.bias + e;
   }
   if (inertial_truth) *inertial_truth = in;
   if (truth_out) *truth_out = truth;
@@ -66,8 +68,11 @@ class MagSimulator : public Simulator {
       truth_values->push_back(
           {"magnetometer.gain_misalignment", 3, 3, Eigen::Map<Eigen::VectorXd>(g.data(), 9)});
       truth_values->push_back({"magnetometer.bias", 3, 1, truth.bias});
-      truth_values->push_back({"magnetometer.dip_angle", 1, 1, Eigen::VectorXd::Constant(1, o_.dip)});
-      truth_values->push_back({"magnetometer.dip_angle_deg", 1, 1,
+      truth_values->push_back(
+          {"magnetometer.dip_angle", 1, 1, Eigen::VectorXd::Constant(1, o_.dip)});
+      truth_values->push_back({"magnetometer.dip_angle_deg",
+                               1,
+                               1,
                                Eigen::VectorXd::Constant(1, o_.dip * 180.0 / M_PI)});
       truth_values->push_back(
           {"magnetometer.noise_covariance", 3, 3, Eigen::Map<Eigen::VectorXd>(c.data(), 9)});

@@ -46,8 +46,10 @@ struct MagTruth {
 /// One log and its truth (accgyro's and the magnetometer's); deterministic
 /// for a seed, and the accelerometer and gyroscope samples are those of the
 /// accgyro simulator for the same seed.
-Sequence SimulateMagnetometer(const MagSimulationOptions& options, std::uint64_t seed,
-                              accgyro::SimulatedTruth* inertial_truth, MagTruth* truth);
+Sequence SimulateMagnetometer(const MagSimulationOptions& options,
+                              std::uint64_t seed,
+                              accgyro::SimulatedTruth* inertial_truth,
+                              MagTruth* truth);
 
 std::unique_ptr<Simulator> MakeMagSimulator(const MagSimulationOptions& options);
 

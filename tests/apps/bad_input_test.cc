@@ -3,6 +3,10 @@
 // non-zero exit status, and leaves the files on disk as they were: an
 // existing result is byte-identical afterwards, the log and the config are
 // untouched, and no temporary file or folder is left behind.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,10 +17,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "framework/config.h"
 #include "framework/sequence.h"
@@ -54,8 +54,8 @@ class BadInput : public ::testing::Test {
   static std::string Config(const std::string& extra_model = "",
                             const std::string& simulation = "") {
     return "data:\n  path: log.csv\n"
-           "model:\n  name: accgyro\n  gravity: 9.81\n" + extra_model +
-           "simulation:\n  seed: 4\n" +
+           "model:\n  name: accgyro\n  gravity: 9.81\n" +
+           extra_model + "simulation:\n  seed: 4\n" +
            (simulation.empty() ? "  initial_orientation_deg: [10, -20, 0]\n" : simulation) +
            "  truth:\n    accelerometer:\n"
            "      gain_misalignment: [[1.03, 0.01, -0.02], [0.0, 0.97, 0.03], [0.01, 0.0, 1.01]]\n"
@@ -135,8 +135,8 @@ class BadInput : public ::testing::Test {
       const std::vector<std::string> f = Fields(lines[r]);
       std::string joined = f[0];
       for (int c = 1; c <= 6; ++c) {
-        std::snprintf(buffer, sizeof(buffer), "%.17g",
-                      std::stod(f[c]) * (c <= 3 ? acc_factor : gyro_factor));
+        std::snprintf(
+            buffer, sizeof(buffer), "%.17g", std::stod(f[c]) * (c <= 3 ? acc_factor : gyro_factor));
         joined += std::string(",") + buffer;
       }
       lines[r] = joined;
@@ -157,7 +157,8 @@ class BadInput : public ::testing::Test {
 
   // Runs `run` and checks the contract for bad input: the exit status, the
   // message, and that no file was created, changed or removed.
-  CommandRun ExpectRejected(const std::function<CommandRun()>& run, int status,
+  CommandRun ExpectRejected(const std::function<CommandRun()>& run,
+                            int status,
                             const std::vector<std::string>& fragments) {
     const std::map<std::string, std::string> before = Snapshot();
     const CommandRun r = run();
@@ -180,7 +181,8 @@ class BadInput : public ::testing::Test {
     }
     return r;
   }
-  void ExpectLogRejected(const std::string& log, int status,
+  void ExpectLogRejected(const std::string& log,
+                         int status,
                          const std::vector<std::string>& fragments) {
     ExpectRejected([&] { return Calibrate(log); }, status, fragments);
   }
@@ -204,14 +206,16 @@ TEST_F(BadInput, EmptyFile) {
 }
 
 TEST_F(BadInput, HeaderOnly) {
-  ExpectLogRejected(Write("in/log.csv", "t,ax,ay,az,gx,gy,gz\n"), 2,
+  ExpectLogRejected(Write("in/log.csv", "t,ax,ay,az,gx,gy,gz\n"),
+                    2,
                     {"in/log.csv:2: the file has a header but no samples"});
 }
 
 TEST_F(BadInput, MissingColumn) {
   std::vector<std::string> lines = GoodLog();
   for (auto& l : lines) l = l.substr(0, l.rfind(','));  // drop gz
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
+  ExpectLogRejected(Write("in/log.csv", Join(lines)),
+                    2,
                     {"in/log.csv:1: missing column(s) gz", "t,ax,ay,az,gx,gy,gz"});
 }
 
@@ -219,32 +223,34 @@ TEST_F(BadInput, DuplicatedColumn) {
   std::vector<std::string> lines = GoodLog();
   lines[0] += ",ax";
   for (std::size_t r = 1; r < lines.size(); ++r) lines[r] += ",0";
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
+  ExpectLogRejected(Write("in/log.csv", Join(lines)),
+                    2,
                     {"in/log.csv:1:8: duplicated column 'ax' (first at column 2)"});
 }
 
 TEST_F(BadInput, NonNumericValue) {
-  ExpectLogRejected(WithField(11, 2, "abc"), 2,
-                    {"in/log.csv:12:3: column 'ay': expected a number, got 'abc'"});
+  ExpectLogRejected(
+      WithField(11, 2, "abc"), 2, {"in/log.csv:12:3: column 'ay': expected a number, got 'abc'"});
 }
 
 TEST_F(BadInput, EmptyValue) {
-  ExpectLogRejected(WithField(11, 5, ""), 2,
-                    {"in/log.csv:12:6: column 'gy': expected a number, got ''"});
+  ExpectLogRejected(
+      WithField(11, 5, ""), 2, {"in/log.csv:12:6: column 'gy': expected a number, got ''"});
 }
 
 TEST_F(BadInput, NaNValue) {
-  ExpectLogRejected(WithField(11, 3, "NaN"), 2,
-                    {"in/log.csv:12:4: column 'az': value 'NaN' is not finite"});
+  ExpectLogRejected(
+      WithField(11, 3, "NaN"), 2, {"in/log.csv:12:4: column 'az': value 'NaN' is not finite"});
 }
 
 TEST_F(BadInput, InfiniteValue) {
-  ExpectLogRejected(WithField(11, 5, "-inf"), 2,
-                    {"in/log.csv:12:6: column 'gy': value '-inf' is not finite"});
+  ExpectLogRejected(
+      WithField(11, 5, "-inf"), 2, {"in/log.csv:12:6: column 'gy': value '-inf' is not finite"});
 }
 
 TEST_F(BadInput, NonMonotonicTimestamp) {
-  ExpectLogRejected(WithField(11, 0, "0.05"), 2,
+  ExpectLogRejected(WithField(11, 0, "0.05"),
+                    2,
                     {"in/log.csv:12:1: timestamp 0.05 is earlier than the previous one"});
 }
 
@@ -252,21 +258,24 @@ TEST_F(BadInput, DuplicatedTimestamp) {
   std::vector<std::string> lines = GoodLog();
   std::vector<std::string> f = Fields(lines[11]);
   lines[11] = Fields(lines[10])[0] + lines[11].substr(f[0].size());
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
+  ExpectLogRejected(Write("in/log.csv", Join(lines)),
+                    2,
                     {"in/log.csv:12:1: timestamp ", " repeats the previous one"});
 }
 
 TEST_F(BadInput, LineWithTooManyFields) {
   std::vector<std::string> lines = GoodLog();
   lines[11] += ",5";
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
+  ExpectLogRejected(Write("in/log.csv", Join(lines)),
+                    2,
                     {"in/log.csv:12:8: expected 7 comma-separated fields as in the header, got 8"});
 }
 
 TEST_F(BadInput, LineWithTooFewFields) {
   std::vector<std::string> lines = GoodLog();
   lines[11] = "0.11,1,2";
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
+  ExpectLogRejected(Write("in/log.csv", Join(lines)),
+                    2,
                     {"in/log.csv:12: expected 7 comma-separated fields as in the header, got 3"});
 }
 
@@ -277,18 +286,21 @@ TEST_F(BadInput, SemicolonSeparatedFileWithDecimalCommas) {
   for (auto& l : lines) {
     for (auto& c : l) c = c == ',' ? ';' : c == '.' ? ',' : c;
   }
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
+  ExpectLogRejected(Write("in/log.csv", Join(lines)),
+                    2,
                     {"in/log.csv:2:2: column 'ax': expected a number, got '",
                      "numbers need a decimal point, not a decimal comma"});
 }
 
 TEST_F(BadInput, HeaderMixingTabsAndSemicolons) {
-  ExpectLogRejected(Write("in/log.csv", "t;ax\tay\n0;1\t2\n"), 2,
+  ExpectLogRejected(Write("in/log.csv", "t;ax\tay\n0;1\t2\n"),
+                    2,
                     {"in/log.csv:1: the header mixes tabs and semicolons"});
 }
 
 TEST_F(BadInput, MissingLogFile) {
-  ExpectLogRejected(dir_ + "/in/absent.csv", 2,
+  ExpectLogRejected(dir_ + "/in/absent.csv",
+                    2,
                     {"in/absent.csv: cannot open the log file for reading (No such file"});
 }
 
@@ -298,7 +310,8 @@ TEST_F(BadInput, FolderGivenAsLog) {
 
 TEST_F(BadInput, TooShortLog) {
   const std::vector<std::string> lines = GoodLog();
-  ExpectLogRejected(Write("in/log.csv", Join({lines.begin(), lines.begin() + 61})), 2,
+  ExpectLogRejected(Write("in/log.csv", Join({lines.begin(), lines.begin() + 61})),
+                    2,
                     {"in/log.csv: the log is too short to calibrate: 60 samples over 0.59 s",
                      "model.stationary.min_duration_s"});
 }
@@ -316,13 +329,15 @@ TEST_F(BadInput, ByteOrderMarkAndTrailingBlankLinesWork) {
 // ---- units ----
 
 TEST_F(BadInput, AccelerometerInGWhileConfigSaysSi) {
-  ExpectLogRejected(Scaled(1.0 / 9.80665, 1.0), 2,
+  ExpectLogRejected(Scaled(1.0 / 9.80665, 1.0),
+                    2,
                     {"in/log.csv: the accelerometer norm at rest (0-0.99 s) is 1.0",
                      "it looks like the log is in g: set data.units.accelerometer: g"});
 }
 
 TEST_F(BadInput, GyroscopeInDegPerSecondWhileConfigSaysSi) {
-  ExpectLogRejected(Scaled(1.0, 180.0 / M_PI), 2,
+  ExpectLogRejected(Scaled(1.0, 180.0 / M_PI),
+                    2,
                     {"in/log.csv: 0.1 % of the gyroscope samples turn faster than",
                      "it looks like the log is in deg/s: set data.units.gyroscope: deg/s"});
 }
@@ -340,14 +355,14 @@ TEST_F(BadInput, GyroscopeInDegPerSecondWithALargeOffsetAtRest) {
     std::string joined = f[0];
     for (int c = 1; c <= 6; ++c) {
       const double v = std::stod(f[c]);
-      std::snprintf(buffer, sizeof(buffer), "%.17g",
-                    c <= 3 ? v : (v + (c == 4 ? 0.02 : 0.0)) * 180.0 / M_PI);
+      std::snprintf(
+          buffer, sizeof(buffer), "%.17g", c <= 3 ? v : (v + (c == 4 ? 0.02 : 0.0)) * 180.0 / M_PI);
       joined += std::string(",") + buffer;
     }
     slow[r] = joined;
   }
-  ExpectLogRejected(Write("in/log.csv", Join(slow)), 2,
-                    {"at rest (0-", "it looks like the log is in deg/s"});
+  ExpectLogRejected(
+      Write("in/log.csv", Join(slow)), 2, {"at rest (0-", "it looks like the log is in deg/s"});
 }
 
 TEST_F(BadInput, FastRadPerSecondLogIsNotTakenForDegPerSecond) {
@@ -364,16 +379,19 @@ TEST_F(BadInput, FastRadPerSecondLogIsNotTakenForDegPerSecond) {
 
 TEST_F(BadInput, ConfigSaysGButLogIsInSi) {
   Write("in/exp.yaml", "data:\n  units: {accelerometer: g}\n" + Config().substr(6));
-  ExpectLogRejected(Write("in/log.csv", Join(GoodLog())), 2,
-                    {"is 98.8", "it looks like the log is in m/s^2 while data.units.accelerometer "
-                                "says g: set data.units.accelerometer: m/s^2"});
+  ExpectLogRejected(Write("in/log.csv", Join(GoodLog())),
+                    2,
+                    {"is 98.8",
+                     "it looks like the log is in m/s^2 while data.units.accelerometer "
+                     "says g: set data.units.accelerometer: m/s^2"});
 }
 
 TEST_F(BadInput, ConfigSaysDegPerSecondButLogIsInRadPerSecond) {
   Write("in/exp.yaml", "data:\n  units: {gyroscope: deg/s}\n" + Config().substr(6));
-  ExpectLogRejected(Write("in/log.csv", Join(GoodLog())), 2,
-                    {"the accelerometer shows the sensor turned by at least",
-                     "set data.units.gyroscope: rad/s"});
+  ExpectLogRejected(
+      Write("in/log.csv", Join(GoodLog())),
+      2,
+      {"the accelerometer shows the sensor turned by at least", "set data.units.gyroscope: rad/s"});
 }
 
 // ---- what the recording lacks ----
@@ -384,9 +402,10 @@ TEST_F(BadInput, NoStationaryPart) {
       "  profile:\n    - {turn: x, angle_deg: 360, duration: 3.0}\n"
       "    - {turn: y, angle_deg: 300, duration: 5.0}\n"
       "    - {turn: z, angle_deg: 720, duration: 4.0}\n");
-  ExpectLogRejected(Write("in/log.csv", Join(lines)), 2,
-                    {"in/log.csv: no stationary part found",
-                     "with the sensor lying still before turning it"});
+  ExpectLogRejected(
+      Write("in/log.csv", Join(lines)),
+      2,
+      {"in/log.csv: no stationary part found", "with the sensor lying still before turning it"});
 }
 
 TEST_F(BadInput, TooLittleRotationIsStatus3WithTheWeakParametersAndWhatToRecord) {
@@ -418,12 +437,14 @@ TEST_F(BadInput, TooLittleRotationIsStatus3WithTheWeakParametersAndWhatToRecord)
 // ---- the configuration ----
 
 TEST_F(BadInput, ConfigProblemsAreReportedAllAtOnce) {
-  Write("in/exp.yaml", Config("  gravty: 9.8\n"                // unknown key
-                              "  motion_accel_sigma: fast\n"   // wrong type
-                              "  stationary: {window_s: -1}\n"  // out of range
-                              "  gravity: 9.7\n"));            // duplicated key
+  Write("in/exp.yaml",
+        Config("  gravty: 9.8\n"                 // unknown key
+               "  motion_accel_sigma: fast\n"    // wrong type
+               "  stationary: {window_s: -1}\n"  // out of range
+               "  gravity: 9.7\n"));             // duplicated key
   const std::string log = Write("in/log.csv", Join(GoodLog()));
-  ExpectLogRejected(log, 2,
+  ExpectLogRejected(log,
+                    2,
                     {"4 problems in the configuration",
                      "in/exp.yaml:6:3: unknown key 'model.gravty'; expected one of:",
                      "in/exp.yaml:7:23: key 'model.motion_accel_sigma': expected a number",
@@ -435,7 +456,8 @@ TEST_F(BadInput, ConfigProblemsAreReportedAllAtOnce) {
 TEST_F(BadInput, KnockSigmaBelowFour) {
   Write("in/exp.yaml", Config("  stationary: {knock_sigma: 2}\n"));
   const std::string log = Write("in/log.csv", Join(GoodLog()));
-  ExpectLogRejected(log, 2,
+  ExpectLogRejected(log,
+                    2,
                     {"key 'model.stationary.knock_sigma': must be 0 (off) or at least 4 (robust "
                      "standard deviations)"});
 }
@@ -445,7 +467,8 @@ TEST_F(BadInput, KnockSigmaBelowFour) {
 TEST_F(BadInput, SaturationRunBelowThree) {
   Write("in/exp.yaml", Config("  saturation: {min_run: 2}\n"));
   const std::string log = Write("in/log.csv", Join(GoodLog()));
-  ExpectLogRejected(log, 2,
+  ExpectLogRejected(log,
+                    2,
                     {"key 'model.saturation.min_run': must be 0 (off) or at least 3 (a smooth "
                      "peak's top can repeat in 2 samples)"});
 }
@@ -454,11 +477,13 @@ TEST_F(BadInput, SaturationRunBelowThree) {
 // robust loss it is refused, and so are a selection section without it and
 // a candidate that is not a block.
 TEST_F(BadInput, AutomaticSelectionProblems) {
-  Write("in/exp.yaml", Config("  free: auto\n"
-                              "  robust: {loss: student_t}\n"
-                              "  select: {candidates: [gyroscope.bias, lever_arm]}\n"));
+  Write("in/exp.yaml",
+        Config("  free: auto\n"
+               "  robust: {loss: student_t}\n"
+               "  select: {candidates: [gyroscope.bias, lever_arm]}\n"));
   const std::string log = Write("in/log.csv", Join(GoodLog()));
-  ExpectLogRejected(log, 2,
+  ExpectLogRejected(log,
+                    2,
                     {"2 problems in the configuration",
                      "key 'model.free': 'auto' compares likelihoods at fixed data weights",
                      "key 'model.select.candidates': 'lever_arm' is not a candidate block"});
@@ -467,12 +492,14 @@ TEST_F(BadInput, AutomaticSelectionProblems) {
 }
 
 TEST_F(BadInput, MissingConfigFile) {
-  ExpectRejected([&] { return Pemcal("calibrate " + dir_ + "/in/absent.yaml"); }, 2,
+  ExpectRejected([&] { return Pemcal("calibrate " + dir_ + "/in/absent.yaml"); },
+                 2,
                  {"in/absent.yaml: cannot open the configuration file for reading"});
 }
 
 TEST_F(BadInput, FolderGivenAsConfig) {
-  ExpectRejected([&] { return Pemcal("calibrate " + dir_ + "/in"); }, 2,
+  ExpectRejected([&] { return Pemcal("calibrate " + dir_ + "/in"); },
+                 2,
                  {"/in: is a folder; expected a YAML configuration file"});
 }
 
@@ -488,44 +515,53 @@ TEST_F(BadInput, UnwritableOutputFailsBeforeAnyWork) {
   // A folder that cannot be created: its parent is a file.
   const std::string under_file = result_ + "/result.yaml";
   const CommandRun r = ExpectRejected(
-      [&] {
-        return Pemcal("calibrate " + config_ + " --data " + log + " --output " + under_file);
-      },
-      2, {under_file + ": cannot create the output folder", "is a file, not a folder"});
+      [&] { return Pemcal("calibrate " + config_ + " --data " + log + " --output " + under_file); },
+      2,
+      {under_file + ": cannot create the output folder", "is a file, not a folder"});
   EXPECT_EQ(r.err.find("rest detected"), std::string::npos) << "work started: " << r.err;
   // A folder without write permission (root writes anywhere; use /proc then).
   fs::create_directories(dir_ + "/ro");
   fs::permissions(dir_ + "/ro", fs::perms::owner_read | fs::perms::owner_exec);
   const std::string target =
       ::geteuid() == 0 ? "/proc/pemcal_result.yaml" : dir_ + "/ro/result.yaml";
-  ExpectRejected([&] { return Pemcal("calibrate " + config_ + " --data " + log +
-                                     " --output " + target); },
-                 2, {target + ": cannot write the output file"});
+  ExpectRejected(
+      [&] { return Pemcal("calibrate " + config_ + " --data " + log + " --output " + target); },
+      2,
+      {target + ": cannot write the output file"});
   fs::permissions(dir_ + "/ro", fs::perms::owner_all);
 }
 
 TEST_F(BadInput, OutputThatIsAFolderOrADevice) {
   const std::string log = Write("in/log.csv", Join(GoodLog()));
-  ExpectRejected([&] { return Pemcal("calibrate " + config_ + " --data " + log + " --output " +
-                                     dir_ + "/out"); },
-                 2, {"/out: is a folder; expected a file name for the output"});
-  ExpectRejected([&] { return Pemcal("calibrate " + config_ + " --data " + log +
-                                     " --output /dev/null"); },
-                 2, {"/dev/null: exists and is not a regular file"});
+  ExpectRejected(
+      [&] {
+        return Pemcal("calibrate " + config_ + " --data " + log + " --output " + dir_ + "/out");
+      },
+      2,
+      {"/out: is a folder; expected a file name for the output"});
+  ExpectRejected(
+      [&] { return Pemcal("calibrate " + config_ + " --data " + log + " --output /dev/null"); },
+      2,
+      {"/dev/null: exists and is not a regular file"});
 }
 
 TEST_F(BadInput, OutputThatIsTheLogItselfIsRefused) {
   const std::string log = Write("in/log.csv", Join(GoodLog()));
-  ExpectRejected([&] { return Pemcal("calibrate " + config_ + " --data " + log +
-                                     " --output " + log); },
-                 2, {"in/log.csv: is also an input of this run"});
+  ExpectRejected(
+      [&] { return Pemcal("calibrate " + config_ + " --data " + log + " --output " + log); },
+      2,
+      {"in/log.csv: is also an input of this run"});
 }
 
 TEST_F(BadInput, MissingOutputFolderIsCreatedOnlyForAResult) {
   const std::string target = dir_ + "/out/new/sub/result.yaml";
-  ExpectRejected([&] { return Pemcal("calibrate " + config_ + " --data " + dir_ +
-                                     "/in/absent.csv --output " + target); },
-                 2, {"cannot open the log file"});
+  ExpectRejected(
+      [&] {
+        return Pemcal("calibrate " + config_ + " --data " + dir_ + "/in/absent.csv --output " +
+                      target);
+      },
+      2,
+      {"cannot open the log file"});
   EXPECT_FALSE(fs::exists(dir_ + "/out/new"));
   const CommandRun r = Pemcal("calibrate " + config_ + " --data " +
                               Write("in/log.csv", Join(GoodLog())) + " --output " + target);

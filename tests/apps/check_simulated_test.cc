@@ -5,14 +5,14 @@
 // checked on log B (seed 2k+1), and on log B' (same seed, the accelerometer
 // bias shifted). The figures are printed (docs/check.md quotes them):
 //   build/tests/apps/check_simulated_test
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/check.h"
 #include "apps/pemcal/commands.h"
@@ -29,7 +29,8 @@ constexpr int kPairs = 200;
 std::string Config(const std::string& data, const Eigen::Vector3d& bias) {
   char b[160];
   std::snprintf(b, sizeof b, "[%.17g, %.17g, %.17g]", bias[0], bias[1], bias[2]);
-  return "data: {path: " + data + "}\n"
+  return "data: {path: " + data +
+         "}\n"
          "model:\n"
          "  name: accgyro\n"
          "  free: [accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias]\n"
@@ -38,7 +39,9 @@ std::string Config(const std::string& data, const Eigen::Vector3d& bias) {
          "  initial_orientation_deg: [20, -30, 0]\n"
          "  noise: {accelerometer_sigma: 0.05, gyroscope_sigma: 0.005}\n"
          "  truth: {accelerometer: {gain_misalignment: [[1.02, 0.01, -0.02], [0.005, 0.98, 0.01],"
-         " [-0.01, 0.02, 1.01]], bias: " + std::string(b) + "},\n"
+         " [-0.01, 0.02, 1.01]], bias: " +
+         std::string(b) +
+         "},\n"
          "          gyroscope: {bias: [0.01, -0.02, 0.015]}}\n"
          "optimizer: {name: gauss_newton}\n"
          "output: {path: old.yaml}\n";
@@ -114,8 +117,8 @@ TEST_F(CheckSimulated, FalseAlarmRateIsTheLevelAndAShiftOfTwoStandardErrorsIsSee
   const std::vector<std::string> names = pilot.problem->layout().FreeEntryNames();
   Eigen::Vector3d se;
   for (int j = 0; j < 3; ++j) {
-    const auto it = std::find(names.begin(), names.end(),
-                              "accelerometer.bias[" + std::to_string(j) + "]");
+    const auto it =
+        std::find(names.begin(), names.end(), "accelerometer.bias[" + std::to_string(j) + "]");
     ASSERT_NE(it, names.end());
     const int e = static_cast<int>(it - names.begin());
     se[j] = std::sqrt(pilot.covariance(e, e));
@@ -131,8 +134,14 @@ TEST_F(CheckSimulated, FalseAlarmRateIsTheLevelAndAShiftOfTwoStandardErrorsIsSee
     alarms_001 += same.p_value < 0.001;
     // The statistic with the new fit's covariance only (the old estimate
     // taken as exact): what the test would be without C_old.
-    alarms_one_cov += !CompareEstimates(a.problem->layout(), same.x_old, same.fisher_old,
-                                        same.x_new, same.fisher_new, 0.05, false, true)
+    alarms_one_cov += !CompareEstimates(a.problem->layout(),
+                                        same.x_old,
+                                        same.fisher_old,
+                                        same.x_new,
+                                        same.fisher_new,
+                                        0.05,
+                                        false,
+                                        true)
                            .valid;
     const CheckOutcome moved = Check(Simulate(shifted, 2 * k + 1, "b_shifted"), 0.05);
     detected += !moved.valid;
@@ -143,16 +152,29 @@ TEST_F(CheckSimulated, FalseAlarmRateIsTheLevelAndAShiftOfTwoStandardErrorsIsSee
   const auto [lo05, hi05] = Band(kPairs, 0.05);
   const auto [lo001, hi001] = Band(kPairs, 0.001);
   std::printf("check on simulated logs, %d pairs (99.9 %% binomial bands):\n", kPairs);
-  std::printf("  false alarms at level 0.05: %d (%.3f), band [%d, %d]\n", alarms_05,
-              alarms_05 / double(kPairs), lo05, hi05);
-  std::printf("  false alarms at level 0.001: %d (%.4f), band [%d, %d]\n", alarms_001,
-              alarms_001 / double(kPairs), lo001, hi001);
-  std::printf("  false alarms at 0.05 with C_new only (no C_old): %d (%.3f)\n", alarms_one_cov,
+  std::printf("  false alarms at level 0.05: %d (%.3f), band [%d, %d]\n",
+              alarms_05,
+              alarms_05 / double(kPairs),
+              lo05,
+              hi05);
+  std::printf("  false alarms at level 0.001: %d (%.4f), band [%d, %d]\n",
+              alarms_001,
+              alarms_001 / double(kPairs),
+              lo001,
+              hi001);
+  std::printf("  false alarms at 0.05 with C_new only (no C_old): %d (%.3f)\n",
+              alarms_one_cov,
               alarms_one_cov / double(kPairs));
-  std::printf("  power at 0.05, b_a shifted by 2 se per entry (%.3g, %.3g, %.3g m/s^2): overall "
-              "%d (%.3f), the block's own test %d (%.3f)\n",
-              2 * se[0], 2 * se[1], 2 * se[2], detected, detected / double(kPairs),
-              detected_block, detected_block / double(kPairs));
+  std::printf(
+      "  power at 0.05, b_a shifted by 2 se per entry (%.3g, %.3g, %.3g m/s^2): overall "
+      "%d (%.3f), the block's own test %d (%.3f)\n",
+      2 * se[0],
+      2 * se[1],
+      2 * se[2],
+      detected,
+      detected / double(kPairs),
+      detected_block,
+      detected_block / double(kPairs));
   EXPECT_GE(alarms_05, lo05);
   EXPECT_LE(alarms_05, hi05);
   EXPECT_LE(alarms_001, hi001);

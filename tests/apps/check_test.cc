@@ -1,6 +1,10 @@
 // `pemcal check` (apps/pemcal/check.h) on the five bundled MPU-9150 units
 // and on bad input. The 5 x 5 table (docs/check.md) is printed by
 //   build/tests/apps/check_test --gtest_filter=CheckMpu9150.*
+#include "apps/pemcal/check.h"
+
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -8,9 +12,6 @@
 #include <regex>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "apps/pemcal/check.h"
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
 #include "tests/test_utils/test_utils.h"
@@ -26,11 +27,14 @@ std::string Log(int unit) {
 // gets the same configuration with its own log (configs/accgyro.yaml
 // selects its blocks with model.free: auto instead).
 std::string Config(int unit, const std::string& dir) {
-  if (unit > 0) return testing::SourcePath("configs/real/mpu9150_imu" + std::to_string(unit) + ".yaml");
+  if (unit > 0)
+    return testing::SourcePath("configs/real/mpu9150_imu" + std::to_string(unit) + ".yaml");
   const std::string text = testing::ReadFile(testing::SourcePath("configs/real/mpu9150_imu1.yaml"));
   const std::string path = dir + "/mpu9150_imu0.yaml";
-  std::ofstream(path) << std::regex_replace(text, std::regex("path: \\.\\./\\.\\./data/mikoff_mpu9150/imu1\\.csv"),
-                                            "path: " + std::filesystem::absolute(Log(0)).string());
+  std::ofstream(path) << std::regex_replace(
+      text,
+      std::regex("path: \\.\\./\\.\\./data/mikoff_mpu9150/imu1\\.csv"),
+      "path: " + std::filesystem::absolute(Log(0)).string());
   return path;
 }
 
@@ -48,8 +52,9 @@ TEST(CheckMpu9150, EachUnitAcceptedOnItsOwnLogAndRejectedOnTheOthers) {
   ASSERT_FALSE(dir.empty());
   std::string results[5];
   for (int u = 0; u < 5; ++u) results[u] = Calibrated(u, dir);
-  std::printf("pemcal check, level 0.001; row: the stored calibration, column: the log; "
-              "W (18 degrees of freedom), overall p-value, verdict\n");
+  std::printf(
+      "pemcal check, level 0.001; row: the stored calibration, column: the log; "
+      "W (18 degrees of freedom), overall p-value, verdict\n");
   std::printf("| calibration \\ log | #1 | #2 | #3 | #4 | #5 |\n|---|---|---|---|---|---|\n");
   for (int u = 0; u < 5; ++u) {
     std::printf("| unit #%d |", u + 1);
@@ -67,7 +72,8 @@ TEST(CheckMpu9150, EachUnitAcceptedOnItsOwnLogAndRejectedOnTheOthers) {
         EXPECT_TRUE(out.valid) << "unit " << u + 1;
         EXPECT_LT(out.statistic, 1e-6);
       } else {
-        EXPECT_FALSE(out.valid) << "calibration of unit " << u + 1 << " on the log of unit " << v + 1;
+        EXPECT_FALSE(out.valid) << "calibration of unit " << u + 1 << " on the log of unit "
+                                << v + 1;
       }
     }
     std::printf("\n");
@@ -122,7 +128,8 @@ TEST_F(CheckBadInput, AResultWithoutReproduceIsRefusedNamingTheKey) {
 
 TEST_F(CheckBadInput, AResultWithoutItsFisherInformationIsRefusedNamingTheKey) {
   const std::string message = ErrorOf(Request(Without("uncertainty"), Log(2)));
-  EXPECT_NE(message.find("key 'uncertainty.fisher_information': missing"), std::string::npos) << message;
+  EXPECT_NE(message.find("key 'uncertainty.fisher_information': missing"), std::string::npos)
+      << message;
 }
 
 TEST_F(CheckBadInput, ALogOfAnotherModelIsRefusedNamingTheFile) {

@@ -1,16 +1,16 @@
 // The command line end to end, as a user runs it: exit status, messages
 // that name the file, line or key, and result files that are written only
 // for a usable estimate and never half-written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include "tests/test_utils/test_utils.h"
 
@@ -55,7 +55,8 @@ class CliTest : public ::testing::Test {
   // A complete simulated-experiment config whose paths point into dir_.
   std::string SimConfig(const std::string& extra_model_keys = "") {
     return "data:\n  path: sim.csv\n"
-           "model:\n  name: accgyro\n  gravity: 9.81\n" + extra_model_keys +
+           "model:\n  name: accgyro\n  gravity: 9.81\n" +
+           extra_model_keys +
            "simulation:\n  seed: 4\n  initial_orientation_deg: [10, -20, 0]\n"
            "  truth:\n    accelerometer:\n"
            "      gain_misalignment: [[1.03, 0.01, -0.02], [0.0, 0.97, 0.03], [0.01, 0.0, 1.01]]\n"
@@ -72,8 +73,8 @@ class CliTest : public ::testing::Test {
 TEST_F(CliTest, BackendLibrariesAreLoadedOnlyWhenChosen) {
   const auto loaded = [&](const std::string& args) {
     const std::string log = dir_ + "/loader.txt";
-    const std::string cmd = "LD_DEBUG=libs " + binary_ + " " + args + " >/dev/null 2>" + log +
-                            " </dev/null";
+    const std::string cmd =
+        "LD_DEBUG=libs " + binary_ + " " + args + " >/dev/null 2>" + log + " </dev/null";
     const int raw = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << args;
     return Read(log);
@@ -84,8 +85,9 @@ TEST_F(CliTest, BackendLibrariesAreLoadedOnlyWhenChosen) {
   EXPECT_EQ(list.find("libglog"), std::string::npos);
   EXPECT_EQ(list.find("libpemcal_ceres"), std::string::npos);
   EXPECT_EQ(list.find("libnlopt"), std::string::npos);
-  ASSERT_EQ(Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ +
-                   "/sim.csv").status, 0);
+  ASSERT_EQ(Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv")
+                .status,
+            0);
   const std::string gn = loaded("calibrate " + dir_ + "/exp.yaml");
   EXPECT_EQ(gn.find("libglog"), std::string::npos);
   EXPECT_EQ(gn.find("libpemcal_nlopt"), std::string::npos);
@@ -114,8 +116,8 @@ TEST_F(CliTest, HelpAndList) {
 
 TEST_F(CliTest, SimulateCalibrateApplyEndToEnd) {
   const std::string config = Write("exp.yaml", SimConfig());
-  const CommandRun sim = Pemcal("simulate " + config + " --output " + dir_ + "/sim.csv --truth " + dir_ +
-                         "/truth.yaml");
+  const CommandRun sim = Pemcal("simulate " + config + " --output " + dir_ + "/sim.csv --truth " +
+                                dir_ + "/truth.yaml");
   ASSERT_EQ(sim.status, 0) << sim.err;
   const CommandRun cal = Pemcal("calibrate " + config);
   ASSERT_EQ(cal.status, 0) << cal.err;
@@ -138,8 +140,8 @@ TEST_F(CliTest, SimulateCalibrateApplyEndToEnd) {
     }
   }
   // apply: D^-1 (y_a - b_a) for the first sample.
-  const CommandRun apply = Pemcal("apply " + dir_ + "/result.yaml --data " + dir_ + "/sim.csv --output " +
-                           dir_ + "/cal.csv");
+  const CommandRun apply = Pemcal("apply " + dir_ + "/result.yaml --data " + dir_ +
+                                  "/sim.csv --output " + dir_ + "/cal.csv");
   ASSERT_EQ(apply.status, 0) << apply.err;
   std::ifstream raw(dir_ + "/sim.csv"), cal_csv(dir_ + "/cal.csv");
   std::string header, raw_line, cal_line;
@@ -174,8 +176,8 @@ TEST_F(CliTest, ExportWritesEachFormatAndRefusesBadRequests) {
   ASSERT_EQ(Pemcal("calibrate " + config).status, 0);
   const std::string result = dir_ + "/result.yaml";
   for (const char* format : {"kalibr", "openvins", "imucal"}) {
-    const CommandRun r = Pemcal("export " + result + " --format " + format + " --output " + dir_ +
-                                "/out_" + format);
+    const CommandRun r =
+        Pemcal("export " + result + " --format " + format + " --output " + dir_ + "/out_" + format);
     EXPECT_EQ(r.status, 0) << format << ": " << r.err;
     EXPECT_TRUE(std::filesystem::exists(dir_ + "/out_" + format)) << format;
   }
@@ -251,8 +253,8 @@ TEST_F(CliTest, LogInGWhileConfigSaysSiIsExplained) {
 TEST_F(CliTest, UnwritableOutputFailsBeforeWork) {
   Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv");
   std::filesystem::create_directories(dir_ + "/ro");
-  std::filesystem::permissions(dir_ + "/ro", std::filesystem::perms::owner_read |
-                                                 std::filesystem::perms::owner_exec);
+  std::filesystem::permissions(
+      dir_ + "/ro", std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
   const bool root = ::geteuid() == 0;  // root may write anywhere; use /proc then
   const std::string target = root ? "/proc/pemcal_result.yaml" : dir_ + "/ro/result.yaml";
   const CommandRun r = Pemcal("calibrate " + dir_ + "/exp.yaml --output " + target);
@@ -261,9 +263,10 @@ TEST_F(CliTest, UnwritableOutputFailsBeforeWork) {
 }
 
 TEST_F(CliTest, UnknownModelAndOptimizerListTheAcceptedNames) {
-  const std::string config = Write(
-      "names.yaml", "data: {path: x.csv}\nmodel: {name: accgyr}\noptimizer: {name: newton}\n"
-                    "output: {path: r.yaml}\n");
+  const std::string config =
+      Write("names.yaml",
+            "data: {path: x.csv}\nmodel: {name: accgyr}\noptimizer: {name: newton}\n"
+            "output: {path: r.yaml}\n");
   const CommandRun r = Pemcal("calibrate " + config);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("unknown model 'accgyr'; expected one of: accgyro"), std::string::npos)
@@ -285,13 +288,15 @@ TEST_F(CliTest, UnconvergedFitsHaveTheirOwnStatusAndNoVerdict) {
       {"optimizer:\n  name: gauss_newton\n  max_iterations: 1\n", 4, "max_iterations"},
       // Any step lowering the cost by less than |cost| counts as no progress.
       {"optimizer:\n  name: gauss_newton\n  function_tolerance: 1\n  stall_iterations: 1\n",
-       5, "stalled"},
+       5,
+       "stalled"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.status);
     std::string config = SimConfig();
     config.replace(config.find("optimizer:\n  name: gauss_newton\n"),
-                   std::string("optimizer:\n  name: gauss_newton\n").size(), c.optimizer);
+                   std::string("optimizer:\n  name: gauss_newton\n").size(),
+                   c.optimizer);
     const CommandRun r = Pemcal("calibrate " + Write("unconverged.yaml", config));
     EXPECT_EQ(r.status, c.exit_status) << r.err;
     EXPECT_NE(r.err.find("warning: the fit did not converge (" + std::string(c.status) + ")"),
@@ -325,7 +330,8 @@ TEST_F(CliTest, SandwichStandardErrorsForRobustFitsAndOnRequest) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.bread.empty() ? "plain" : c.bread);
     std::string config = SimConfig(c.model_keys);
-    config.replace(config.find("  path: result.yaml\n"), std::string("  path: result.yaml\n").size(),
+    config.replace(config.find("  path: result.yaml\n"),
+                   std::string("  path: result.yaml\n").size(),
                    "  path: result.yaml\n" + c.output_keys);
     const CommandRun r = Pemcal("calibrate " + Write("sandwich.yaml", config));
     ASSERT_EQ(r.status, 0) << r.err;
@@ -336,7 +342,8 @@ TEST_F(CliTest, SandwichStandardErrorsForRobustFitsAndOnRequest) {
     }
     EXPECT_EQ(result["uncertainty"]["sandwich_bread"].as<std::string>(), c.bread);
     const YAML::Node fisher = result["standard_errors"]["accelerometer"]["gain_misalignment"];
-    const YAML::Node sandwich = result["standard_errors_sandwich"]["accelerometer"]["gain_misalignment"];
+    const YAML::Node sandwich =
+        result["standard_errors_sandwich"]["accelerometer"]["gain_misalignment"];
     ASSERT_TRUE(sandwich.IsSequence());
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) {
@@ -355,9 +362,10 @@ TEST_F(CliTest, SandwichStandardErrorsForRobustFitsAndOnRequest) {
 TEST_F(CliTest, NumericalFailureWritesNothing) {
   Pemcal("simulate " + Write("exp.yaml", SimConfig()) + " --output " + dir_ + "/sim.csv");
   const std::string result = Write("result.yaml", "old result\n");
-  const std::string config = Write(
-      "huge.yaml", SimConfig("  initial:\n    accelerometer:\n      gain_misalignment: "
-                             "[[1e200, 0, 0], [0, 1e200, 0], [0, 0, 1e200]]\n"));
+  const std::string config =
+      Write("huge.yaml",
+            SimConfig("  initial:\n    accelerometer:\n      gain_misalignment: "
+                      "[[1e200, 0, 0], [0, 1e200, 0], [0, 0, 1e200]]\n"));
   const CommandRun r = Pemcal("calibrate " + config);
   EXPECT_EQ(r.status, 6) << r.err;
   EXPECT_NE(r.err.find("no usable estimate: numerical_failure"), std::string::npos) << r.err;

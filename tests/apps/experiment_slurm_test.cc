@@ -5,9 +5,10 @@
 // cluster run is scripts/slurm_test.sh (ctest slurm_job_array). Also the
 // program's --slurm: the sbatch command alone on stdout, the scripts running
 // the program itself, and --shard refused with it.
-#include <sys/wait.h>
+#include "apps/pemcal/experiment_slurm.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -15,7 +16,6 @@
 #include <sstream>
 #include <string>
 
-#include "apps/pemcal/experiment_slurm.h"
 #include "framework/error.h"
 #include "tests/test_utils/test_utils.h"
 
@@ -81,9 +81,11 @@ TEST_F(ExperimentSlurmTest, DirectivesAndBashSyntax) {
   EXPECT_EQ(Read(s.array_path), s.array_text);
   EXPECT_EQ(Read(s.merge_path), s.merge_text);
   EXPECT_NE((fs::status(s.array_path).permissions() & fs::perms::owner_exec), fs::perms::none);
-  for (const std::string line :
-       {"#SBATCH --array=1-4\n", "#SBATCH --cpus-per-task=2\n", "#SBATCH --partition=short\n",
-        "#SBATCH --time=2-00:00:00\n", "set -euo pipefail\n"}) {
+  for (const std::string line : {"#SBATCH --array=1-4\n",
+                                 "#SBATCH --cpus-per-task=2\n",
+                                 "#SBATCH --partition=short\n",
+                                 "#SBATCH --time=2-00:00:00\n",
+                                 "set -euo pipefail\n"}) {
     EXPECT_NE(s.array_text.find(line), std::string::npos) << line;
   }
   // sbatch reads "..." as one word; %% is a literal % in its file names.
@@ -104,8 +106,9 @@ TEST_F(ExperimentSlurmTest, TasksRunTheirShardAndTaskOneSubmitsTheMerge) {
   const SlurmScripts s = WriteSlurmScripts(r);
   const std::string prefix = dir_ + "/out 100%";
   ASSERT_EQ(RunTask(s.array_path, 2), 0);
-  EXPECT_EQ(Read(dir_ + "/pemcal.args"), "experiment\n" + config_ + "\n--runs\n12\n--shard\n2/4\n" +
-                                             "--output\n" + prefix + ".shard-2-of-4\n--threads\n3\n");
+  EXPECT_EQ(Read(dir_ + "/pemcal.args"),
+            "experiment\n" + config_ + "\n--runs\n12\n--shard\n2/4\n" + "--output\n" + prefix +
+                ".shard-2-of-4\n--threads\n3\n");
   EXPECT_FALSE(fs::exists(dir_ + "/sbatch.args"));  // only task 1 submits
   ASSERT_EQ(RunTask(s.array_path, 1), 0);
   EXPECT_EQ(Read(dir_ + "/sbatch.args"),
@@ -124,8 +127,9 @@ TEST_F(ExperimentSlurmTest, PrefixFromTheConfigAndRelativePathsMadeAbsolute) {
   r.report_path = "report.html";
   const SlurmScripts s = MakeSlurmScripts(r);
   EXPECT_EQ(s.array_path, dir_ + "/tables/out.slurm.sh");
-  EXPECT_NE(s.merge_text.find("--report " + ShellQuote((fs::current_path() / "report.html").string())),
-            std::string::npos);
+  EXPECT_NE(
+      s.merge_text.find("--report " + ShellQuote((fs::current_path() / "report.html").string())),
+      std::string::npos);
 }
 
 TEST_F(ExperimentSlurmTest, RefusalsNameTheOption) {
@@ -181,9 +185,11 @@ TEST_F(ExperimentSlurmTest, TheProgramWritesTheScriptsAndPrintsTheSbatchCommand)
   EXPECT_EQ(Read(dir_ + "/out.txt"), "sbatch " + ShellQuote(prefix + ".slurm.sh") + "\n");
   const std::string script = Read(prefix + ".slurm.sh");
   EXPECT_NE(script.find("pemcal=" + ShellQuote(fs::canonical(bin).string()) + "\n"),
-            std::string::npos) << script;
+            std::string::npos)
+      << script;
   EXPECT_NE(script.find("#SBATCH --cpus-per-task=4\n#SBATCH --ntasks=1\n#SBATCH --time=30\n"),
-            std::string::npos) << script;
+            std::string::npos)
+      << script;
   EXPECT_FALSE(fs::exists(prefix + ".csv"));  // nothing run
   EXPECT_EQ(run("--slurm 2 --shard 1/2 --output " + ShellQuote(prefix)), 2);
   EXPECT_NE(Read(dir_ + "/err.txt").find("--shard: not with --slurm"), std::string::npos);

@@ -5,9 +5,8 @@
 // a warning naming exactly those keys, the reader and what to do, and a file
 // with every key gets none. Also `pemcal calibrate --help` on where each
 // output goes, and that --output moves only the result.
-#include <sys/wait.h>
-
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
@@ -44,7 +43,8 @@ class ExportCommandTest : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // Exports to dir_/NAME; the warnings in *warnings.
-  std::string Export(const std::string& format, const std::string& name,
+  std::string Export(const std::string& format,
+                     const std::string& name,
                      std::optional<std::string> topic = std::nullopt,
                      std::string* warnings = nullptr) {
     ExportRequest request{result_, format, dir_ + "/" + name, std::move(topic)};
@@ -88,7 +88,8 @@ TEST_F(ExportCommandTest, RosTopicIsRefusedWhereTheFormatHasNoneOrTheNameIsNotRo
     } catch (const Error& e) {
       const std::string m = e.what();
       EXPECT_NE(m.find("--rostopic: the format '" + format + "' names no ROS topic"),
-                std::string::npos) << m;
+                std::string::npos)
+          << m;
       EXPECT_NE(m.find("kalibr and openvins"), std::string::npos) << m;
     }
   }
@@ -120,8 +121,8 @@ std::set<std::string> NamedKeys(const std::string& warning) {
 
 TEST_F(ExportCommandTest, WarnsOfExactlyTheRequiredKeysTheFileLacks) {
   const std::set<std::string> random_walks{"accelerometer_random_walk", "gyroscope_random_walk"};
-  for (const auto& [format, reader] : {std::pair<std::string, std::string>{"kalibr", "Kalibr"},
-                                       {"openvins", "OpenVINS"}}) {
+  for (const auto& [format, reader] :
+       {std::pair<std::string, std::string>{"kalibr", "Kalibr"}, {"openvins", "OpenVINS"}}) {
     SCOPED_TRACE(format);
     std::string warning;
     const std::string text = Export(format, format + ".yaml", std::nullopt, &warning);
@@ -138,8 +139,8 @@ TEST_F(ExportCommandTest, WarnsOfExactlyTheRequiredKeysTheFileLacks) {
     const std::string completed =
         text + (format == "kalibr" ? "" : "  ") + "accelerometer_random_walk: 3e-3\n" +
         (format == "kalibr" ? "" : "  ") + "gyroscope_random_walk: 2e-5\n";
-    EXPECT_TRUE(imu::RequiredKeysMissing(completed, imu::FindFormatRequirements(format)->keys)
-                    .empty());
+    EXPECT_TRUE(
+        imu::RequiredKeysMissing(completed, imu::FindFormatRequirements(format)->keys).empty());
   }
   for (const std::string format : {"imu_tk", "imucal"}) {
     std::string warning;
@@ -175,12 +176,15 @@ class ExportCli : public ExportCommandTest {
 
 TEST_F(ExportCli, WarningGoesToStderrAndTheExitStatusIsZero) {
   std::string err;
-  EXPECT_EQ(Run("export " + result_ + " --format kalibr --rostopic /imu1 --output " + dir_ +
-                    "/k.yaml", &err), 0);
+  EXPECT_EQ(
+      Run("export " + result_ + " --format kalibr --rostopic /imu1 --output " + dir_ + "/k.yaml",
+          &err),
+      0);
   EXPECT_NE(err.find("warning: " + dir_ + "/k.yaml lacks keys"), std::string::npos) << err;
   EXPECT_NE(testing::ReadFile(dir_ + "/k.yaml").find("rostopic: /imu1\n"), std::string::npos);
-  EXPECT_EQ(Run("export " + result_ + " --format imu_tk --rostopic /imu1 --output " + dir_ +
-                    "/t", &err), 2);
+  EXPECT_EQ(
+      Run("export " + result_ + " --format imu_tk --rostopic /imu1 --output " + dir_ + "/t", &err),
+      2);
   EXPECT_NE(err.find("--rostopic: the format 'imu_tk' names no ROS topic"), std::string::npos)
       << err;
 }

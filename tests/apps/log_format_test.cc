@@ -3,6 +3,8 @@
 // declaration (all of a log's problems in one message), and `apply`, which
 // reads a log as its calibration did: a log in g, deg/s and ns through
 // calibrate and apply gives output.calibrated_csv to the bit.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,8 +12,6 @@
 #include <functional>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
@@ -43,8 +43,8 @@ class LogFormatTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = testing::MakeTempDir("log_format");
-    Write("sim.yaml", "data: {path: sim.csv}\n" + SimulationSection() +
-                          "output: {path: sim_result.yaml}\n");
+    Write("sim.yaml",
+          "data: {path: sim.csv}\n" + SimulationSection() + "output: {path: sim_result.yaml}\n");
     SimulateRequest sim;
     sim.config_path = dir_ + "/sim.yaml";
     sim.output_path = dir_ + "/sim.csv";
@@ -59,7 +59,8 @@ class LogFormatTest : public ::testing::Test {
     return path;
   }
   // The simulated log rewritten under `header`; row(k) gives its fields.
-  std::string WriteLog(const std::string& name, const std::string& header,
+  std::string WriteLog(const std::string& name,
+                       const std::string& header,
                        const std::function<std::string(int)>& row) {
     std::string text = header + "\n";
     for (int k = 0; k < si_.size(); ++k) text += row(k) + "\n";
@@ -73,10 +74,16 @@ class LogFormatTest : public ::testing::Test {
                       char line[512];
                       const Eigen::Vector3d a = si_.acc[k] / kG;
                       const Eigen::Vector3d g = si_.gyro[k] * 180.0 / M_PI;
-                      std::snprintf(line, sizeof line,
+                      std::snprintf(line,
+                                    sizeof line,
                                     "%.0f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
-                                    boot_offset_ns + std::round(si_.t[k] * 1e9), a.x(), a.y(),
-                                    a.z(), g.x(), g.y(), g.z());
+                                    boot_offset_ns + std::round(si_.t[k] * 1e9),
+                                    a.x(),
+                                    a.y(),
+                                    a.z(),
+                                    g.x(),
+                                    g.y(),
+                                    g.z());
                       return std::string(line);
                     });
   }
@@ -205,17 +212,16 @@ TEST_F(LogFormatTest, EveryUnitProblemOfALogInOneMessage) {
   EXPECT_NE(error.find("phone.csv: 3 unit problems: (1) the median sample period is 1e+07 s"),
             std::string::npos)
       << error;
-  EXPECT_NE(error.find("set data.units.time: ns (a period of 0.01 s (100 Hz))"),
-            std::string::npos)
+  EXPECT_NE(error.find("set data.units.time: ns (a period of 0.01 s (100 Hz))"), std::string::npos)
       << error;
   EXPECT_NE(error.find("(2) the accelerometer's median norm is 1."), std::string::npos) << error;
   EXPECT_NE(error.find("set data.units.accelerometer: g"), std::string::npos) << error;
   EXPECT_NE(error.find("(3) 0.1 % of the gyroscope samples"), std::string::npos) << error;
   EXPECT_NE(error.find("set data.units.gyroscope: deg/s"), std::string::npos) << error;
   // The time right: the two sensors' problems, still in one message.
-  const std::string two = CalibrateError("data:\n  path: phone.csv\n" + PhoneColumns() +
-                                         "  units: {time: ns}\n" + SimulationSection() +
-                                         "output: {path: result.yaml}\n");
+  const std::string two =
+      CalibrateError("data:\n  path: phone.csv\n" + PhoneColumns() + "  units: {time: ns}\n" +
+                     SimulationSection() + "output: {path: result.yaml}\n");
   EXPECT_NE(two.find("phone.csv: 2 unit problems: (1) the accelerometer norm at rest (0-"),
             std::string::npos)
       << two;
@@ -272,8 +278,16 @@ TEST_F(LogFormatTest, RawCountsWithNumericFactorsCalibrate) {
     char line[256];
     const Eigen::Vector3d a = (si_.acc[k] / acc_lsb).array().round();
     const Eigen::Vector3d g = (si_.gyro[k] / gyro_lsb).array().round();
-    std::snprintf(line, sizeof line, "%.0f,%.0f,%.0f,%.0f,%d,%.0f,%.0f,%.0f",
-                  std::round(si_.t[k] * 1e3), a.x(), a.y(), a.z(), 7000 + k % 5, g.x(), g.y(),
+    std::snprintf(line,
+                  sizeof line,
+                  "%.0f,%.0f,%.0f,%.0f,%d,%.0f,%.0f,%.0f",
+                  std::round(si_.t[k] * 1e3),
+                  a.x(),
+                  a.y(),
+                  a.z(),
+                  7000 + k % 5,
+                  g.x(),
+                  g.y(),
                   g.z());
     return std::string(line);
   });
@@ -288,8 +302,9 @@ TEST_F(LogFormatTest, RawCountsWithNumericFactorsCalibrate) {
   ASSERT_EQ(CalibrateError(config), "");
   const ConfigNode si = ConfigNode::LoadFile(dir_ + "/si.yaml");
   const ConfigNode counts = ConfigNode::LoadFile(dir_ + "/counts.yaml");
-  const Eigen::Matrix3d d_si = si.Section("parameters").Section("accelerometer").GetMatrix3(
-      "gain_misalignment", Eigen::Matrix3d::Zero());
+  const Eigen::Matrix3d d_si = si.Section("parameters")
+                                   .Section("accelerometer")
+                                   .GetMatrix3("gain_misalignment", Eigen::Matrix3d::Zero());
   const Eigen::Matrix3d d_counts = counts.Section("parameters")
                                        .Section("accelerometer")
                                        .GetMatrix3("gain_misalignment", Eigen::Matrix3d::Zero());
@@ -302,9 +317,9 @@ TEST_F(LogFormatTest, RawCountsWithNumericFactorsCalibrate) {
   // The result repeats the factors as configured, for `apply`.
   EXPECT_NE(ReadFile(dir_ + "/counts.yaml").find("0.000598550415039062"), std::string::npos);
   // A factor that is no number is refused with the choices.
-  const std::string bad = CalibrateError(
-      "data:\n  path: arduino.csv\n  units: {accelerometer: counts}\n" + SimulationSection() +
-      "output: {path: counts.yaml}\n");
+  const std::string bad =
+      CalibrateError("data:\n  path: arduino.csv\n  units: {accelerometer: counts}\n" +
+                     SimulationSection() + "output: {path: counts.yaml}\n");
   EXPECT_NE(bad.find("key 'data.units.accelerometer': unknown unit 'counts'; expected m/s^2, g, "
                      "or a positive number"),
             std::string::npos)

@@ -4,14 +4,14 @@
 // data/loggers/reference_si.csv (times counted from the first row), to the
 // resolution the file is written with. A wrong column name, unit or factor
 // on the page fails here.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/config.h"
@@ -81,8 +81,10 @@ TEST(LoggerMappings, EveryMappingOfTheDocsReadsItsFileAsTheReference) {
 // The mirror of a mapping: the same files read without it are refused with
 // the header's names and the key to set, never read with other columns.
 TEST(LoggerMappings, WithoutTheMappingTheFilesAreRefused) {
-  for (const char* path : {"data/loggers/android.csv", "data/loggers/ros_imu.csv",
-                           "data/loggers/arduino_mpu6050.csv", "data/loggers/iphone.csv"}) {
+  for (const char* path : {"data/loggers/android.csv",
+                           "data/loggers/ros_imu.csv",
+                           "data/loggers/arduino_mpu6050.csv",
+                           "data/loggers/iphone.csv"}) {
     try {
       LoadSequence(path, LoadOptions{});
       ADD_FAILURE() << path << " was read without data.columns";

@@ -5,14 +5,14 @@
 // smoothed one closer, the same rows from `apply` on the calibration log as
 // from `calibrate`, and outputs that would overwrite an input refused before
 // anything is written.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
@@ -37,8 +37,16 @@ std::vector<Row> ReadRows(const std::string& path, std::string* header) {
   while (std::getline(in, line)) {
     Row r;
     double w, x, y, z;
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &r.t, &w, &x, &y, &z,
-                    &r.sd.x(), &r.sd.y(), &r.sd.z()) != 8) {
+    if (std::sscanf(line.c_str(),
+                    "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf",
+                    &r.t,
+                    &w,
+                    &x,
+                    &y,
+                    &z,
+                    &r.sd.x(),
+                    &r.sd.y(),
+                    &r.sd.z()) != 8) {
       ADD_FAILURE() << path << ": " << line;
       break;
     }
@@ -66,7 +74,8 @@ std::string Config(const std::string& frame) {
          " bias: [3, -5, 2], dip_angle_deg: -68, sigma: 0.2}\n"
          "optimizer: {name: gauss_newton}\n"
          "output: {path: result.yaml, orientation_csv: filtered.csv,"
-         " smoothed_orientation_csv: smoothed.csv, orientation_frame: " + frame + "}\n";
+         " smoothed_orientation_csv: smoothed.csv, orientation_frame: " +
+         frame + "}\n";
 }
 
 class OrientationTest : public ::testing::Test {

@@ -3,6 +3,9 @@
 // same page from `calibrate --report` and from `pemcal report`, and a
 // result that does not belong to the log or configuration given is refused
 // without writing anything. (Rendering in a browser: report_browser_test.py.)
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -10,9 +13,6 @@
 #include <numeric>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
@@ -24,9 +24,12 @@ namespace {
 using testing::ReadFile;
 
 std::string Config(const std::string& data, int seed) {
-  return "data: {path: " + data + "}\n"
+  return "data: {path: " + data +
+         "}\n"
          "model:\n  name: accgyro\n  free: auto\n"
-         "simulation:\n  seed: " + std::to_string(seed) + "\n"
+         "simulation:\n  seed: " +
+         std::to_string(seed) +
+         "\n"
          "  initial_orientation_deg: [10, -20, 0]\n"
          "  truth: {accelerometer: {gain_misalignment: [[1.03, 0.01, -0.02], [0.0, 0.97, 0.03],"
          " [0.01, 0.0, 1.01]], bias: [0.1, -0.2, 0.15]}}\n"
@@ -88,7 +91,8 @@ TEST_F(ReportTest, CostPerIterationIsTheOptimizersLog) {
       for (const auto& v : kv.second) c.push_back(v.as<double>());
     }
     for (std::size_t i = 1; i < c.size(); ++i) {
-      EXPECT_LE(c[i], c[i - 1] + 1e-9 * std::abs(c[i - 1])) << kv.first.as<std::string>() << " " << i;
+      EXPECT_LE(c[i], c[i - 1] + 1e-9 * std::abs(c[i - 1]))
+          << kv.first.as<std::string>() << " " << i;
     }
   }
   const YAML::Node base = history["selection_base"];
@@ -97,9 +101,13 @@ TEST_F(ReportTest, CostPerIterationIsTheOptimizersLog) {
 
 TEST_F(ReportTest, PageHoldsEveryFigureAndNothingExternal) {
   const std::string html = ReadFile(dir_ + "/report.html");
-  for (const char* id : {"id=\"summary\"", "id=\"selection\"", "<figure class=\"figure\" id=\"sphere\"",
-                         "<figure class=\"figure\" id=\"norm\"", "<figure class=\"figure\" id=\"nis\"",
-                         "<figure class=\"figure\" id=\"cost\"", "id=\"parameters\"",
+  for (const char* id : {"id=\"summary\"",
+                         "id=\"selection\"",
+                         "<figure class=\"figure\" id=\"sphere\"",
+                         "<figure class=\"figure\" id=\"norm\"",
+                         "<figure class=\"figure\" id=\"nis\"",
+                         "<figure class=\"figure\" id=\"cost\"",
+                         "id=\"parameters\"",
                          "<figure class=\"figure\" id=\"correlation\"",
                          "<figure class=\"figure\" id=\"eigenvalues\""}) {
     EXPECT_NE(html.find(id), std::string::npos) << id;
@@ -111,7 +119,8 @@ TEST_F(ReportTest, PageHoldsEveryFigureAndNothingExternal) {
   EXPECT_NE(html.find("class=\"span\""), std::string::npos);
   EXPECT_NE(html.find("class=\"band\""), std::string::npos);
   // Self-contained: no script, no link, no external resource.
-  for (const char* external : {"<script", "<link", "src=", "href=", "http:", "https:", "url(http"}) {
+  for (const char* external :
+       {"<script", "<link", "src=", "href=", "http:", "https:", "url(http"}) {
     EXPECT_EQ(html.find(external), std::string::npos) << external;
   }
   // Every parameter of the result is in the table.

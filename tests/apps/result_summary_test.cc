@@ -2,6 +2,11 @@
 // figures (models/imu/rest_norm.h) are of the calibration at its estimate,
 // and the numbers the terminal summary and the report's headline box show
 // are the result file's, in its units, to the digits shown.
+#include "apps/pemcal/result_summary.h"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,11 +18,7 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
-
 #include "apps/pemcal/commands.h"
-#include "apps/pemcal/result_summary.h"
 #include "tests/test_utils/test_utils.h"
 
 namespace pemcal {
@@ -36,7 +37,8 @@ std::string Config(const std::string& free_and_initial) {
   return std::string("data: {path: sim.csv}\nmodel:\n  name: accgyro\n") + free_and_initial +
          "simulation:\n  seed: 4\n  initial_orientation_deg: [10, -20, 0]\n"
          "  noise: {accelerometer_sigma: 0.03, gyroscope_sigma: 0.005}\n"
-         "  truth: {accelerometer: {gain_misalignment: " + kTruthD + ", bias: " + kTruthBias +
+         "  truth: {accelerometer: {gain_misalignment: " +
+         kTruthD + ", bias: " + kTruthBias +
          "}}\noptimizer: {name: gauss_newton}\noutput: {path: result.yaml, report: report.html}\n";
 }
 
@@ -50,8 +52,10 @@ std::vector<double> NumbersIn(const std::string& text, std::vector<int>* decimal
     const std::size_t dot = s.find('.');
     const std::size_t e = s.find_first_of("eE");
     if (decimals) {
-      decimals->push_back(dot == std::string::npos ? 0
-                                                   : static_cast<int>((e == std::string::npos ? s.size() : e) - dot - 1));
+      decimals->push_back(
+          dot == std::string::npos
+              ? 0
+              : static_cast<int>((e == std::string::npos ? s.size() : e) - dot - 1));
     }
   }
   return out;
@@ -71,7 +75,8 @@ std::vector<double> Flat(const YAML::Node& node) {
 
 // Shown numbers against the file's: each within half a unit of its last
 // digit shown (the rounding), and as many.
-void ExpectShown(const std::string& shown, const std::vector<double>& expected,
+void ExpectShown(const std::string& shown,
+                 const std::vector<double>& expected,
                  const std::string& what) {
   std::vector<int> decimals;
   const std::vector<double> got = NumbersIn(shown, &decimals);
@@ -110,7 +115,8 @@ std::vector<std::vector<std::string>> TableCells(const std::string& html, const 
 
 // "over 9 rests: 0.213 m/s^2 raw -> 0.00123 m/s^2 calibrated"
 void ExpectRestNorm(const std::string& text, const YAML::Node& rest_norm) {
-  static const std::regex figures(R"(over (\d+) rests: (\S+) m/s\^2 raw -> (\S+) m/s\^2 calibrated)");
+  static const std::regex figures(
+      R"(over (\d+) rests: (\S+) m/s\^2 raw -> (\S+) m/s\^2 calibrated)");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(text, m, figures)) << text;
   EXPECT_EQ(std::stoi(m[1]), rest_norm["rests"].as<int>());
@@ -149,7 +155,8 @@ class ResultSummaryTest : public ::testing::Test {
     if (dot == std::string::npos || !child) return child;
     return At(child, dotted.substr(dot + 1));
   }
-  static void Leaves(const YAML::Node& node, const std::string& prefix,
+  static void Leaves(const YAML::Node& node,
+                     const std::string& prefix,
                      std::vector<std::string>* out) {
     if (!node.IsMap()) return out->push_back(prefix);
     for (const auto& kv : node) {
@@ -245,8 +252,9 @@ TEST_F(ResultSummaryTest, ReportHeadlineShowsTheResultsNumbersAndUnits) {
   // The closing section's commands name the files of this calibration.
   const auto next = TableCells(html, "next-steps");
   ASSERT_GE(next.size(), 3u);
-  EXPECT_EQ(next[1][1], "pemcal apply " + *dir_ + "/result.yaml --data " +
-                            (*result_)["data"].as<std::string>() + " --output calibrated.csv");
+  EXPECT_EQ(next[1][1],
+            "pemcal apply " + *dir_ + "/result.yaml --data " +
+                (*result_)["data"].as<std::string>() + " --output calibrated.csv");
   EXPECT_NE(html.find("id=\"norm-zoom\""), std::string::npos);
 }
 
@@ -305,7 +313,9 @@ TEST_F(ResultSummaryTest, RestNormFallsWithTheCalibrationAndUsesItsDAndBias) {
   const double raw = rest_norm["rms_raw"].as<double>();
   const double calibrated = rest_norm["rms_calibrated"].as<double>();
   std::printf("rest norm RMS over %d rests: raw %.4g, calibrated %.4g m/s^2\n",
-              rest_norm["rests"].as<int>(), raw, calibrated);
+              rest_norm["rests"].as<int>(),
+              raw,
+              calibrated);
   // The simulated protocol rests in several attitudes.
   EXPECT_GE(rest_norm["rests"].as<int>(), 4);
   // Raw: the 3 % gains and 0.1-0.2 m/s^2 biases put an axis-up rest 0.1-0.4
@@ -338,8 +348,8 @@ TEST_F(ResultSummaryTest, RestNormFallsWithTheCalibrationAndUsesItsDAndBias) {
   for (int i = 0; i < 9; ++i) theta[d + i] = i % 4 == 0 ? 1.0 : 0.0;
   theta.segment<3>(b).setZero();
   // (Against the unrounded raw figure: the file's has 12 digits.)
-  EXPECT_NEAR(checks(theta)["rest_norm.rms_calibrated"], at_estimate["rest_norm.rms_raw"],
-              1e-14 * raw);
+  EXPECT_NEAR(
+      checks(theta)["rest_norm.rms_calibrated"], at_estimate["rest_norm.rms_raw"], 1e-14 * raw);
 }
 
 // A real calibration with D = I and b_a = 0 held (only the gyroscope bias

@@ -1,13 +1,13 @@
 // The warm start of long logs (optimizer.warm_start_samples) changes where
 // the fit of the whole log starts, not where it ends: the estimate, cost and
 // Fisher information equal those of a cold start.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "tests/test_utils/test_utils.h"
@@ -28,8 +28,10 @@ std::string Config(int warm_start_samples) {
          "  truth: {accelerometer: {gain_misalignment: [[1.05, 0.02, -0.03], [0.01, 0.96, 0.04],"
          " [-0.02, 0.03, 1.02]], bias: [0.1, -0.2, 0.15]}}\n"
          "optimizer: {name: gauss_newton, warm_start_samples: " +
-         std::to_string(warm_start_samples) + "}\n"
-         "output: {path: result_" + std::to_string(warm_start_samples) + ".yaml}\n";
+         std::to_string(warm_start_samples) +
+         "}\n"
+         "output: {path: result_" +
+         std::to_string(warm_start_samples) + ".yaml}\n";
 }
 
 TEST(WarmStart, SameEstimateAsAColdStartInFewerWholeLogPasses) {

@@ -19,14 +19,17 @@ const char* kJointFree =
 // An experiment with `free` free, sensor noise s.d. `acc` (m/s^2) and `gyro`
 // (rad/s), and `extra` lines in the model section. The gyroscope's gain is
 // the identity unless it is free (a fixed block is held at its truth).
-std::string Experiment(const std::string& free, double acc, double gyro,
+std::string Experiment(const std::string& free,
+                       double acc,
+                       double gyro,
                        const std::string& extra = "") {
   const std::string gyro_gain =
       free == kJointFree ? "[[1.02, 0.01, -0.02], [0.015, 0.98, 0.01], [-0.01, 0.02, 1.01]]"
                          : "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]";
   return "model:\n"
          "  name: accgyro\n"
-         "  free: " + free + "\n" + extra +
+         "  free: " +
+         free + "\n" + extra +
          "simulation:\n"
          "  sample_rate_hz: 100\n"
          "  initial_orientation_deg: [20, -30, 0]\n"
@@ -38,15 +41,18 @@ std::string Experiment(const std::string& free, double acc, double gyro,
          "    - {rest: 1.0}\n"
          "    - {turn: z, angle_deg: 360, duration: 4.0}\n"
          "    - {rest: 1.0}\n"
-         "  noise: {accelerometer_sigma: " + std::to_string(acc) +
-         ", gyroscope_sigma: " + std::to_string(gyro) + "}\n"
+         "  noise: {accelerometer_sigma: " +
+         std::to_string(acc) + ", gyroscope_sigma: " + std::to_string(gyro) +
+         "}\n"
          "  truth:\n"
          "    accelerometer:\n"
          "      gain_misalignment: [[1.05, 0.02, -0.03], [0.0, 0.96, 0.04], [0.0, 0.0, 1.02]]\n"
          "      bias: [0.1, -0.2, 0.15]\n"
          "    gyroscope:\n"
          "      bias: [0.01, -0.02, 0.015]\n"
-         "      gain_misalignment: " + gyro_gain + "\n"
+         "      gain_misalignment: " +
+         gyro_gain +
+         "\n"
          "optimizer:\n"
          "  name: gauss_newton\n"
          "  max_iterations: 100\n";
@@ -68,7 +74,9 @@ ConformanceCase AccelerometerCase() {
       {Experiment(kAccFree, 0.05, 0.002, "  stationary: {window_s: -1}\n"), "window_s"},
       {Experiment(kAccFree, 0.05, 0.002, "  robust: {loss: cauchy}\n"), "loss"},
       {Experiment(kAccFree, 0.05, 0.002, "  select: {level: 0.99}\n"), "select"},
-      {Experiment(kJointFree, 0.05, 0.002,
+      {Experiment(kJointFree,
+                  0.05,
+                  0.002,
                   "  initial: {accelerometer: {gain_misalignment: "
                   "[[1, 0, 0], [0.1, 1, 0], [0, 0, 1]]}}\n"),
        "upper triangular"},
@@ -81,7 +89,9 @@ ConformanceCase JointCase() {
   c.name = "accgyro_joint";
   c.experiment_yaml = Experiment(kJointFree, 0.05, 0.002);
   c.noise_free_yaml = Experiment(kJointFree, 0.0, 0.0);
-  c.compared_blocks = {"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
+  c.compared_blocks = {"accelerometer.gain_misalignment",
+                       "accelerometer.bias",
+                       "gyroscope.bias",
                        "gyroscope.gain_misalignment"};
   return c;
 }

@@ -2,14 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <Eigen/Cholesky>
 
 #include "apps/pemcal/commands.h"
 #include "framework/config.h"
@@ -41,7 +40,9 @@ Experiment WriteExperiment(const std::string& tag, const std::string& yaml) {
 // row-major, with the given shape.
 // (Recursive: assigning a ConfigNode would assign through yaml-cpp's
 // reference semantics into the tree.)
-Eigen::VectorXd ReadBlock(const ConfigNode& section, const std::string& dotted, int rows,
+Eigen::VectorXd ReadBlock(const ConfigNode& section,
+                          const std::string& dotted,
+                          int rows,
                           int cols) {
   const std::size_t dot = dotted.find('.');
   if (dot != std::string::npos) {
@@ -71,7 +72,8 @@ Run SimulateAndCalibrate(const ConformanceCase& c, const std::string& yaml, std:
   const Experiment e = WriteExperiment("conformance_" + c.name, yaml);
   Run run;
   SimulateCommand({e.config, e.log, e.truth, seed}, nullptr);
-  const CalibrationOutcome out = Calibrate({e.config, std::nullopt, std::nullopt, 1, std::nullopt}, nullptr);
+  const CalibrationOutcome out =
+      Calibrate({e.config, std::nullopt, std::nullopt, 1, std::nullopt}, nullptr);
   run.converged = out.summary.termination == TerminationType::kConverged;
   const ConfigNode truth = ConfigNode::LoadFile(e.truth).Section("parameters");
   const ParameterLayout& layout = out.problem->layout();
@@ -143,8 +145,7 @@ double PooledNees(const std::vector<Run>& runs, double scale) {
 }
 }  // namespace
 
-void ExpectSpreadMatchesFisher(const ConformanceCase& c, double entry_slack,
-                               double pooled_slack) {
+void ExpectSpreadMatchesFisher(const ConformanceCase& c, double entry_slack, double pooled_slack) {
   const int R = c.monte_carlo_runs;
   std::vector<Run> runs;
   for (int m = 1; m <= R; ++m) {
@@ -184,11 +185,23 @@ void ExpectSpreadMatchesFisher(const ConformanceCase& c, double entry_slack,
   const double too_small = PooledNees(runs, 1.0 / 1.44), too_large = PooledNees(runs, 1.44);
   EXPECT_GT(too_small, nees_high) << c.name;
   EXPECT_LT(too_large, nees_low) << c.name;
-  std::printf("%s: Monte Carlo variance / bound in [%.2f, %.2f] over %d entries, %d runs "
-              "(accepted: [%.2f, %.2f]); NEES / dof %.3f over %d degrees of freedom (accepted: "
-              "[%.3f, %.3f]; with the standard errors off by 1.2x: %.3f, %.3f)\n",
-              c.name.c_str(), lowest, highest, n, R, low, high, nees, dof, nees_low, nees_high,
-              too_small, too_large);
+  std::printf(
+      "%s: Monte Carlo variance / bound in [%.2f, %.2f] over %d entries, %d runs "
+      "(accepted: [%.2f, %.2f]); NEES / dof %.3f over %d degrees of freedom (accepted: "
+      "[%.3f, %.3f]; with the standard errors off by 1.2x: %.3f, %.3f)\n",
+      c.name.c_str(),
+      lowest,
+      highest,
+      n,
+      R,
+      low,
+      high,
+      nees,
+      dof,
+      nees_low,
+      nees_high,
+      too_small,
+      too_large);
 }
 
 void ExpectBadConfigsRefused(const ConformanceCase& c) {

@@ -63,8 +63,7 @@ constexpr double kPooledSlack = 1.06;
 /// the mean predicted variance times [1/entry_slack, entry_slack], and the
 /// mean error within 4 standard errors of 0. (The slacks are for what the
 /// bound leaves out: the rest estimates of the nuisance parameters.)
-void ExpectSpreadMatchesFisher(const ConformanceCase& c, double entry_slack,
-                               double pooled_slack);
+void ExpectSpreadMatchesFisher(const ConformanceCase& c, double entry_slack, double pooled_slack);
 /// 4. Every bad configuration is refused before any work with an Error
 /// whose message contains `expected`, exit status 2.
 void ExpectBadConfigsRefused(const ConformanceCase& c);

@@ -17,11 +17,15 @@ const char* kFree =
     "[accelerometer.gain_misalignment, accelerometer.bias, magnetometer.gain_misalignment, "
     "magnetometer.bias, magnetometer.dip_angle]";
 
-std::string Experiment(double acc, double gyro, double mag, const std::string& extra = "",
+std::string Experiment(double acc,
+                       double gyro,
+                       double mag,
+                       const std::string& extra = "",
                        const std::string& free = kFree) {
   return "model:\n"
          "  name: magnetometer\n"
-         "  free: " + free + "\n" + extra +
+         "  free: " +
+         free + "\n" + extra +
          "simulation:\n"
          "  sample_rate_hz: 100\n"
          "  initial_orientation_deg: [20, -30, 40]\n"
@@ -39,8 +43,9 @@ std::string Experiment(double acc, double gyro, double mag, const std::string& e
          "    - {rest: 1.0}\n"
          "    - {turn: z, angle_deg: 360, duration: 4.0}\n"
          "    - {rest: 1.0}\n"
-         "  noise: {accelerometer_sigma: " + std::to_string(acc) +
-         ", gyroscope_sigma: " + std::to_string(gyro) + "}\n"
+         "  noise: {accelerometer_sigma: " +
+         std::to_string(acc) + ", gyroscope_sigma: " + std::to_string(gyro) +
+         "}\n"
          "  truth:\n"
          "    accelerometer:\n"
          "      gain_misalignment: [[1.02, 0.01, -0.02], [0.0, 0.98, 0.015], [0.0, 0.0, 1.01]]\n"
@@ -50,7 +55,9 @@ std::string Experiment(double acc, double gyro, double mag, const std::string& e
          "    gain_misalignment: [[28.0, 1.5, -0.8], [0.6, 25.5, 1.1], [-1.2, 0.4, 27.0]]\n"
          "    bias: [3.0, -5.0, 2.0]\n"
          "    dip_angle_deg: -68.0\n"
-         "    sigma: " + std::to_string(mag) + "\n"
+         "    sigma: " +
+         std::to_string(mag) +
+         "\n"
          "    hold_samples: 2\n"
          "optimizer:\n"
          "  name: gauss_newton\n"
@@ -65,8 +72,10 @@ ConformanceCase MagnetometerCase() {
   // 6.5e-8 uT, 2.3e-9 of it; the accelerometer's blocks within 6e-12).
   c.noise_free_yaml = Experiment(0.0, 0.0, 0.0);
   c.noise_free_tolerance = 1e-8;
-  c.compared_blocks = {"accelerometer.gain_misalignment", "accelerometer.bias",
-                       "magnetometer.gain_misalignment", "magnetometer.bias",
+  c.compared_blocks = {"accelerometer.gain_misalignment",
+                       "accelerometer.bias",
+                       "magnetometer.gain_misalignment",
+                       "magnetometer.bias",
                        "magnetometer.dip_angle"};
   c.bad_configs = {
       {Experiment(0.05, 0.002, 0.2, "", "[magnetometer.gain, magnetometer.bias]"),
@@ -100,9 +109,7 @@ TEST(MagnetometerConformance, MonteCarloSpreadMatchesTheFisherBound) {
   ExpectSpreadMatchesFisher(MagnetometerCase(), 1.3, kPooledSlack);
 }
 
-TEST(MagnetometerConformance, BadConfigsAreRefused) {
-  ExpectBadConfigsRefused(MagnetometerCase());
-}
+TEST(MagnetometerConformance, BadConfigsAreRefused) { ExpectBadConfigsRefused(MagnetometerCase()); }
 
 }  // namespace
 }  // namespace testing

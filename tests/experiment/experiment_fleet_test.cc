@@ -3,12 +3,12 @@
 // and message; the others have results and rows), the same table for any
 // thread count and sharding; a comparison of two backends over simulated
 // runs, one row per (run, backend), the same but for the wall times.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "apps/pemcal/experiment.h"
@@ -56,7 +56,9 @@ class ExperimentFleetTest : public ::testing::Test {
                            "    - logs/unit3.csv\n";
     return path;
   }
-  ExperimentOutcome Run(const std::string& config, int threads, Shard shard,
+  ExperimentOutcome Run(const std::string& config,
+                        int threads,
+                        Shard shard,
                         const std::string& prefix) {
     ExperimentRequest r;
     r.config_path = config;
@@ -111,8 +113,9 @@ TEST_F(ExperimentFleetTest, BrokenLogIsARowAndTheOthersHaveResults) {
     EXPECT_EQ(r.fields[Col(t, "identifiable")], "1");
     // The row holds the result file's numbers (12 significant digits, as written).
     const ConfigNode written = ConfigNode::LoadFile(result);
-    const Eigen::VectorXd b = written.Section("parameters").Section("accelerometer").GetVector(
-        "bias", Eigen::VectorXd(), 3);
+    const Eigen::VectorXd b = written.Section("parameters")
+                                  .Section("accelerometer")
+                                  .GetVector("bias", Eigen::VectorXd(), 3);
     EXPECT_EQ(std::stod(r.fields[bias]), b[0]);
     EXPECT_FALSE(r.fields[bias + 1].empty());  // its standard error
     // Calibrated, |a| at rest is nearer g than raw.
@@ -179,7 +182,8 @@ TEST_F(ExperimentFleetTest, CompareGivesARowPerRunAndBackend) {
     // One of the two is the best (gap 0); both reach the same minimum, so the
     // errors against the truth agree far inside their spread over runs.
     EXPECT_EQ(std::min(std::stod(a.fields[gap]), std::stod(b.fields[gap])), 0.0);
-    EXPECT_NEAR(std::stod(a.fields[rms]), std::stod(b.fields[rms]), 1e-3 * std::stod(a.fields[rms]));
+    EXPECT_NEAR(
+        std::stod(a.fields[rms]), std::stod(b.fields[rms]), 1e-3 * std::stod(a.fields[rms]));
   }
   const std::string md = testing::ReadFile(one.markdown_path);
   EXPECT_NE(md.find("| gauss_newton | 3 | 3 |"), std::string::npos) << md;
@@ -187,7 +191,8 @@ TEST_F(ExperimentFleetTest, CompareGivesARowPerRunAndBackend) {
   const std::string rows = WithoutTimes(testing::ReadFile(one.csv_path));
   EXPECT_EQ(WithoutTimes(testing::ReadFile(Run(path, 2, {}, "c2").csv_path)), rows);
   MergeRequest merge;
-  for (int i = 1; i <= 2; ++i) merge.inputs.push_back(Run(path, 2, {i, 2}, "cs" + std::to_string(i)).csv_path);
+  for (int i = 1; i <= 2; ++i)
+    merge.inputs.push_back(Run(path, 2, {i, 2}, "cs" + std::to_string(i)).csv_path);
   merge.output_prefix = dir_ + "/cmerged";
   EXPECT_EQ(WithoutTimes(testing::ReadFile(MergeCommand(merge, nullptr).csv_path)), rows);
 }

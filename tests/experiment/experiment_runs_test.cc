@@ -1,13 +1,13 @@
 // `pemcal experiment` (kind montecarlo) run in-process: the table does not
 // depend on the thread count or the sharding, a failed run is a row, and the
 // Monte Carlo spread agrees with the Fisher bound.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/experiment.h"
 #include "framework/error.h"
@@ -27,23 +27,30 @@ class ExperimentRunsTest : public ::testing::Test {
 
   // A short protocol (1.5 s rest, 3 s turns about x, y, z, 1 s rests: 12.5 s
   // at 100 Hz) with a random D, b_a, b_g and noise s.d. per run.
-  std::string Config(int runs, const std::string& free, const std::string& optimizer_extra = "",
+  std::string Config(int runs,
+                     const std::string& free,
+                     const std::string& optimizer_extra = "",
                      const std::string& random_truth = kRandomTruth) {
     const std::string path = dir_ + "/mc.yaml";
     std::ofstream(path)
         << "model:\n  name: accgyro\n  free: [" << free << "]\n"
-        << "optimizer:\n  name: gauss_newton\n" << optimizer_extra
+        << "optimizer:\n  name: gauss_newton\n"
+        << optimizer_extra
         << "simulation:\n  profile:\n    - {rest: 1.5}\n"
            "    - {turn: x, angle_deg: 360, duration: 3.0}\n    - {rest: 1.0}\n"
            "    - {turn: y, angle_deg: 360, duration: 3.0}\n    - {rest: 1.0}\n"
            "    - {turn: z, angle_deg: 360, duration: 3.0}\n    - {rest: 1.0}\n"
            "  noise: {accelerometer_sigma: 0.1, gyroscope_sigma: 0.02}\n"
-           "  random_truth: " << random_truth << "\n"
-        << "experiment:\n  kind: montecarlo\n  runs: " << runs << "\n  seed: 7\n"
+           "  random_truth: "
+        << random_truth << "\n"
+        << "experiment:\n  kind: montecarlo\n  runs: " << runs
+        << "\n  seed: 7\n"
            "  output: out/mc\n  reference: {source: a test, rmse: {accelerometer.bias: 0.05}}\n";
     return path;
   }
-  ExperimentOutcome Run(const std::string& config, int threads, Shard shard,
+  ExperimentOutcome Run(const std::string& config,
+                        int threads,
+                        Shard shard,
                         const std::string& prefix) {
     ExperimentRequest r;
     r.config_path = config;
@@ -58,8 +65,9 @@ class ExperimentRunsTest : public ::testing::Test {
 // One process on 1 and 2 threads, and 2 and 4 shards merged: the same CSV
 // bytes and the same PREFIX.md.
 TEST_F(ExperimentRunsTest, TableIsTheSameForAnyThreadCountAndSharding) {
-  const std::string config = Config(24, "accelerometer.gain_misalignment, accelerometer.bias, "
-                                        "gyroscope.bias, accelerometer.noise_log_sd");
+  const std::string config = Config(24,
+                                    "accelerometer.gain_misalignment, accelerometer.bias, "
+                                    "gyroscope.bias, accelerometer.noise_log_sd");
   const ExperimentOutcome one = Run(config, 1, {}, "one");
   ASSERT_EQ(one.table.rows.size(), 24u);
   const std::string csv = testing::ReadFile(one.csv_path);
@@ -109,8 +117,10 @@ TEST_F(ExperimentRunsTest, SeedOfARunDependsOnlyOnTheSeedAndItsIndex) {
 // A fit stopped by max_iterations is a row with its status and exit status
 // (4, as `pemcal calibrate`'s) and empty fields, and the experiment goes on.
 TEST_F(ExperimentRunsTest, FailedRunIsARowWithEmptyFields) {
-  const std::string config = Config(3, "accelerometer.gain_misalignment, accelerometer.bias",
-                                    "  max_iterations: 1\n", "{gain_sigma: 0.05}");
+  const std::string config = Config(3,
+                                    "accelerometer.gain_misalignment, accelerometer.bias",
+                                    "  max_iterations: 1\n",
+                                    "{gain_sigma: 0.05}");
   const ExperimentOutcome out = Run(config, 2, {}, "failed");
   ASSERT_EQ(out.table.rows.size(), 3u);
   int failed = 0;
@@ -145,7 +155,8 @@ TEST_F(ExperimentRunsTest, MonteCarloSpreadMatchesTheFisherBound) {
   const double half_band = 3.0 / std::sqrt(2.0 * runs);
   for (const BlockStatistics& s : SummarizeExperiment(out.table)) {
     EXPECT_EQ(s.runs, runs) << s.block;
-    EXPECT_NEAR(s.rmse / s.bound, 1.0, half_band) << s.block << ": RMSE " << s.rmse << ", bound " << s.bound;
+    EXPECT_NEAR(s.rmse / s.bound, 1.0, half_band)
+        << s.block << ": RMSE " << s.rmse << ", bound " << s.bound;
   }
 }
 

@@ -1,6 +1,7 @@
 // The experiment table: its summary checked against numbers computed by
 // hand from a tiny hand-written CSV, and `pemcal merge`'s refusals, each
 // naming the file (through the library and the command line).
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -8,8 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/experiment.h"
 #include "framework/error.h"
@@ -26,7 +25,8 @@ constexpr const char* kHeader =
     "index,seed,status,exit_status,a.b[0],a.b[0].se,a.b[0].truth,a.b[1],a.b[1].se,a.b[1].truth,"
     "s.noise_log_sd[0],s.noise_log_sd[0].se,s.noise_log_sd[0].truth,"
     "s.noise_log_sd[1],s.noise_log_sd[1].se,s.noise_log_sd[1].truth,"
-    "s.noise_cholesky_offdiag[0],s.noise_cholesky_offdiag[0].se,s.noise_cholesky_offdiag[0].truth\n";
+    "s.noise_cholesky_offdiag[0],s.noise_cholesky_offdiag[0].se,s.noise_cholesky_offdiag[0]."
+    "truth\n";
 constexpr const char* kRows =
     "2,33,max_iterations,4,,,,,,,,,,,,,,,\n"
     "0,11,converged,0,1.1,0.1,1.0,2.0,0.2,2.3,0,0.1,0,0,0.1,0,0.5,0.2,0\n"
@@ -66,7 +66,8 @@ TEST(ExperimentTable, SummaryMatchesNumbersComputedByHand) {
   EXPECT_DOUBLE_EQ(cov.coverage, 0.5);
   const std::string md = ExperimentMarkdown(t, {"by hand", {{"a.b", 0.2}, {"x.y", 1.0}}});
   EXPECT_NE(md.find("| a.b | 2 | 2 | 0.2031 | 0.125 | 1.625 | 0.75 | 5.25 (2) | 1 |"),
-            std::string::npos) << md;
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("| a.b | 0.2 | 0.2031 | 0.125 | 1.016 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| x.y | 1 | not in this table |"), std::string::npos) << md;
   // Written back, the rows are the text they were (sorted).
@@ -118,14 +119,15 @@ class MergeTest : public ::testing::Test {
 
 TEST_F(MergeTest, DuplicateIndexNamesBothFilesAndTheIndex) {
   const std::string a = Write("a.csv", std::string(kHeader) + kRows);
-  const std::string b = Write("b.csv", std::string(kHeader) +
-                                           "5,1,converged,0,1,1,1,1,1,1,0,1,0,0,1,0,0,1,0\n"
-                                           "1,22,converged,0,1,1,1,1,1,1,0,1,0,0,1,0,0,1,0\n");
+  const std::string b = Write("b.csv",
+                              std::string(kHeader) +
+                                  "5,1,converged,0,1,1,1,1,1,1,0,1,0,0,1,0,0,1,0\n"
+                                  "1,22,converged,0,1,1,1,1,1,1,0,1,0,0,1,0,0,1,0\n");
   const std::string what = MergeError({a, b});
   EXPECT_NE(what.find(b + ": run index 1 is also in " + a), std::string::npos) << what;
   // Within one file too, with both lines.
-  const std::string c = Write("c.csv", std::string(kHeader) + kRows + "1,22,converged,0" +
-                                           std::string(15, ',') + "\n");
+  const std::string c = Write(
+      "c.csv", std::string(kHeader) + kRows + "1,22,converged,0" + std::string(15, ',') + "\n");
   EXPECT_NE(MergeError({c}).find(c + ":5: run index 1 is also on line 4"), std::string::npos)
       << MergeError({c});
 }
@@ -136,8 +138,10 @@ TEST_F(MergeTest, DifferentHeadersNameTheFile) {
   other.replace(other.find("a.b[1]"), 6, "a.c[1]");
   const std::string b = Write("b.csv", other);
   const std::string what = MergeError({a, b});
-  EXPECT_NE(what.find(b + ": its header differs from " + a + "'s (column 8: 'a.c[1]' against 'a.b[1]')"),
-            std::string::npos) << what;
+  EXPECT_NE(
+      what.find(b + ": its header differs from " + a + "'s (column 8: 'a.c[1]' against 'a.b[1]')"),
+      std::string::npos)
+      << what;
 }
 
 TEST_F(MergeTest, AFileThatIsNotAnExperimentTableIsNamed) {
@@ -145,9 +149,12 @@ TEST_F(MergeTest, AFileThatIsNotAnExperimentTableIsNamed) {
   const std::string log = Write("log.csv", "t,ax,ay,az,gx,gy,gz\n0,0,0,9.81,0,0,0\n");
   EXPECT_NE(MergeError({a, log}).find(log + ": not a pemcal experiment table"), std::string::npos);
   const std::string ragged = Write("ragged.csv", std::string(kHeader) + "0,1,converged,0,1\n");
-  EXPECT_NE(MergeError({ragged}).find(ragged + ":2: 5 fields; the header has 19"), std::string::npos);
-  const std::string text = Write("text.csv", std::string(kHeader) + "0,1,converged,0,x" + std::string(14, ',') + "\n");
-  EXPECT_NE(MergeError({text}).find(text + ":2: column 'a.b[0]': 'x' is not a number"), std::string::npos)
+  EXPECT_NE(MergeError({ragged}).find(ragged + ":2: 5 fields; the header has 19"),
+            std::string::npos);
+  const std::string text =
+      Write("text.csv", std::string(kHeader) + "0,1,converged,0,x" + std::string(14, ',') + "\n");
+  EXPECT_NE(MergeError({text}).find(text + ":2: column 'a.b[0]': 'x' is not a number"),
+            std::string::npos)
       << MergeError({text});
   EXPECT_NE(MergeError({dir_ + "/missing.csv"}).find(dir_ + "/missing.csv: cannot be read"),
             std::string::npos);
@@ -165,9 +172,11 @@ TEST_F(MergeTest, CommandLineReportsTheFile) {
   };
   EXPECT_EQ(run("merge " + a + " " + a + " --output " + dir_ + "/m"), 2);
   EXPECT_NE(testing::ReadFile(dir_ + "/err.txt").find(a + ": run index 0 is also in " + a),
-            std::string::npos) << testing::ReadFile(dir_ + "/err.txt");
+            std::string::npos)
+      << testing::ReadFile(dir_ + "/err.txt");
   EXPECT_EQ(run("merge " + a + " --output " + dir_ + "/m"), 0);
-  EXPECT_EQ(testing::ReadFile(dir_ + "/m.csv"), ExperimentCsv(ParseExperimentCsv(testing::ReadFile(a), a)));
+  EXPECT_EQ(testing::ReadFile(dir_ + "/m.csv"),
+            ExperimentCsv(ParseExperimentCsv(testing::ReadFile(a), a)));
   EXPECT_EQ(run("experiment " + a + " --shard 3/2 --output " + dir_ + "/x"), 2);
   EXPECT_NE(testing::ReadFile(dir_ + "/err.txt").find("--shard '3/2'"), std::string::npos);
 }

@@ -1,8 +1,9 @@
 // Configuration errors name the file, line, column and dotted key, and all of
 // them are reported at once.
+#include "framework/config.h"
+
 #include <gtest/gtest.h>
 
-#include "framework/config.h"
 #include "framework/error.h"
 
 namespace pemcal {
@@ -31,10 +32,10 @@ TEST(Config, ReadsTypedValuesWithDefaults) {
 TEST(Config, ReportsEveryProblemAtOnceWithLineAndKey) {
   const ConfigNode cfg = ConfigNode::LoadString(
       "model:\n"
-      "  gravty: 9.8\n"           // line 2: typo
-      "  window: abc\n"           // line 3: wrong type
-      "  factor: 500\n"           // line 4: out of range
-      "  mode: fast\n",           // line 5: not a choice
+      "  gravty: 9.8\n"  // line 2: typo
+      "  window: abc\n"  // line 3: wrong type
+      "  factor: 500\n"  // line 4: out of range
+      "  mode: fast\n",  // line 5: not a choice
       "exp.yaml");
   const ConfigNode model = cfg.Section("model");
   model.GetDouble("gravity", 9.81, 1, 30);

@@ -19,7 +19,10 @@ struct CvProcess {
   static constexpr int kTangentDim = 2;
   static constexpr int kInputDim = 1;
   static constexpr bool kHoldsAtZeroPeriod = true;  // F = I, Q = 0 at dt = 0 anyway
-  State Propagate(const State& x, const Vec<double, 1>& /*u*/, double dt, Mat<T, 2, 2>* F,
+  State Propagate(const State& x,
+                  const Vec<double, 1>& /*u*/,
+                  double dt,
+                  Mat<T, 2, 2>* F,
                   Mat<T, 2, 2>* Q) const {
     const double q = kToyQ;
     *F << T(1), T(dt), T(0), T(1);

@@ -4,6 +4,7 @@
 // double and on ceres::Jet.
 #include "framework/dual.h"
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,12 +13,9 @@
 #include <string>
 #include <vector>
 
-#include <ceres/jet.h>
-
-#include "framework/sequence.h"
-
 #include "framework/autodiff_objective.h"
 #include "framework/prediction_error_cost.h"
+#include "framework/sequence.h"
 #include "models/accgyro/accgyro_filter.h"
 #include "models/accgyro/accgyro_plugin.h"
 #include "models/accgyro/accgyro_simulator.h"
@@ -38,12 +36,15 @@ struct Case {
   double x, y;
 };
 
-#define PEMCAL_CASE(name, expr, x, y)                                          \
-  Case {                                                                       \
-    name, [](double a, [[maybe_unused]] double b) { using std::sqrt, std::exp, std::log, std::sin, \
-      std::cos, std::atan2, std::abs; return expr; },                          \
-    [](const D2& a, [[maybe_unused]] const D2& b) { return expr; },                             \
-    [](const J2& a, [[maybe_unused]] const J2& b) { return expr; }, x, y                        \
+#define PEMCAL_CASE(name, expr, x, y)                                                    \
+  Case {                                                                                 \
+    name,                                                                                \
+        [](double a, [[maybe_unused]] double b) {                                        \
+          using std::sqrt, std::exp, std::log, std::sin, std::cos, std::atan2, std::abs; \
+          return expr;                                                                   \
+        },                                                                               \
+        [](const D2& a, [[maybe_unused]] const D2& b) { return expr; },                  \
+        [](const J2& a, [[maybe_unused]] const J2& b) { return expr; }, x, y             \
   }
 
 std::vector<Case> Cases() {

@@ -1,10 +1,10 @@
 // The generic EKF against a textbook Kalman filter on a linear model, and
 // its failure contract.
+#include "framework/ekf.h"
+
 #include <gtest/gtest.h>
 
 #include <type_traits>
-
-#include "framework/ekf.h"
 
 namespace pemcal {
 namespace {
@@ -16,7 +16,10 @@ struct LinearProcess {
   static constexpr int kTangentDim = 2;
   static constexpr int kInputDim = 1;
   double q = 0.01;
-  State Propagate(const State& x, const Vec<double, 1>& u, double dt, Eigen::Matrix2d* F,
+  State Propagate(const State& x,
+                  const Vec<double, 1>& u,
+                  double dt,
+                  Eigen::Matrix2d* F,
                   Eigen::Matrix2d* Q) const {
     *F << 1, dt, 0, 1;
     *Q << 0.25 * dt * dt * dt * dt * q, 0.5 * dt * dt * dt * q, 0.5 * dt * dt * dt * q, dt * dt * q;
@@ -28,11 +31,11 @@ struct LinearProcess {
 // The filter keeps a reference to its process model; building it from a
 // temporary would leave that reference dangling after the statement, so it
 // must not compile (checked here at compile time).
-static_assert(std::is_constructible_v<ErrorStateEkf<LinearProcess>, const LinearProcess&,
-                                      const EkfOptions&>);
-static_assert(!std::is_constructible_v<ErrorStateEkf<LinearProcess>, LinearProcess&&,
-                                       const EkfOptions&>,
-              "an ErrorStateEkf built from a temporary process model would dangle");
+static_assert(
+    std::is_constructible_v<ErrorStateEkf<LinearProcess>, const LinearProcess&, const EkfOptions&>);
+static_assert(
+    !std::is_constructible_v<ErrorStateEkf<LinearProcess>, LinearProcess&&, const EkfOptions&>,
+    "an ErrorStateEkf built from a temporary process model would dangle");
 
 struct PositionMeasurement {
   static constexpr int kMeasDim = 1;
@@ -88,8 +91,8 @@ TEST(Ekf, UpdateRefusesANonPositiveDefiniteInnovationCovariance) {
   ErrorStateEkf<LinearProcess> ekf(process, EkfOptions());
   ekf.Reset(Eigen::Vector2d(1, 2), Eigen::Matrix2d::Zero());
   Innovation<double, 1> inn;
-  EXPECT_FALSE(ekf.Update(PositionMeasurement(), Vec<double, 1>(0.0),
-                          Mat<double, 1, 1>::Constant(-1.0), &inn));
+  EXPECT_FALSE(ekf.Update(
+      PositionMeasurement(), Vec<double, 1>(0.0), Mat<double, 1, 1>::Constant(-1.0), &inn));
   EXPECT_EQ(ekf.state(), Eigen::Vector2d(1, 2));  // untouched
 }
 

@@ -5,6 +5,8 @@
 // to rounding; the Fisher information agrees exactly for a parameter that
 // moves only the mean (the gains do not depend on it) and in expectation for
 // the others. A counting sink shows that the runs really were batched.
+#include "framework/held_runs.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,7 +17,6 @@
 #include "framework/autodiff_objective.h"
 #include "framework/config.h"
 #include "framework/error.h"
-#include "framework/held_runs.h"
 #include "framework/numeric_diff_objective.h"
 #include "framework/prediction_error_cost.h"
 #include "tests/framework/constant_velocity_toy.h"
@@ -112,7 +113,8 @@ struct ToyDefinition {
 };
 using ToyCost = PredictionErrorCost<ToyDefinition>;
 
-std::shared_ptr<ToyCost> MakeCost(std::shared_ptr<const ToyData> data, bool batched,
+std::shared_ptr<ToyCost> MakeCost(std::shared_ptr<const ToyData> data,
+                                  bool batched,
                                   int prefix = 8) {
   auto def = std::make_shared<ToyDefinition>();
   def->data = std::move(data);
@@ -159,7 +161,7 @@ TEST(HeldRuns, LinearModelBatchedCostAndGradientAreTheSequentialOnes) {
   CountingSink counted;
   double V_batched = 0.0, V_sequential = 0.0;
   ASSERT_TRUE(batched->Evaluate(Truth().data(), &V_batched, counted));
-  EXPECT_EQ(counted.batches, 6);                   // every long run, not the short one
+  EXPECT_EQ(counted.batches, 6);  // every long run, not the short one
   EXPECT_EQ(counted.batched_samples, 6 * (150 - 8));
   EXPECT_EQ(counted.innovations, static_cast<int>(d.y.size()) - 6 * (150 - 8) + 6);
   CountingSink every;
@@ -219,7 +221,8 @@ TEST(HeldRuns, BatchedStateIsTheSequentialState) {
   ASSERT_EQ(m.count, 400);
   ASSERT_TRUE(batch.Update(s.measurement, m.mean, Mat<double, 2, 2>(s.R / m.count), &inn));
   EXPECT_LT((batch.state() - one_by_one.state()).norm(), 1e-12);
-  EXPECT_LT((batch.covariance() - one_by_one.covariance()).norm(), 1e-12 * one_by_one.covariance().norm());
+  EXPECT_LT((batch.covariance() - one_by_one.covariance()).norm(),
+            1e-12 * one_by_one.covariance().norm());
 }
 
 TEST(HeldRuns, FiniteDifferenceFisherWeighsTheScatterByItsCount) {
@@ -273,7 +276,8 @@ TEST(HeldRuns, ScatterTermIsTheSumOfTheDeviationTerms) {
 }
 
 TEST(HeldRuns, ConfigKeys) {
-  const ConfigNode on = ConfigNode::LoadString("ekf: {rest_batching: false, rest_batching_prefix: 5}", "t.yaml");
+  const ConfigNode on =
+      ConfigNode::LoadString("ekf: {rest_batching: false, rest_batching_prefix: 5}", "t.yaml");
   const EkfOptions o = ParseEkfOptions(on.Section("ekf"));
   EXPECT_FALSE(o.rest_batching);
   EXPECT_EQ(o.rest_batching_prefix, 5);

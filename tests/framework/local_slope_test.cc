@@ -2,13 +2,13 @@
 // exactness on a cubic, the one-sided choice at a step, the reported
 // variance against the spread of the slopes of noisy lines, and the
 // adaptive width on slow and fast turns.
-#include <cmath>
-#include <cstdio>
-#include <random>
+#include "framework/local_slope.h"
 
 #include <gtest/gtest.h>
 
-#include "framework/local_slope.h"
+#include <cmath>
+#include <cstdio>
+#include <random>
 
 namespace pemcal {
 namespace {
@@ -37,8 +37,7 @@ TEST(LocalSlope, FollowsASmoothSignal) {
   const LocalSlopes s = EstimateLocalSlopes(t, y, {0, 400}, 0.05, 0.05, 1e-8);
   const double bound = 190.7 * std::pow(dt, 4) * std::pow(2 * w, 5) / 120.0;
   for (int k = 10; k < 390; ++k) {
-    const Eigen::Vector3d truth(w * std::cos(w * t[k]), -2 * w * std::sin(2 * w * t[k]),
-                                2 * t[k]);
+    const Eigen::Vector3d truth(w * std::cos(w * t[k]), -2 * w * std::sin(2 * w * t[k]), 2 * t[k]);
     EXPECT_LT((s.slope[k] - truth).cwiseAbs().maxCoeff(), 1.05 * bound) << "k = " << k;
   }
 }
@@ -148,10 +147,14 @@ TEST(LocalSlope, TheWindowNarrowsWhereTheSignalCurves) {
   EXPECT_LT(rms(adaptive, 50, 950), 0.1 * rms(narrow, 50, 950));
   EXPECT_LT(rms(adaptive, 1050, 1450), 0.1 * rms(wide, 1050, 1450));
   EXPECT_LT(rms(adaptive, 1050, 1450), 0.015 * peak);
-  std::printf("slow part: adaptive %.4f, 0.02 s %.4f; turns (peak %.0f rad/s^2): adaptive %.3f, "
-              "0.2 s %.3f\n",
-              rms(adaptive, 50, 950), rms(narrow, 50, 950), peak, rms(adaptive, 1050, 1450),
-              rms(wide, 1050, 1450));
+  std::printf(
+      "slow part: adaptive %.4f, 0.02 s %.4f; turns (peak %.0f rad/s^2): adaptive %.3f, "
+      "0.2 s %.3f\n",
+      rms(adaptive, 50, 950),
+      rms(narrow, 50, 950),
+      peak,
+      rms(adaptive, 1050, 1450),
+      rms(wide, 1050, 1450));
 }
 
 TEST(LocalSlope, ShortRangesAreFlat) {

@@ -14,11 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "framework/sequence.h"
-
 #include "framework/autodiff_objective.h"
 #include "framework/fisher_sink.h"
 #include "framework/score_sink.h"
+#include "framework/sequence.h"
 #include "framework/simd.h"
 #include "models/accgyro/accgyro_filter.h"
 #include "models/accgyro/accgyro_plugin.h"
@@ -117,7 +116,8 @@ TEST(LockstepGram, WorkersThatDisagreeOrFailStopTheRunWithoutWaitingForever) {
       return true;
     }));
     LockstepGram throwing(2, 2, threads);
-    EXPECT_THROW(throwing.Run({0, 1}, {1, 1},
+    EXPECT_THROW(throwing.Run({0, 1},
+                              {1, 1},
                               [&](int c, LockstepGram::Writer* out) -> bool {
                                 for (int i = 0; i < 3000; ++i) {
                                   if (c == 0 && i == 1700) throw std::runtime_error("worker");
@@ -189,8 +189,10 @@ TEST(LockstepGram, AutoDiffOutputsAreTheSameBitsForAnySplitAndThreadCount) {
     if (blocks == 15) free.push_back("gyroscope.bias");
     if (blocks == 21) free.push_back("gyroscope.gain_misalignment");
     if (blocks == 33) {
-      for (const char* b : {"accelerometer.noise_log_sd", "accelerometer.noise_cholesky_offdiag",
-                            "gyroscope.noise_log_sd", "gyroscope.noise_cholesky_offdiag"}) {
+      for (const char* b : {"accelerometer.noise_log_sd",
+                            "accelerometer.noise_cholesky_offdiag",
+                            "gyroscope.noise_log_sd",
+                            "gyroscope.noise_cholesky_offdiag"}) {
         free.push_back(b);
       }
     }
@@ -225,7 +227,8 @@ TEST(LockstepGram, AutoDiffOutputsAreTheSameBitsForAnySplitAndThreadCount) {
       EXPECT_LT(relative(whole.fisher, one.fisher), 1e-14);
       EXPECT_LT(relative(whole.scores, one.scores), 1e-14);
       std::printf("one 24-lane pass against two of 12: relative differences %.1e %.1e %.1e\n",
-                  relative(whole.gradient, one.gradient), relative(whole.fisher, one.fisher),
+                  relative(whole.gradient, one.gradient),
+                  relative(whole.fisher, one.fisher),
                   relative(whole.scores, one.scores));
     }
   }

@@ -20,12 +20,12 @@ TEST(WhitenessLags, SpanTenToOneHundredMillisecondsAtAnyRate) {
     EXPECT_EQ(w.max_lag, hi) << period;
     EXPECT_EQ(w.step, step) << period;
   };
-  check(0.01, 1, 10, 1);            // 100 Hz: the lags of earlier versions
-  check(1.0 / 102.4, 1, 10, 1);     // imucal's session
-  check(1.0 / 285.7, 3, 29, 2);     // BROAD
-  check(0.001, 10, 100, 10);        // 1 kHz: still ten lags
-  check(0.05, 1, 2, 1);             // 20 Hz: at least one lag
-  check(0.0, 1, 10, 1);             // unknown period
+  check(0.01, 1, 10, 1);         // 100 Hz: the lags of earlier versions
+  check(1.0 / 102.4, 1, 10, 1);  // imucal's session
+  check(1.0 / 285.7, 3, 29, 2);  // BROAD
+  check(0.001, 10, 100, 10);     // 1 kHz: still ten lags
+  check(0.05, 1, 2, 1);          // 20 Hz: at least one lag
+  check(0.0, 1, 10, 1);          // unknown period
   check(-1.0, 1, 10, 1);
 }
 

@@ -19,8 +19,8 @@
 #include "framework/availability.h"
 #include "framework/nis_sink.h"
 #include "framework/prediction_error_cost.h"
-#include "tests/framework/constant_velocity_toy.h"
 #include "framework/prediction_error_problem.h"
+#include "tests/framework/constant_velocity_toy.h"
 
 namespace pemcal {
 namespace {
@@ -139,8 +139,10 @@ std::shared_ptr<ToyData> Simulate(int n, unsigned seed) {
   std::normal_distribution<double> normal;
   auto data = std::make_shared<ToyData>();
   Eigen::Vector2d x(normal(rng), normal(rng));  // x0 ~ N(0, I), as the filter assumes
-  const Eigen::Matrix2d Q = (Eigen::Matrix2d() << kQ * kDt * kDt * kDt / 3, kQ * kDt * kDt / 2,
-                             kQ * kDt * kDt / 2, kQ * kDt)
+  const Eigen::Matrix2d Q = (Eigen::Matrix2d() << kQ * kDt * kDt * kDt / 3,
+                             kQ * kDt * kDt / 2,
+                             kQ * kDt * kDt / 2,
+                             kQ * kDt)
                                 .finished();
   const Eigen::Matrix2d LQ = Q.llt().matrixL();
   for (int k = 0; k < n; ++k) {
@@ -191,8 +193,10 @@ double StackedKalmanCost(const ToyData& d, const double* th) {
     if (k + 1 < n) {
       Eigen::Matrix2d F;
       F << 1, kDt, 0, 1;
-      const Eigen::Matrix2d Q = (Eigen::Matrix2d() << kQ * kDt * kDt * kDt / 3, kQ * kDt * kDt / 2,
-                                 kQ * kDt * kDt / 2, kQ * kDt)
+      const Eigen::Matrix2d Q = (Eigen::Matrix2d() << kQ * kDt * kDt * kDt / 3,
+                                 kQ * kDt * kDt / 2,
+                                 kQ * kDt * kDt / 2,
+                                 kQ * kDt)
                                     .finished();
       x = F * x;
       P = F * P * F.transpose() + Q;

@@ -10,9 +10,8 @@
 #include <memory>
 #include <string>
 
-#include "framework/dual.h"
-
 #include "framework/autodiff_objective.h"
+#include "framework/dual.h"
 #include "framework/error.h"
 #include "framework/numeric_diff_objective.h"
 #include "framework/small_linear_algebra.h"
@@ -122,15 +121,20 @@ struct WideCost {
 
 TEST(AutoDiffObjectiveTest, TooManyFreeParametersAreRefused) {
   ParameterLayout layout;
-  layout.Add("theta", kMaxAutoDiffParameters + 1, 1,
-             Eigen::VectorXd::Zero(kMaxAutoDiffParameters + 1), "", "test", true);
+  layout.Add("theta",
+             kMaxAutoDiffParameters + 1,
+             1,
+             Eigen::VectorXd::Zero(kMaxAutoDiffParameters + 1),
+             "",
+             "test",
+             true);
   try {
     AutoDiffObjective<WideCost> objective(std::make_shared<const WideCost>(), layout);
     FAIL() << "expected an Error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(std::to_string(kMaxAutoDiffParameters + 1) +
-                                         " free parameters"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find(std::to_string(kMaxAutoDiffParameters + 1) + " free parameters"),
+        std::string::npos)
         << e.what();
   }
 }

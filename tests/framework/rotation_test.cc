@@ -2,12 +2,13 @@
 // Eigen's (w, x, y, z) constructor vs its (x, y, z, w) storage, and body-rate
 // integration on the right. Each convention has a test that its mirror
 // image would fail.
+#include "framework/rotation.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 
 #include "framework/dual.h"
-#include <gtest/gtest.h>
-
-#include "framework/rotation.h"
 
 namespace pemcal {
 namespace {
@@ -19,7 +20,8 @@ Eigen::Matrix3d Rodrigues(const Eigen::Vector3d& phi) {
 }
 
 TEST(Rotation, ExpMatchesRodrigues) {
-  for (const Eigen::Vector3d& phi : {Eigen::Vector3d(0.3, -0.2, 0.9), Eigen::Vector3d(2.5, 1.0, -0.4),
+  for (const Eigen::Vector3d& phi : {Eigen::Vector3d(0.3, -0.2, 0.9),
+                                     Eigen::Vector3d(2.5, 1.0, -0.4),
                                      Eigen::Vector3d(1e-3, 0, 0)}) {
     const Eigen::Matrix3d R = ExpQuat<double>(phi).toRotationMatrix();
     EXPECT_LT((R - Rodrigues(phi)).cwiseAbs().maxCoeff(), 1e-15 * 4) << phi.transpose();
@@ -68,7 +70,8 @@ TEST(Rotation, IntegratingAConstantBodyRateOnTheRight) {
   Quat<double> q = q0;
   const Eigen::Vector3d omega(0, 0, M_PI / 2);
   for (int k = 0; k < 100; ++k) q = q * ExpQuat<double>(omega * 0.01);
-  const Eigen::Matrix3d Rz90 = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d Rz90 =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Matrix3d expected = q0.toRotationMatrix() * Rz90;
   EXPECT_LT((q.toRotationMatrix() - expected).cwiseAbs().maxCoeff(), 1e-13);
   // Integrating on the left (a nav-frame rate) is the mirror image, and differs.

@@ -1,12 +1,12 @@
 // framework/saturation.h: which samples are clipped, and their repair.
 #include "framework/saturation.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace pemcal {
 namespace {
@@ -40,7 +40,8 @@ PulseLog MakePulseLog(double peak, int pulses) {
     for (int i = 0; i < 25; ++i) {
       log.t.push_back(log.t.size() * dt);
       const double s = std::sin(M_PI * (i + 0.5) / 25.0);
-      log.truth.push_back(Vec3<double>((p % 2 ? -1 : 1) * peak * s * s + noise(rng), noise(rng),
+      log.truth.push_back(Vec3<double>((p % 2 ? -1 : 1) * peak * s * s + noise(rng),
+                                       noise(rng),
                                        std::round((9.81 + noise(rng)) * 100) / 100));
     }
     rest(100);
@@ -144,8 +145,14 @@ TEST(Saturation, RepairRecoversTheLostArea) {
     for (int p = 0; p < 2; ++p) {
       EXPECT_LT(std::abs(left[p]), 0.055 * lost[p]) << "level " << level << ", pulse " << p;
       EXPECT_LT(std::abs(left[p]), 0.08 * sd[p]) << "level " << level << ", pulse " << p;
-      std::printf("level %.2f, pulse %d: lost %.3f, left after the repair %.4f, its s.d. %.3f "
-                  "(sums over its samples)\n", level, p, lost[p], left[p], sd[p]);
+      std::printf(
+          "level %.2f, pulse %d: lost %.3f, left after the repair %.4f, its s.d. %.3f "
+          "(sums over its samples)\n",
+          level,
+          p,
+          lost[p],
+          left[p],
+          sd[p]);
     }
   }
 }

@@ -2,20 +2,21 @@
 // the sandwich covariance (framework/sandwich.h): J against central
 // differences of every per-sample term of the cost, E[J] = I at the truth of
 // a correct model, and the algebra of I^-1 J I^-1.
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <vector>
+#include "framework/score_sink.h"
+
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
-#include <gtest/gtest.h>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
 
 #include "framework/fisher_sink.h"
 #include "framework/sandwich.h"
-#include "framework/score_sink.h"
 #include "tests/test_utils/test_utils.h"
 
 namespace pemcal {
@@ -87,8 +88,10 @@ TermSink Terms(const testing::SimulatedProblem& p, const Eigen::VectorXd& x) {
 // (l_t(x + h_i e_i) - l_t(x - h_i e_i)) / (2 h_i), h_i = h max(1, |x_i|).
 // With mahalanobis_only, of the e^T S^-1 e half alone (a score that forgets
 // the log det S term), to show that the comparison below would notice.
-Eigen::MatrixXd CentralScores(const testing::SimulatedProblem& p, const Eigen::VectorXd& x,
-                              double h, bool mahalanobis_only = false) {
+Eigen::MatrixXd CentralScores(const testing::SimulatedProblem& p,
+                              const Eigen::VectorXd& x,
+                              double h,
+                              bool mahalanobis_only = false) {
   const int n = static_cast<int>(x.size());
   Eigen::MatrixXd scores;
   for (int i = 0; i < n; ++i) {
@@ -129,8 +132,11 @@ double ScaledMaxDifference(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
 // noise (through the filter's propagation and the auxiliary rest terms).
 TEST(ScoreOuterProduct, MatchesCentralDifferencesOfEveryPerSampleTerm) {
   accgyro::AccGyroConfig config;
-  config.free = {"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
-                 "accelerometer.noise_log_sd", "gyroscope.noise_log_sd"};
+  config.free = {"accelerometer.gain_misalignment",
+                 "accelerometer.bias",
+                 "gyroscope.bias",
+                 "accelerometer.noise_log_sd",
+                 "gyroscope.noise_log_sd"};
   const auto p = testing::MakeSimulatedProblem(testing::PosterSimulation(), 7, false, config);
   // The per-sample terms are the subject: every pass one update per sample
   // (the score sink always sees them; the cost passes would batch the rests).
@@ -251,8 +257,11 @@ TEST(ScoreOuterProduct, ExpectationIsTheFisherInformationAtTheTruth) {
   EXPECT_LT(ScaledMaxDifference(I_sum, I), 1e-9);  // the same I, sample by sample
   const double T_eff = kN / sum_tr_c2;
   const double sd = std::sqrt(2.0 / (kN * T_eff));
-  std::printf("trace(I^-1 J)/n = %.4f; T = %zu samples, T_eff = %.0f, sd %.4f\n", r,
-              sink.terms.size(), T_eff, sd);
+  std::printf("trace(I^-1 J)/n = %.4f; T = %zu samples, T_eff = %.0f, sd %.4f\n",
+              r,
+              sink.terms.size(),
+              T_eff,
+              sd);
   EXPECT_GT(T_eff, 300.0);  // else the band below would be too wide to mean much
   EXPECT_GT(r, 1.0 - 4.0 * sd);
   EXPECT_LT(r, 1.0 + 4.0 * sd);
@@ -300,10 +309,8 @@ TEST(SandwichCovariance, IsNaNWhenTheFisherInformationIsNotPositiveDefinite) {
   lambda[0] = -1.0;
   I = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
   EXPECT_TRUE(SandwichCovariance(I, J).array().isNaN().all());
-  EXPECT_TRUE(SandwichCovariance(RandomSpd(5, 6), Eigen::MatrixXd::Identity(4, 4))
-                  .array()
-                  .isNaN()
-                  .all());
+  EXPECT_TRUE(
+      SandwichCovariance(RandomSpd(5, 6), Eigen::MatrixXd::Identity(4, 4)).array().isNaN().all());
 }
 
 }  // namespace

@@ -1,13 +1,14 @@
 // Loading logs: columns by name, EuRoC headers, parts at time jumps, and an
 // error naming the file, line and column for every kind of bad input.
+#include "framework/sequence.h"
+
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
-#include <gtest/gtest.h>
-
 #include "framework/error.h"
-#include "framework/sequence.h"
 #include "tests/test_utils/test_utils.h"
 
 namespace pemcal {

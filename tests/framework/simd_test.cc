@@ -61,8 +61,10 @@ TEST(Simd, Avx2TwinsComputeTheSameBitsAsTheBaseline) {
       free.push_back("gyroscope.gain_misalignment");
     }
     if (blocks == 33) {
-      for (const char* b : {"accelerometer.noise_log_sd", "accelerometer.noise_cholesky_offdiag",
-                            "gyroscope.noise_log_sd", "gyroscope.noise_cholesky_offdiag"}) {
+      for (const char* b : {"accelerometer.noise_log_sd",
+                            "accelerometer.noise_cholesky_offdiag",
+                            "gyroscope.noise_log_sd",
+                            "gyroscope.noise_cholesky_offdiag"}) {
         free.push_back(b);
       }
     }

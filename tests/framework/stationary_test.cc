@@ -1,11 +1,12 @@
 // The rest detector finds the rests of a simulated poster-protocol log,
 // leaves out the quiet stretches of a slow turn, and takes knocks out of
 // rests.
+#include "framework/stationary.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "framework/stationary.h"
 #include "models/accgyro/accgyro_simulator.h"
 #include "tests/test_utils/test_utils.h"
 
@@ -52,8 +53,7 @@ TEST(Stationary, SlowTurnsLeaveNoRestThatTurns) {
   StationaryOptions loose;
   loose.consistency_check = false;
   auto turned_deg = [](const accgyro::SimulatedTruth& truth, const SampleRange& s) {
-    return truth.orientation[s.begin].angularDistance(truth.orientation[s.end - 1]) * 180.0 /
-           M_PI;
+    return truth.orientation[s.begin].angularDistance(truth.orientation[s.end - 1]) * 180.0 / M_PI;
   };
   auto bound_deg = [&](const Sequence& seq, const SampleRange& s, int n_ref) {
     const double mean_sd = sim.gyro_sigma * std::sqrt(1.0 / s.size() + 1.0 / n_ref);
@@ -90,8 +90,8 @@ TEST(Stationary, TakesKnocksOutOfRests) {
   accgyro::SimulationOptions sim;
   sim.acc_sigma = 0.03;
   sim.gyro_sigma = 0.003;
-  sim.profile = {{10.0, -1, 0.0}, {2.0, 0, M_PI / 2}, {10.0, -1, 0.0}, {2.0, 1, M_PI / 2},
-                 {10.0, -1, 0.0}};
+  sim.profile = {
+      {10.0, -1, 0.0}, {2.0, 0, M_PI / 2}, {10.0, -1, 0.0}, {2.0, 1, M_PI / 2}, {10.0, -1, 0.0}};
   Sequence seq = accgyro::Simulate(sim, 5, nullptr);
   const StationaryResult clean = DetectStationary(seq, seq.parts[0], StationaryOptions());
   ASSERT_EQ(clean.segments.size(), 3u);

@@ -1,11 +1,11 @@
 // The chi-square distribution (framework/statistics.h) against tabulated
 // quantiles (Abramowitz & Stegun, table 26.8, to the digits given there) and
 // closed forms.
-#include <cmath>
+#include "framework/statistics.h"
 
 #include <gtest/gtest.h>
 
-#include "framework/statistics.h"
+#include <cmath>
 
 namespace pemcal {
 namespace {

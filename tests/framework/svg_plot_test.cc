@@ -3,13 +3,13 @@
 // data-to-pixel map, and escaping.
 #include "framework/svg_plot.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
-
-#include <gtest/gtest.h>
 
 namespace pemcal {
 namespace {
@@ -126,7 +126,8 @@ TEST(SvgPlot, LogAxisSkipsNonPositiveValuesAndTextIsEscaped) {
   PlotPanel p;
   p.log_y = true;
   p.title = "<NIS & more>";
-  p.series.push_back({"a \"b\"", 0, PlotSeries::Mark::kLine, {0, 1, 2, 3}, {1.0, -1.0, 0.0, 100.0}});
+  p.series.push_back(
+      {"a \"b\"", 0, PlotSeries::Mark::kLine, {0, 1, 2, 3}, {1.0, -1.0, 0.0, 100.0}});
   const std::string svg = RenderPanelSvg(p, 474, 368, "l");
   EXPECT_EQ(svg.find("nan"), std::string::npos);
   EXPECT_EQ(svg.find("inf"), std::string::npos);
@@ -153,7 +154,7 @@ TEST(SvgPlot, CorrelationCellsAreColouredBySign) {
     for (std::size_t at = svg.find(s); at != std::string::npos; at = svg.find(s, at + 1)) ++k;
     return k;
   };
-  EXPECT_EQ(count("<title>"), 1 + 9);  // the figure's and one per cell
+  EXPECT_EQ(count("<title>"), 1 + 9);               // the figure's and one per cell
   EXPECT_EQ(count("fill=\"#d62728\"><title>"), 3);  // +1: the diagonal
   EXPECT_EQ(count("fill=\"#1f77b4\"><title>"), 2);  // -1
   EXPECT_EQ(count("fill=\"#bbbbbb\"><title>"), 2);  // undefined

@@ -17,8 +17,9 @@ int main(int argc, char** argv) {
   const std::string list = pemcal::ListText();
   const pemcal::Sequence log = pemcal::LoadSequence(argv[1], pemcal::LoadOptions{});
   // Hamilton, q_nb: a quarter turn about z takes body x to navigation y.
-  const Eigen::Vector3d y = pemcal::RotationMatrix<double>(
-      pemcal::ExpQuat<double>(Eigen::Vector3d(0, 0, M_PI / 2))) * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d y =
+      pemcal::RotationMatrix<double>(pemcal::ExpQuat<double>(Eigen::Vector3d(0, 0, M_PI / 2))) *
+      Eigen::Vector3d::UnitX();
   std::cout << "models and backends:\n" << list << "log: " << log.size() << " samples\n";
   const bool ok = list.find("accgyro") != std::string::npos &&
                   list.find("gauss_newton") != std::string::npos && log.size() > 0 &&

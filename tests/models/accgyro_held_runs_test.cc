@@ -4,6 +4,8 @@
 // default) and with one update per sample (model.ekf.rest_batching: false).
 // The difference of the two estimates, entry by entry in standard errors of
 // the per-sample fit, is what held runs cost in accuracy.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,8 +13,6 @@
 #include <memory>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "models/accgyro/accgyro_simulator.h"
@@ -36,8 +36,9 @@ std::string WithEkf(std::string config, const std::string& ekf) {
   return config;
 }
 
-CalibrationOutcome CalibrateText(const std::string& text, std::shared_ptr<const Sequence> log,
-                       const std::string& data_path) {
+CalibrationOutcome CalibrateText(const std::string& text,
+                                 std::shared_ptr<const Sequence> log,
+                                 const std::string& data_path) {
   CalibrateRequest request;
   request.config_path = "held_runs.yaml";
   request.config_text = text;
@@ -107,12 +108,13 @@ TEST(AccGyroRealData, XsensHeldRunsMoveTheEstimateByLittleAndLessWithALongerPref
   } cases[] = {{64, 0.06}, {16, 0.165}, {256, 0.005}};
   for (const auto& c : cases) {
     const CalibrationOutcome batched = CalibrateText(
-        WithEkf(text.str(), "{rest_batching: true, rest_batching_prefix: " +
-                                std::to_string(c.prefix) + "}"),
-        nullptr, data);
+        WithEkf(text.str(),
+                "{rest_batching: true, rest_batching_prefix: " + std::to_string(c.prefix) + "}"),
+        nullptr,
+        data);
     const double shift = ShiftInStandardErrors(batched, seq);
-    std::printf("Xsens log, prefix %d: held runs move the estimate by %.4f s.e.\n", c.prefix,
-                shift);
+    std::printf(
+        "Xsens log, prefix %d: held runs move the estimate by %.4f s.e.\n", c.prefix, shift);
     EXPECT_LT(shift, c.bound) << "prefix " << c.prefix;
   }
 }

@@ -2,11 +2,11 @@
 // gradients of the new blocks, the gyroscope gain with its frame gauge,
 // Monte Carlo against the joint Fisher bound, filter consistency at the
 // truth, and determinism.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-
-#include <gtest/gtest.h>
 
 #include "framework/identifiability.h"
 #include "optimizers/gauss_newton.h"
@@ -15,12 +15,15 @@
 namespace pemcal {
 namespace {
 
-const std::vector<std::string> kAllBlocks = {
-    "accelerometer.gain_misalignment", "accelerometer.bias",
-    "gyroscope.bias",                  "gyroscope.gain_misalignment",
-    "accelerometer.noise_log_sd",      "accelerometer.noise_cholesky_offdiag",
-    "gyroscope.noise_log_sd",          "gyroscope.noise_cholesky_offdiag",
-    "initial_tilt"};
+const std::vector<std::string> kAllBlocks = {"accelerometer.gain_misalignment",
+                                             "accelerometer.bias",
+                                             "gyroscope.bias",
+                                             "gyroscope.gain_misalignment",
+                                             "accelerometer.noise_log_sd",
+                                             "accelerometer.noise_cholesky_offdiag",
+                                             "gyroscope.noise_log_sd",
+                                             "gyroscope.noise_cholesky_offdiag",
+                                             "initial_tilt"};
 
 TEST(AccGyroJointMl, GradientOfEveryBlockMatchesCentralDifferences) {
   accgyro::AccGyroConfig config;
@@ -45,8 +48,8 @@ TEST(AccGyroJointMl, GyroscopeGainIsRecoveredWithTheAccelerometerFrameGauge) {
   sim.gain << 1.04, 0.02, -0.03, 0.0, 0.97, 0.04, 0.0, 0.0, 1.02;
   sim.gyro_gain << 1.03, -0.01, 0.02, 0.015, 0.98, -0.02, -0.01, 0.025, 1.01;
   accgyro::AccGyroConfig config;
-  config.free = {"accelerometer.gain_misalignment", "accelerometer.bias",
-                 "gyroscope.gain_misalignment"};
+  config.free = {
+      "accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.gain_misalignment"};
   const auto p = testing::MakeSimulatedProblem(sim, 1, true, config);
   Eigen::VectorXd x = p.setup.layout.FreeValues();
   const Summary s = GaussNewtonOptimizer().Minimize(*testing::AutoDiff(p), &x);
@@ -98,7 +101,8 @@ TEST(AccGyroJointMl, FilterIsConsistentAtTheTruth) {
     for (const auto& v : sink.w) var += v[c] * v[c];
     for (int lag = 1; lag <= 10; ++lag) {
       double acc = 0;
-      for (std::size_t t = 0; t + lag < sink.w.size(); ++t) acc += sink.w[t][c] * sink.w[t + lag][c];
+      for (std::size_t t = 0; t + lag < sink.w.size(); ++t)
+        acc += sink.w[t][c] * sink.w[t + lag][c];
       EXPECT_LT(std::abs(acc / var), 3.0 / std::sqrt(N)) << "component " << c << " lag " << lag;
     }
   }
@@ -131,9 +135,13 @@ TEST(AccGyroJointMl, MonteCarloReachesTheJointFisherBound) {
   const int runs = 200;
   const accgyro::SimulationOptions sim = testing::PosterSimulation();
   accgyro::AccGyroConfig joint;
-  joint.free = {"accelerometer.gain_misalignment", "accelerometer.bias",   "gyroscope.bias",
-                "accelerometer.noise_log_sd",      "accelerometer.noise_cholesky_offdiag",
-                "gyroscope.noise_log_sd",          "gyroscope.noise_cholesky_offdiag"};
+  joint.free = {"accelerometer.gain_misalignment",
+                "accelerometer.bias",
+                "gyroscope.bias",
+                "accelerometer.noise_log_sd",
+                "accelerometer.noise_cholesky_offdiag",
+                "gyroscope.noise_log_sd",
+                "gyroscope.noise_cholesky_offdiag"};
   const int n = 27;
   Eigen::MatrixXd errors(runs, n), two_stage(runs, 12);
   Eigen::MatrixXd fisher_sum = Eigen::MatrixXd::Zero(n, n);
@@ -162,21 +170,30 @@ TEST(AccGyroJointMl, MonteCarloReachesTheJointFisherBound) {
     const char* name;
     int begin, size;
   };
-  const Block blocks[] = {{"D", 0, 9},           {"b_a", 9, 3},
-                          {"b_g", 12, 3},        {"Sigma_a log sd", 15, 3},
-                          {"Sigma_a offdiag", 18, 3}, {"Sigma_g log sd", 21, 3},
+  const Block blocks[] = {{"D", 0, 9},
+                          {"b_a", 9, 3},
+                          {"b_g", 12, 3},
+                          {"Sigma_a log sd", 15, 3},
+                          {"Sigma_a offdiag", 18, 3},
+                          {"Sigma_g log sd", 21, 3},
                           {"Sigma_g offdiag", 24, 3}};
   for (const Block& b : blocks) {
     const double rmse = std::sqrt(errors.middleCols(b.begin, b.size).array().square().mean());
     const double bound = std::sqrt(crlb.diagonal().segment(b.begin, b.size).mean());
-    std::printf("joint ML, %d runs: %-16s RMSE %.6f  bound %.6f  ratio %.3f\n", runs, b.name, rmse,
-                bound, rmse / bound);
+    std::printf("joint ML, %d runs: %-16s RMSE %.6f  bound %.6f  ratio %.3f\n",
+                runs,
+                b.name,
+                rmse,
+                bound,
+                rmse / bound);
     EXPECT_GT(rmse / bound, 0.85) << b.name;
     EXPECT_LT(rmse / bound, 1.15) << b.name;
   }
   for (int i = 12; i < 15; ++i) {
     const double mean = errors.col(i).mean();
-    std::printf("b_g[%d]: mean error %.5f, s.d. %.5f, bound %.5f\n", i - 12, mean,
+    std::printf("b_g[%d]: mean error %.5f, s.d. %.5f, bound %.5f\n",
+                i - 12,
+                mean,
                 std::sqrt((errors.col(i).array() - mean).square().sum() / (runs - 1)),
                 std::sqrt(crlb(i, i)));
   }
@@ -185,7 +202,10 @@ TEST(AccGyroJointMl, MonteCarloReachesTheJointFisherBound) {
   const double two_D = std::sqrt(two_stage.leftCols(9).array().square().mean());
   const double two_b = std::sqrt(two_stage.rightCols(3).array().square().mean());
   std::printf("same logs: RMSE D joint %.5f vs two-stage %.5f; b_a joint %.5f vs two-stage %.5f\n",
-              joint_D, two_D, joint_b, two_b);
+              joint_D,
+              two_D,
+              joint_b,
+              two_b);
   EXPECT_LT(joint_D, two_D);
   EXPECT_LT(joint_b, two_b);
 }

@@ -3,10 +3,10 @@
 // gradient against central differences, noise-free recovery, a fit to the
 // noise on fast hand turns and the identifiability of r (turns about at
 // least two axes).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/identifiability.h"
@@ -28,8 +28,8 @@ Eigen::Matrix3d RotationAt(double t) {
 
 Eigen::Vector3d BodyRateAt(double t, double h) {
   // R^T dR/dt = [w]x for the body rate w.
-  const Eigen::Matrix3d W = RotationAt(t).transpose() * (RotationAt(t + h) - RotationAt(t - h)) /
-                            (2.0 * h);
+  const Eigen::Matrix3d W =
+      RotationAt(t).transpose() * (RotationAt(t + h) - RotationAt(t - h)) / (2.0 * h);
   return Eigen::Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2.0;
 }
 
@@ -57,8 +57,8 @@ TEST(LeverArm, CentripetalJacobianMatchesCentralDifferences) {
   const Eigen::Matrix3d J = accgyro::CentripetalRateJacobian<double>(w, r);
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d d = Eigen::Vector3d::Unit(j) * 1e-6;
-    const Eigen::Vector3d fd = ((w + d).cross((w + d).cross(r)) - (w - d).cross((w - d).cross(r))) /
-                               2e-6;
+    const Eigen::Vector3d fd =
+        ((w + d).cross((w + d).cross(r)) - (w - d).cross((w - d).cross(r))) / 2e-6;
     EXPECT_LT((J.col(j) - fd).norm(), 1e-8) << "column " << j;
   }
 }
@@ -85,10 +85,14 @@ accgyro::AccGyroConfig Free(const std::vector<std::string>& free) {
 // The exact gradient through the lever-arm term and its noise in S, with
 // the rate from a free gyroscope bias and gain.
 TEST(LeverArm, GradientMatchesCentralDifferences) {
-  const auto p = testing::MakeSimulatedProblem(
-      LeverArmPoster(0.02, 0.003), 3, false,
-      Free({"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
-            "gyroscope.gain_misalignment", "accelerometer.lever_arm"}));
+  const auto p = testing::MakeSimulatedProblem(LeverArmPoster(0.02, 0.003),
+                                               3,
+                                               false,
+                                               Free({"accelerometer.gain_misalignment",
+                                                     "accelerometer.bias",
+                                                     "gyroscope.bias",
+                                                     "gyroscope.gain_misalignment",
+                                                     "accelerometer.lever_arm"}));
   ASSERT_TRUE(p.setup.filter->lever_arm_active);
   Eigen::VectorXd theta = p.theta_true;
   theta.segment<3>(accgyro::kLeverArmOffset) += Eigen::Vector3d(0.01, -0.02, 0.015);
@@ -97,9 +101,8 @@ TEST(LeverArm, GradientMatchesCentralDifferences) {
   // D upper triangular (the frame gauge with both gains free).
   theta[accgyro::kGainOffset + 3] = theta[accgyro::kGainOffset + 6] =
       theta[accgyro::kGainOffset + 7] = 0.0;
-  testing::ExpectGradientMatchesCentralDifferences(*testing::AutoDiff(p),
-                                                   p.setup.layout.FreeValues(theta),
-                                                   p.setup.layout.FreeEntryNames());
+  testing::ExpectGradientMatchesCentralDifferences(
+      *testing::AutoDiff(p), p.setup.layout.FreeValues(theta), p.setup.layout.FreeEntryNames());
 }
 
 // Without noise the lever arm and D, b_a come back exactly from the identity
@@ -114,7 +117,9 @@ TEST(LeverArm, NoiseFreeLogIsRecovered) {
   SimulationOptions sim = LeverArmPoster(0.0, 0.0);
   sim.smooth_turns = false;
   const auto p = testing::MakeSimulatedProblem(
-      sim, 1, true,
+      sim,
+      1,
+      true,
       Free({"accelerometer.gain_misalignment", "accelerometer.bias", "accelerometer.lever_arm"}));
   const auto objective = testing::AutoDiff(p);
   Eigen::VectorXd x = p.setup.layout.FreeValues();
@@ -157,10 +162,13 @@ TEST(LeverArm, FastHandTurnsFitToTheNoise) {
   sim.gyro_gain << 1.01, 0.004, -0.003, -0.002, 0.99, 0.005, 0.003, -0.004, 1.015;
   accgyro::SimulatedTruth truth;
   auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, 7, &truth));
-  const auto problem = Models().Create("accgyro")->CreateProblem(
-      Free({"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
-            "gyroscope.gain_misalignment", "accelerometer.lever_arm"}),
-      log);
+  const auto problem =
+      Models().Create("accgyro")->CreateProblem(Free({"accelerometer.gain_misalignment",
+                                                      "accelerometer.bias",
+                                                      "gyroscope.bias",
+                                                      "gyroscope.gain_misalignment",
+                                                      "accelerometer.lever_arm"}),
+                                                log);
   const auto objective = problem->MakeObjective(DerivativeMethod::kAutoDiff);
   Eigen::VectorXd x = problem->layout().FreeValues();
   const Summary s = GaussNewtonOptimizer().Minimize(*objective, &x);
@@ -187,12 +195,13 @@ TEST(LeverArm, FastHandTurnsFitToTheNoise) {
     full_truth[accgyro::kGyroGainOffset + i] = truth.gyro_gain(i / 3, i % 3);
   }
   full_truth.segment<3>(accgyro::kGyroBiasOffset) = truth.gyro_bias;
-  const Eigen::VectorXd z =
-      (x - problem->layout().FreeValues(full_truth)).cwiseQuotient(se);
+  const Eigen::VectorXd z = (x - problem->layout().FreeValues(full_truth)).cwiseQuotient(se);
   const std::vector<std::string> names = problem->layout().FreeEntryNames();
   for (int i = 0; i < z.size(); ++i) EXPECT_LT(std::abs(z[i]), 4.0) << names[i];
   std::printf("fast hand turns: mean NIS %.2f, largest |error| / s.e. %.2f (%d entries)\n",
-              d.mean_nis, z.cwiseAbs().maxCoeff(), static_cast<int>(z.size()));
+              d.mean_nis,
+              z.cwiseAbs().maxCoeff(),
+              static_cast<int>(z.size()));
 }
 
 // Turns about x only: r_x (along the only axis) adds nothing to the
@@ -202,8 +211,8 @@ TEST(LeverArm, FastHandTurnsFitToTheNoise) {
 // as well brings it to within 3 times of them.
 TEST(LeverArm, NeedsTurnsAboutTwoAxes) {
   SimulationOptions sim = LeverArmPoster(0.02, 0.003);
-  sim.profile = {{1.0, -1, 0.0}, {4.0, 0, 2 * M_PI}, {1.0, -1, 0.0}, {4.0, 0, -2 * M_PI},
-                 {1.0, -1, 0.0}};
+  sim.profile = {
+      {1.0, -1, 0.0}, {4.0, 0, 2 * M_PI}, {1.0, -1, 0.0}, {4.0, 0, -2 * M_PI}, {1.0, -1, 0.0}};
   auto standard_errors = [&](const SimulationOptions& o) {
     const auto p = testing::MakeSimulatedProblem(o, 2, true, Free({"accelerometer.lever_arm"}));
     return Eigen::Vector3d(testing::FisherAtTruth(p).inverse().diagonal().cwiseSqrt());
@@ -214,9 +223,15 @@ TEST(LeverArm, NeedsTurnsAboutTwoAxes) {
   sim.profile.push_back({1.0, -1, 0.0});
   const Eigen::Vector3d two_axes = standard_errors(sim);
   EXPECT_LT(two_axes[0], 3.0 * std::max(two_axes[1], two_axes[2])) << two_axes.transpose();
-  std::printf("standard errors of r (mm): x turns only %.3f %.3f %.3f; x and y turns %.3f %.3f "
-              "%.3f\n", 1e3 * one_axis[0], 1e3 * one_axis[1], 1e3 * one_axis[2],
-              1e3 * two_axes[0], 1e3 * two_axes[1], 1e3 * two_axes[2]);
+  std::printf(
+      "standard errors of r (mm): x turns only %.3f %.3f %.3f; x and y turns %.3f %.3f "
+      "%.3f\n",
+      1e3 * one_axis[0],
+      1e3 * one_axis[1],
+      1e3 * one_axis[2],
+      1e3 * two_axes[0],
+      1e3 * two_axes[1],
+      1e3 * two_axes[2]);
 }
 
 // The misfit gate (framework/model_fit.h) on a hand-turn log with a 0.1 m
@@ -238,13 +253,13 @@ TEST(MisfitGate, FlagsTheGravityOnlyModelOnALeverArmLog) {
   const Diagnostics plain = fit({"accelerometer.gain_misalignment", "accelerometer.bias"});
   EXPECT_TRUE(AssessModelFit(plain).poor) << plain.mean_nis;
   EXPECT_GT(plain.mean_nis, 3.0 * kMisfitNisFactor * 3);
-  const Diagnostics lever = fit(
-      {"accelerometer.gain_misalignment", "accelerometer.bias", "accelerometer.lever_arm"});
+  const Diagnostics lever =
+      fit({"accelerometer.gain_misalignment", "accelerometer.bias", "accelerometer.lever_arm"});
   EXPECT_FALSE(AssessModelFit(lever).poor) << AssessModelFit(lever).reason;
   // 4 sampling s.d. of a mean of chi-square(3) values (variance 6): 0.245
   // over the 1600 samples (measured: 2.941).
-  std::printf("mean NIS with the lever arm free: %.3f (%ld samples)\n", lever.mean_nis,
-              lever.samples);
+  std::printf(
+      "mean NIS with the lever arm free: %.3f (%ld samples)\n", lever.mean_nis, lever.samples);
   EXPECT_NEAR(lever.mean_nis, 3.0, 4.0 * std::sqrt(6.0 / lever.samples));
 }
 

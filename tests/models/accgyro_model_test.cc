@@ -1,10 +1,10 @@
 // The accgyro model and its likelihood: Jacobians, noise-free consistency,
 // the exact gradient, the Fisher information, the yaw gauge and the form of
 // the likelihood (docs/theory.md section 9, T2-T6 and T11).
-#include <cmath>
+#include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
+#include <cmath>
 
 #include "framework/ekf.h"
 #include "framework/identifiability.h"
@@ -32,7 +32,8 @@ TEST(AccGyroModel, MeasurementJacobianMatchesLeftPerturbation) {
     const Eigen::Vector3d ym = meas.Predict(ExpQuat<double>(-d) * q, &unused);
     H_left.col(k) = (yp - ym) / (2 * eps);
     H_right.col(k) = (meas.Predict(q * ExpQuat<double>(d), &unused) -
-                      meas.Predict(q * ExpQuat<double>(-d), &unused)) / (2 * eps);
+                      meas.Predict(q * ExpQuat<double>(-d), &unused)) /
+                     (2 * eps);
   }
   EXPECT_LT((H - H_left).cwiseAbs().maxCoeff(), 1e-7) << H << "\n\n" << H_left;
   // Yaw about the navigation vertical is invisible to the accelerometer.
@@ -40,7 +41,9 @@ TEST(AccGyroModel, MeasurementJacobianMatchesLeftPerturbation) {
   // The mirror image (a body-frame deviation) is a different Jacobian.
   EXPECT_GT((H - H_right).cwiseAbs().maxCoeff(), 1.0);
   EXPECT_LT((y0 - (D * q.toRotationMatrix().transpose() * Eigen::Vector3d(0, 0, 9.81) +
-                   Eigen::Vector3d(0.1, -0.2, 0.15))).norm(), 1e-14);
+                   Eigen::Vector3d(0.1, -0.2, 0.15)))
+                .norm(),
+            1e-14);
 }
 
 // Records innovations (double).
@@ -65,12 +68,13 @@ TEST(AccGyroModel, AZeroPeriodStepHoldsTheAttitude) {
   static_assert(accgyro::GyroIntegration<double>::kHoldsAtZeroPeriod);
   const Eigen::Vector3d bias(0.01, -0.02, 0.03);
   const Eigen::Matrix3d gain_inverse = Eigen::Matrix3d::Identity() * 0.98;
-  const accgyro::GyroIntegration<double> process(bias, gain_inverse,
-                                                 Eigen::Matrix3d::Identity() * 1e-4);
+  const accgyro::GyroIntegration<double> process(
+      bias, gain_inverse, Eigen::Matrix3d::Identity() * 1e-4);
   const Eigen::Quaterniond q =
       Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()));
   Eigen::Matrix3d F, Q;
-  const Eigen::Quaterniond held = process.Propagate(q, Eigen::Vector3d(2.0, -1.0, 3.0), 0.0, &F, &Q);
+  const Eigen::Quaterniond held =
+      process.Propagate(q, Eigen::Vector3d(2.0, -1.0, 3.0), 0.0, &F, &Q);
   EXPECT_LT((held.coeffs() - q.coeffs()).lpNorm<Eigen::Infinity>(), 1e-15);
   EXPECT_EQ(Q, Eigen::Matrix3d::Zero());
   EXPECT_EQ(F, Eigen::Matrix3d::Identity());
@@ -120,7 +124,8 @@ TEST(AccGyroModel, AutodiffGradientMatchesCentralDifferences) {
         EXPECT_TRUE(objective->Evaluate(xi, &v, nullptr, nullptr));
         return v;
       },
-      x, 1e-5);
+      x,
+      1e-5);
   // A checker that cannot fail is no checker: a 1e-4 relative error in one
   // entry of the gradient is detected at this tolerance.
   Eigen::VectorXd wrong = g;
@@ -158,21 +163,27 @@ Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> FisherEigen(
 
 TEST(AccGyroModel, FisherRankFollowsTheMotion) {
   const double turn = 2 * M_PI;
-  const auto xyz = FisherEigen(accgyro::SimulationOptions::PosterProfile(), Eigen::Vector3d::Zero());
+  const auto xyz =
+      FisherEigen(accgyro::SimulationOptions::PosterProfile(), Eigen::Vector3d::Zero());
   EXPECT_GT(xyz.eigenvalues().minCoeff() / xyz.eigenvalues().maxCoeff(), 1e-4);
   // A turn about the vertical from level: the accelerometer sees one pose.
-  const auto z_only = FisherEigen({{1.0, -1, 0}, {4.0, 2, turn}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
+  const auto z_only =
+      FisherEigen({{1.0, -1, 0}, {4.0, 2, turn}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
   EXPECT_LT(z_only.eigenvalues().minCoeff() / z_only.eigenvalues().maxCoeff(), 1e-8);
   // Only about body x: the gravity component along body x never changes, so
   // a constant error in it (a tilt about body y, kept by the turn) is
   // confused with a bias along D e_x ~ e_x. With the initial tilt tied to the
   // rest mean, the weakest direction is the accelerometer bias along x
   // (entry 9); for a turn about y it would be entry 10.
-  const auto x_only = FisherEigen({{1.0, -1, 0}, {4.0, 0, turn}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
+  const auto x_only =
+      FisherEigen({{1.0, -1, 0}, {4.0, 0, turn}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
   EXPECT_LT(x_only.eigenvalues()[0] / xyz.eigenvalues()[0], 1e-2);
-  EXPECT_GT(std::abs(x_only.eigenvectors().col(0)[9]), 0.9) << x_only.eigenvectors().col(0).transpose();
-  const auto y_only = FisherEigen({{1.0, -1, 0}, {4.0, 1, turn}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
-  EXPECT_GT(std::abs(y_only.eigenvectors().col(0)[10]), 0.9) << y_only.eigenvectors().col(0).transpose();
+  EXPECT_GT(std::abs(x_only.eigenvectors().col(0)[9]), 0.9)
+      << x_only.eigenvectors().col(0).transpose();
+  const auto y_only =
+      FisherEigen({{1.0, -1, 0}, {4.0, 1, turn}, {1.0, -1, 0}}, Eigen::Vector3d::Zero());
+  EXPECT_GT(std::abs(y_only.eigenvectors().col(0)[10]), 0.9)
+      << y_only.eigenvectors().col(0).transpose();
 }
 
 // Runs the filter by hand from a given initial state (for the gauge test).
@@ -188,7 +199,8 @@ double CostFrom(const AccGyroFilter& f, const Eigen::VectorXd& theta, const Quat
   const SampleRange r = f.parts[0].range;
   for (int k = r.begin; k < r.end; ++k) {
     Innovation<double, 3> inn;
-    EXPECT_TRUE(ekf.Update(sys.measurement, f.Measurement(k), f.MeasurementNoise<double>(sys, k), &inn));
+    EXPECT_TRUE(
+        ekf.Update(sys.measurement, f.Measurement(k), f.MeasurementNoise<double>(sys, k), &inn));
     V += 0.5 * (inn.mahalanobis2 + inn.log_det_S);
     if (k + 1 < r.end) ekf.Predict(f.Input(k), f.Period(k));
   }
@@ -202,9 +214,11 @@ TEST(AccGyroModel, YawOfTheInitialStateIsAGauge) {
   auto p = testing::MakeSimulatedProblem(testing::PosterSimulation(), 2, false);
   AccGyroFilter& f = *p.setup.filter;
   f.ekf.rest_batching = false;  // CostFrom updates sample by sample
-  const Eigen::VectorXd theta = accgyro::PackTheta(
-      p.truth.gain, p.truth.acc_bias, p.truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.09,
-      Eigen::Vector3d(0.01, 0.02, 0.005).asDiagonal());
+  const Eigen::VectorXd theta = accgyro::PackTheta(p.truth.gain,
+                                                   p.truth.acc_bias,
+                                                   p.truth.gyro_bias,
+                                                   Eigen::Matrix3d::Identity() * 0.09,
+                                                   Eigen::Vector3d(0.01, 0.02, 0.005).asDiagonal());
   const auto sys = f.MakeSystem(theta.data());
   Quat<double> q0;
   Eigen::Matrix3d P0;
@@ -278,19 +292,24 @@ TEST(AccGyroIdentifiability, FlagsATurnAboutTheVerticalOnly) {
   EXPECT_FALSE(r.identifiable);
   ASSERT_FALSE(r.weak.empty());
   std::printf("z only: smallest scaled eigenvalue %.3g, weak directions %zu, first involves %s\n",
-              r.eigenvalues[0], r.weak.size(), r.weak[0].involved[0].first.c_str());
+              r.eigenvalues[0],
+              r.weak.size(),
+              r.weak[0].involved[0].first.c_str());
 }
 
 TEST(AccGyroIdentifiability, PassesOneTurnAboutEachAxisFromARandomStart) {
-  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(37, -21, 80), Eigen::Vector3d(-120, 15, -30),
+  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(37, -21, 80),
+                                     Eigen::Vector3d(-120, 15, -30),
                                      Eigen::Vector3d(5, 60, 200)}) {
     const IdentifiabilityReport r = VerdictFor(accgyro::SimulationOptions::PosterProfile(), rpy);
     EXPECT_TRUE(r.identifiable) << rpy.transpose() << ": smallest " << r.eigenvalues[0];
-    std::printf("xyz from %g %g %g: smallest scaled eigenvalue %.3g\n", rpy.x(), rpy.y(), rpy.z(),
+    std::printf("xyz from %g %g %g: smallest scaled eigenvalue %.3g\n",
+                rpy.x(),
+                rpy.y(),
+                rpy.z(),
                 r.eigenvalues[0]);
   }
 }
-
 
 // Held runs (framework/held_runs.h) on the accgyro filter: the rests of a
 // hand-held log (2 s at rest between turns) entered through their mean and
@@ -305,7 +324,9 @@ TEST(AccGyroIdentifiability, PassesOneTurnAboutEachAxisFromARandomStart) {
 // rest, moves it by many standard errors).
 TEST(AccGyroModel, BatchedRestsMoveTheEstimateByFarLessThanItsStandardError) {
   accgyro::AccGyroConfig config;
-  config.free = {"accelerometer.gain_misalignment", "accelerometer.bias", "gyroscope.bias",
+  config.free = {"accelerometer.gain_misalignment",
+                 "accelerometer.bias",
+                 "gyroscope.bias",
                  "gyroscope.gain_misalignment"};
   auto p = testing::MakeSimulatedProblem(testing::HandHeldSimulation(0.0, 0.0), 3, false, config);
   accgyro::AccGyroFilter& f = *p.setup.filter;
@@ -333,8 +354,11 @@ TEST(AccGyroModel, BatchedRestsMoveTheEstimateByFarLessThanItsStandardError) {
       fisher = std::max(fisher, std::abs(I_b(i, j) - I_s(i, j)) / std::sqrt(I_s(i, i) * I_s(j, j)));
     }
   }
-  std::printf("batched rests: cost %.6f vs %.6f, estimate shift %.2e s.e., Fisher %.2e\n", V_b,
-              V_s, worst, fisher);
+  std::printf("batched rests: cost %.6f vs %.6f, estimate shift %.2e s.e., Fisher %.2e\n",
+              V_b,
+              V_s,
+              worst,
+              fisher);
   EXPECT_LT(worst, 0.01);
   EXPECT_LT(fisher, 5e-3);
   EXPECT_NEAR(V_b, V_s, 1e-6 * std::abs(V_s));

@@ -1,11 +1,11 @@
 // The bundled real log (an MPU-9150, data/mikoff_mpu9150) calibrates, and its
 // calibrated norm at rest is closer to g than the raw one.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/stationary.h"
@@ -86,7 +86,9 @@ TEST(AccGyroRealData, BundledLogCalibratesAndImprovesTheNormAtRest) {
   raw_dev = std::sqrt(raw_dev / rest.segments.size());
   cal_dev = std::sqrt(cal_dev / rest.segments.size());
   std::printf("RMS deviation of |a| from g over %zu rests: raw %.4f, calibrated %.4f m/s^2\n",
-              rest.segments.size(), raw_dev, cal_dev);
+              rest.segments.size(),
+              raw_dev,
+              cal_dev);
   // Measured: calibrated 0.0049 m/s^2 (0.023 of the raw 0.209). The
   // calibration is deterministic: 1.2 times the measured value is room for a
   // change of the model, not for noise.

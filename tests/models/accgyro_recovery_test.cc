@@ -1,9 +1,9 @@
 // Estimation on simulated logs: exact recovery without noise (T7) and a
 // fixed-seed Monte Carlo against the Fisher bound (T9).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "optimizers/gauss_newton.h"
 #include "tests/test_utils/test_utils.h"
@@ -50,7 +50,8 @@ struct MonteCarloResult {
   double rmse_gain = 0.0, rmse_bias = 0.0;
 };
 
-MonteCarloResult RunMonteCarlo(int runs, bool known_nuisance,
+MonteCarloResult RunMonteCarlo(int runs,
+                               bool known_nuisance,
                                const accgyro::AccGyroConfig& config = {}) {
   const accgyro::SimulationOptions sim = testing::PosterSimulation();
   Eigen::MatrixXd errors(runs, 12);
@@ -73,8 +74,10 @@ MonteCarloResult RunMonteCarlo(int runs, bool known_nuisance,
   }
   MonteCarloResult r;
   r.mean_error = errors.colwise().mean().transpose();
-  r.sd = ((errors.rowwise() - r.mean_error.transpose()).array().square().colwise().sum() /
-          (runs - 1)).sqrt().transpose();
+  r.sd =
+      ((errors.rowwise() - r.mean_error.transpose()).array().square().colwise().sum() / (runs - 1))
+          .sqrt()
+          .transpose();
   r.mean_fisher = fisher_sum / runs;
   r.rmse_gain = std::sqrt(errors.leftCols(9).array().square().mean());
   r.rmse_bias = std::sqrt(errors.rightCols(3).array().square().mean());
@@ -103,10 +106,16 @@ TEST(AccGyroMonteCarlo, SpreadMatchesTheFisherBoundWithKnownNuisance) {
   EXPECT_LT(mc.rmse_gain / bound_gain, 1.33);
   EXPECT_GT(mc.rmse_bias / bound_bias, 0.75);
   EXPECT_LT(mc.rmse_bias / bound_bias, 1.33);
-  std::printf("known nuisance, %d runs: RMSE D %.5f (bound %.5f, ratio %.3f), b_a %.5f m/s^2 "
-              "(bound %.5f, ratio %.3f)\n",
-              runs, mc.rmse_gain, bound_gain, mc.rmse_gain / bound_gain, mc.rmse_bias, bound_bias,
-              mc.rmse_bias / bound_bias);
+  std::printf(
+      "known nuisance, %d runs: RMSE D %.5f (bound %.5f, ratio %.3f), b_a %.5f m/s^2 "
+      "(bound %.5f, ratio %.3f)\n",
+      runs,
+      mc.rmse_gain,
+      bound_gain,
+      mc.rmse_gain / bound_gain,
+      mc.rmse_bias,
+      bound_bias,
+      mc.rmse_bias / bound_bias);
 }
 
 // The poster's two-stage procedure (b_g, Sigma_a, Sigma_g and the tilt from
@@ -132,10 +141,17 @@ TEST(AccGyroMonteCarlo, TwoStageProcedureStaysWithinOneAndAHalfTimesTheBound) {
   EXPECT_LT(pooled.rmse_bias / bound_bias, 1.5);
   EXPECT_LT(pooled.rmse_gain, first.rmse_gain);
   for (const auto* r : {&pooled, &first}) {
-    std::printf("estimated nuisance (%s), %d runs: RMSE D %.5f (bound %.5f, ratio %.3f), "
-                "b_a %.5f m/s^2 (bound %.5f, ratio %.3f)\n",
-                r == &pooled ? "all rests" : "first rest", runs, r->rmse_gain, bound_gain,
-                r->rmse_gain / bound_gain, r->rmse_bias, bound_bias, r->rmse_bias / bound_bias);
+    std::printf(
+        "estimated nuisance (%s), %d runs: RMSE D %.5f (bound %.5f, ratio %.3f), "
+        "b_a %.5f m/s^2 (bound %.5f, ratio %.3f)\n",
+        r == &pooled ? "all rests" : "first rest",
+        runs,
+        r->rmse_gain,
+        bound_gain,
+        r->rmse_gain / bound_gain,
+        r->rmse_bias,
+        bound_bias,
+        r->rmse_bias / bound_bias);
   }
 }
 

@@ -2,9 +2,9 @@
 // the robust estimation is tested on (tests/models/accgyro_robust_test.cc):
 // the lever arm's centripetal and tangential accelerations, smooth turns and
 // outliers.
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "framework/robust.h"
 #include "models/accgyro/accgyro_simulator.h"
@@ -18,14 +18,14 @@ TEST(RobustWeight, FormulasAndTheirLimits) {
   RobustOptions t;
   t.loss = RobustLoss::kStudentT;
   t.dof = 4.0;
-  EXPECT_DOUBLE_EQ(RobustWeight(t, 3.0, 3), 1.0);          // d2 = m: weight 1
-  EXPECT_DOUBLE_EQ(RobustWeight(t, 0.0, 3), 7.0 / 4.0);    // more peaked than N
+  EXPECT_DOUBLE_EQ(RobustWeight(t, 3.0, 3), 1.0);              // d2 = m: weight 1
+  EXPECT_DOUBLE_EQ(RobustWeight(t, 0.0, 3), 7.0 / 4.0);        // more peaked than N
   EXPECT_NEAR(RobustWeight(t, 100.0, 3), 7.0 / 104.0, 1e-15);  // a 10-sigma spike
   RobustOptions h;
   h.loss = RobustLoss::kHuber;
   h.huber_threshold = 3.0;
   EXPECT_DOUBLE_EQ(RobustWeight(h, 8.99, 3), 1.0);
-  EXPECT_NEAR(RobustWeight(h, 36.0, 3), 0.5, 1e-15);       // d = 6 = 2c
+  EXPECT_NEAR(RobustWeight(h, 36.0, 3), 0.5, 1e-15);             // d = 6 = 2c
   EXPECT_DOUBLE_EQ(RobustWeight(RobustOptions{}, 1e6, 3), 1.0);  // gaussian
   // Student-t tends to the Gaussian as nu grows.
   t.dof = 1e9;

@@ -2,6 +2,8 @@
 // calibrated motion detector, and a Monte Carlo showing that the robust
 // variants stay near their clean-data accuracy where the plain Gaussian one
 // does not (weights' formulas, simulator: accgyro_robust_simulator_test.cc).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,8 +12,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "framework/autodiff_objective.h"
 #include "framework/robust.h"
@@ -56,7 +56,9 @@ struct Fit {
   FrozenWeightsSummary summary;
 };
 
-Fit Calibrate(const SimulationOptions& sim, std::uint64_t seed, const AccGyroConfig& config,
+Fit Calibrate(const SimulationOptions& sim,
+              std::uint64_t seed,
+              const AccGyroConfig& config,
               accgyro::SimulatedTruth* truth) {
   auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, seed, truth));
   AccGyroConfig c = config;
@@ -70,7 +72,8 @@ Fit Calibrate(const SimulationOptions& sim, std::uint64_t seed, const AccGyroCon
   Fit fit;
   fit.summary =
       MinimizeWithFrozenWeights(*problem, GaussNewtonOptimizer(), *objective, &x, nullptr);
-  EXPECT_EQ(fit.summary.summary.termination, TerminationType::kConverged) << fit.summary.summary.BriefReport();
+  EXPECT_EQ(fit.summary.summary.termination, TerminationType::kConverged)
+      << fit.summary.summary.BriefReport();
   fit.theta = problem->layout().Expand(x);
   fit.D = accgyro::GainOf(fit.theta);
   fit.b_a = fit.theta.segment<3>(accgyro::kAccBiasOffset);
@@ -179,7 +182,8 @@ TEST(RobustWeights, CalibratedMotionDetectorFlagsTurnsNotRests) {
 // each part filtered on its own (sharing the parameters), a noise-free log is
 // recovered exactly. The same samples with the time stamps replaced by a
 // regular grid (the mirror mistake: one nominal T for every step) are not.
-Eigen::VectorXd FitNoiseFree(const Sequence& seq, const accgyro::SimulatedTruth& truth,
+Eigen::VectorXd FitNoiseFree(const Sequence& seq,
+                             const accgyro::SimulatedTruth& truth,
                              const SimulationOptions& sim) {
   AccGyroConfig c = Gaussian();
   c.gravity = sim.gravity;
@@ -190,11 +194,14 @@ Eigen::VectorXd FitNoiseFree(const Sequence& seq, const accgyro::SimulatedTruth&
   auto log = std::make_shared<const Sequence>(seq);
   accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(c, log);
   Eigen::VectorXd theta = setup.layout.values();
-  const Eigen::VectorXd known = accgyro::PackTheta(
-      truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 1e-10,
-      Eigen::Matrix3d::Identity() * 1e-12);
+  const Eigen::VectorXd known = accgyro::PackTheta(truth.gain,
+                                                   truth.acc_bias,
+                                                   truth.gyro_bias,
+                                                   Eigen::Matrix3d::Identity() * 1e-10,
+                                                   Eigen::Matrix3d::Identity() * 1e-12);
   theta.segment(accgyro::kGyroBiasOffset, 3) = known.segment(accgyro::kGyroBiasOffset, 3);
-  theta.segment(accgyro::kAccNoiseLogSdOffset, 12) = known.segment(accgyro::kAccNoiseLogSdOffset, 12);
+  theta.segment(accgyro::kAccNoiseLogSdOffset, 12) =
+      known.segment(accgyro::kAccNoiseLogSdOffset, 12);
   setup.layout.set_values(theta);
   auto cost = std::make_shared<accgyro::AccGyroCost>(setup.filter);
   AutoDiffObjective<accgyro::AccGyroCost> objective(cost, setup.layout);
@@ -280,9 +287,12 @@ TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
     const char* name;
     double arm, outliers;
   };
-  const Condition conditions[] = {{"clean", 0.0, 0.0},          {"lever arm 0.05 m", 0.05, 0.0},
-                                  {"lever arm 0.10 m", 0.10, 0.0}, {"lever arm 0.15 m", 0.15, 0.0},
-                                  {"outliers 1 %", 0.0, 0.01},      {"outliers 5 %", 0.0, 0.05},
+  const Condition conditions[] = {{"clean", 0.0, 0.0},
+                                  {"lever arm 0.05 m", 0.05, 0.0},
+                                  {"lever arm 0.10 m", 0.10, 0.0},
+                                  {"lever arm 0.15 m", 0.15, 0.0},
+                                  {"outliers 1 %", 0.0, 0.01},
+                                  {"outliers 5 %", 0.0, 0.05},
                                   {"0.10 m and 5 %", 0.10, 0.05}};
   struct Variant {
     const char* name;
@@ -308,7 +318,10 @@ TEST(RobustMonteCarlo, RobustStaysNearItsCleanAccuracyWhereGaussianDoesNot) {
     for (int v = 0; v < nv; ++v) {
       const McResult r = MonteCarlo(sim, variants[v].config, runs);
       if (cond.arm == 0.0 && cond.outliers == 0.0) clean[v] = r;
-      std::printf(" | %.5f / %.5f (%.1fx %.1fx)", r.d_rmse, r.b_rmse, r.d_rmse / clean[v].d_rmse,
+      std::printf(" | %.5f / %.5f (%.1fx %.1fx)",
+                  r.d_rmse,
+                  r.b_rmse,
+                  r.d_rmse / clean[v].d_rmse,
                   r.b_rmse / clean[v].b_rmse);
       const bool robust = variants[v].config.robust.loss != RobustLoss::kGaussian;
       if (robust) {
@@ -386,9 +399,15 @@ TEST(Knocks, AreLeftOutOfTheRests) {
   long found_out, found_in;
   fit(8.0, &z_out, &nis_out, &found_out);
   fit(0.0, &z_in, &nis_in, &found_in);
-  std::printf("%d knocks: taken out (%ld samples) max |error| / s.e. %.2f, mean NIS %.2f; kept in "
-              "%.2f, %.2f\n",
-              knocks, found_out, z_out, nis_out, z_in, nis_in);
+  std::printf(
+      "%d knocks: taken out (%ld samples) max |error| / s.e. %.2f, mean NIS %.2f; kept in "
+      "%.2f, %.2f\n",
+      knocks,
+      found_out,
+      z_out,
+      nis_out,
+      z_in,
+      nis_in);
   EXPECT_GE(found_out, knocks);
   EXPECT_EQ(found_in, 0);
   EXPECT_LT(z_out, 4.0);

@@ -14,6 +14,9 @@
 //     own derivative explains. A bread that includes it (the derivative of
 //     the estimating equation with the weights refrozen, by differences)
 //     covers.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -22,9 +25,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/LU>
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
@@ -79,7 +79,8 @@ std::unique_ptr<ModelConfig> ModelConfigFromYaml(const std::string& robust_loss)
 
 // The bread with the weights' derivative is the library's
 // (optimizers/frozen_weights.h, RefrozenGradientJacobian).
-Eigen::MatrixXd FrozenWeightsBread(CalibrationProblem& problem, const Objective& objective,
+Eigen::MatrixXd FrozenWeightsBread(CalibrationProblem& problem,
+                                   const Objective& objective,
                                    const Eigen::VectorXd& x) {
   Eigen::MatrixXd A;
   EXPECT_TRUE(RefrozenGradientJacobian(problem, objective, x, &A));
@@ -96,8 +97,11 @@ struct Fit {
 };
 constexpr int kChecked = 12;
 
-Fit Calibrate(const std::shared_ptr<const Sequence>& log, const accgyro::SimulatedTruth& truth,
-              const ModelConfig& config, const Optimizer& optimizer, bool robust) {
+Fit Calibrate(const std::shared_ptr<const Sequence>& log,
+              const accgyro::SimulatedTruth& truth,
+              const ModelConfig& config,
+              const Optimizer& optimizer,
+              bool robust) {
   std::unique_ptr<CalibrationProblem> problem =
       Models().Create("accgyro")->CreateProblem(config, log);
   const ParameterLayout& layout = problem->layout();
@@ -226,20 +230,35 @@ TEST(SandwichMonteCarlo, SandwichCoversOnOutlierLogsWhereFisherDoesNot) {
   double mean_run = 0.0, var_run = 0.0;
   for (double c : st.run_coverage) mean_run += c / runs;
   for (double c : st.run_coverage) var_run += (c - mean_run) * (c - mean_run) / (runs - 1);
-  std::printf("s.d. over the runs of a run's coverage (student_t, the weights' derivative): "
-              "%.3f (12 independent entries would give %.3f, one entry %.3f)\n",
-              std::sqrt(var_run), std::sqrt(0.95 * 0.05 / 12), std::sqrt(0.95 * 0.05));
-  std::printf("%d runs (%d logs skipped), 5 %% outliers, D and b_a entries, %.1f s CPU\n", runs,
-              skipped, cpu);
+  std::printf(
+      "s.d. over the runs of a run's coverage (student_t, the weights' derivative): "
+      "%.3f (12 independent entries would give %.3f, one entry %.3f)\n",
+      std::sqrt(var_run),
+      std::sqrt(0.95 * 0.05 / 12),
+      std::sqrt(0.95 * 0.05));
+  std::printf("%d runs (%d logs skipped), 5 %% outliers, D and b_a entries, %.1f s CPU\n",
+              runs,
+              skipped,
+              cpu);
   std::printf("coverage of +-1.96 SE (mean (error/SE)^2):\n");
-  std::printf("  gaussian   fisher %.3f (%.2f)  sandwich %.3f (%.2f)\n", g_fisher.rate(),
-              g_fisher.mean_z2(), g_sandwich.rate(), g_sandwich.mean_z2());
-  std::printf("  student_t  fisher %.3f (%.2f)  sandwich %.3f (%.2f)  sandwich with the "
-              "weights' derivative %.3f (%.2f)\n",
-              t_fisher.rate(), t_fisher.mean_z2(), t_sandwich.rate(), t_sandwich.mean_z2(),
-              t_weights.rate(), t_weights.mean_z2());
+  std::printf("  gaussian   fisher %.3f (%.2f)  sandwich %.3f (%.2f)\n",
+              g_fisher.rate(),
+              g_fisher.mean_z2(),
+              g_sandwich.rate(),
+              g_sandwich.mean_z2());
+  std::printf(
+      "  student_t  fisher %.3f (%.2f)  sandwich %.3f (%.2f)  sandwich with the "
+      "weights' derivative %.3f (%.2f)\n",
+      t_fisher.rate(),
+      t_fisher.mean_z2(),
+      t_sandwich.rate(),
+      t_sandwich.mean_z2(),
+      t_weights.rate(),
+      t_weights.mean_z2());
   std::printf("  student_t  frozen-bread / weights-bread sandwich SE: %.3f (runs: %.3f-%.3f)\n",
-              se_ratio, st.se_ratio_min, st.se_ratio_max);
+              se_ratio,
+              st.se_ratio_min,
+              st.se_ratio_max);
 
   // The tolerance on a coverage: the 12 entries of one run share the log and
   // could be correlated, so the count is treated as if each run gave one

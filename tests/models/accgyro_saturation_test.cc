@@ -4,14 +4,14 @@
 //
 // The mirror of each test is the same fit with detection off
 // (saturation.min_run: 0), where the clipped samples are taken at face value.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/model_fit.h"
@@ -25,7 +25,8 @@ namespace {
 using accgyro::SimulationOptions;
 
 const std::vector<std::string> kTrueModel = {"accelerometer.gain_misalignment",
-                                             "accelerometer.bias", "gyroscope.bias",
+                                             "accelerometer.bias",
+                                             "gyroscope.bias",
                                              "gyroscope.gain_misalignment",
                                              "accelerometer.lever_arm"};
 constexpr double kGyroRange = 8.73;  // rad/s: +-500 deg/s
@@ -78,7 +79,8 @@ struct Fit {
 
 // The true model fitted to the log with `saturation`, against the truth
 // (whose D is upper triangular, the frame gauge with G free).
-Fit FitTrueModel(const ClippedLog& c, const SimulationOptions& sim,
+Fit FitTrueModel(const ClippedLog& c,
+                 const SimulationOptions& sim,
                  const SaturationOptions& saturation) {
   accgyro::AccGyroConfig config;
   config.free = kTrueModel;
@@ -141,10 +143,17 @@ TEST(Saturation, GyroscopeClipsOnFastTurns) {
   const Fit off = FitTrueModel(c, sim, Off());
   EXPECT_GT(off.mean_nis, 517.0 / 1.5);
   EXPECT_GT(off.largest_z_acc, 245.0 / 1.5);
-  std::printf("gyroscope clipped at %.2f rad/s (%d samples): mean NIS %.2f, largest |z| of D, b_a "
-              "%.2f, of every entry %.2f; taken at face value %.2f, %.2f, %.2f\n",
-              kGyroRange, on.gyro_clipped, on.mean_nis, on.largest_z_acc, on.largest_z,
-              off.mean_nis, off.largest_z_acc, off.largest_z);
+  std::printf(
+      "gyroscope clipped at %.2f rad/s (%d samples): mean NIS %.2f, largest |z| of D, b_a "
+      "%.2f, of every entry %.2f; taken at face value %.2f, %.2f, %.2f\n",
+      kGyroRange,
+      on.gyro_clipped,
+      on.mean_nis,
+      on.largest_z_acc,
+      on.largest_z,
+      off.mean_nis,
+      off.largest_z_acc,
+      off.largest_z);
 }
 
 // The accelerometer clipped at 15 m/s^2 (38 samples at the turns' peaks):
@@ -164,9 +173,14 @@ TEST(Saturation, AccelerometerClipsAreLeftOut) {
   const Fit off = FitTrueModel(c, sim, Off());
   EXPECT_GT(off.mean_nis, 27.7 / 1.5);
   EXPECT_GT(off.largest_z_acc, 23.4 / 1.5);
-  std::printf("accelerometer clipped at 15 m/s^2 (%d samples): mean NIS %.2f, largest |z| of D, "
-              "b_a %.2f; taken at face value %.2f, %.2f\n",
-              on.acc_clipped, on.mean_nis, on.largest_z_acc, off.mean_nis, off.largest_z_acc);
+  std::printf(
+      "accelerometer clipped at 15 m/s^2 (%d samples): mean NIS %.2f, largest |z| of D, "
+      "b_a %.2f; taken at face value %.2f, %.2f\n",
+      on.acc_clipped,
+      on.mean_nis,
+      on.largest_z_acc,
+      off.mean_nis,
+      off.largest_z_acc);
 }
 
 // The clip noise depends on the attitude, and so on every parameter: its
@@ -235,7 +249,8 @@ TEST(Saturation, DefaultConfigOnClippedTurns) {
     const CalibrationOutcome out = Calibrate(request, nullptr);
     const Eigen::Matrix3d D = accgyro::GainOf(out.theta);
     *dd_error = (D * D.transpose() - c.truth.gain * c.truth.gain.transpose()).cwiseAbs().maxCoeff();
-    *bias_error = (out.theta.segment<3>(accgyro::kAccBiasOffset) - c.truth.acc_bias).cwiseAbs().maxCoeff();
+    *bias_error =
+        (out.theta.segment<3>(accgyro::kAccBiasOffset) - c.truth.acc_bias).cwiseAbs().maxCoeff();
     const Eigen::Matrix3d G = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
         out.theta.data() + accgyro::kGyroGainOffset);
     *gyro_gain_error = (G - c.truth.gyro_gain).cwiseAbs().maxCoeff();
@@ -251,8 +266,16 @@ TEST(Saturation, DefaultConfigOnClippedTurns) {
   EXPECT_LT(b, 1.5 * 0.0011);
   EXPECT_TRUE(off != TerminationType::kConverged || dd_off > 0.055 / 1.5);
   EXPECT_TRUE(off != TerminationType::kConverged || gg_off > 0.152 / 1.5);
-  std::printf("default config: D D^T error %.5f, b_a error %.4f m/s^2, G error %.4f; detection "
-              "off: %s, %.5f, %.4f, %.4f\n", dd, b, gg, ToString(off).c_str(), dd_off, b_off, gg_off);
+  std::printf(
+      "default config: D D^T error %.5f, b_a error %.4f m/s^2, G error %.4f; detection "
+      "off: %s, %.5f, %.4f, %.4f\n",
+      dd,
+      b,
+      gg,
+      ToString(off).c_str(),
+      dd_off,
+      b_off,
+      gg_off);
 }
 
 }  // namespace

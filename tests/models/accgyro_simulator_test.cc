@@ -1,10 +1,10 @@
 // The accgyro simulator's random spread of the noise s.d.
 // (simulation.random_truth.acc_noise_log_sigma, gyro_noise_log_sigma).
-#include <cmath>
+#include "models/accgyro/accgyro_simulator.h"
 
 #include <gtest/gtest.h>
 
-#include "models/accgyro/accgyro_simulator.h"
+#include <cmath>
 
 namespace pemcal {
 namespace accgyro {

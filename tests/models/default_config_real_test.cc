@@ -31,6 +31,7 @@
 // the noise of each rest mean's calibrated norm, from its own samples; on
 // MPU-9150 #2 it is 0.0041 m/s^2, above the default config's 0.0034.)
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -38,8 +39,6 @@
 #include <fstream>
 #include <ostream>
 #include <string>
-
-#include <yaml-cpp/yaml.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/model_fit.h"
@@ -60,8 +59,7 @@ std::vector<SampleRange> Rests(const Sequence& log) {
   return out;
 }
 
-std::vector<Eigen::Vector3d> RestMeans(const Sequence& log,
-                                       const std::vector<SampleRange>& rests) {
+std::vector<Eigen::Vector3d> RestMeans(const Sequence& log, const std::vector<SampleRange>& rests) {
   std::vector<Eigen::Vector3d> out;
   for (const SampleRange& r : rests) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
@@ -74,8 +72,11 @@ std::vector<Eigen::Vector3d> RestMeans(const Sequence& log,
 // The RMS noise of the calibrated norm of a rest mean: per rest, the variance of the mean of
 // u^T T y (u the calibrated gravity direction) from the means of blocks of `block` samples
 // (batch means: robust to correlated noise), averaged over the rests.
-double RestMeanNoise(const Sequence& log, const std::vector<SampleRange>& rests,
-                     const Eigen::Matrix3d& T, const Eigen::Vector3d& b, int block) {
+double RestMeanNoise(const Sequence& log,
+                     const std::vector<SampleRange>& rests,
+                     const Eigen::Matrix3d& T,
+                     const Eigen::Vector3d& b,
+                     int block) {
   double sum = 0.0;
   int n = 0;
   for (const SampleRange& r : rests) {
@@ -99,8 +100,11 @@ double RestMeanNoise(const Sequence& log, const std::vector<SampleRange>& rests,
   return std::sqrt(sum / n);
 }
 
-double NormSpread(const std::vector<Eigen::Vector3d>& means, const Eigen::Matrix3d& T,
-                  const Eigen::Vector3d& b, double g, Eigen::VectorXd* residuals = nullptr) {
+double NormSpread(const std::vector<Eigen::Vector3d>& means,
+                  const Eigen::Matrix3d& T,
+                  const Eigen::Vector3d& b,
+                  double g,
+                  Eigen::VectorXd* residuals = nullptr) {
   double sum = 0.0;
   if (residuals) residuals->resize(means.size());
   for (std::size_t i = 0; i < means.size(); ++i) {
@@ -185,17 +189,26 @@ TEST_P(DefaultConfigOnRealLogs, RestNormsNearTheStaticFit) {
   const double fit = StaticFitSpread(means, g);
   std::string chosen;
   for (const auto& b : out.selection.free) chosen += (chosen.empty() ? "" : ", ") + b;
-  std::printf("%s: %zu rests; norm spread %.4f m/s^2, static fit %.4f (%.2fx); mean NIS %.2f, "
-              "max autocorrelation %.2f (%s); model: %s\n",
-              c.name, means.size(), ours, fit, ours / fit, out.diagnostics.front().mean_nis,
-              out.diagnostics.front().max_autocorrelation,
-              AssessModelFit(out.diagnostics.front()).poor ? "poor fit" : "good fit", chosen.c_str());
+  std::printf(
+      "%s: %zu rests; norm spread %.4f m/s^2, static fit %.4f (%.2fx); mean NIS %.2f, "
+      "max autocorrelation %.2f (%s); model: %s\n",
+      c.name,
+      means.size(),
+      ours,
+      fit,
+      ours / fit,
+      out.diagnostics.front().mean_nis,
+      out.diagnostics.front().max_autocorrelation,
+      AssessModelFit(out.diagnostics.front()).poor ? "poor fit" : "good fit",
+      chosen.c_str());
   // The rest means' own noise along gravity (batch means of 0.1 s): what
   // the true calibration itself scores on this figure, on average.
   const int block = std::max(1, static_cast<int>(std::lround(0.1 / out.log->MedianPeriod())));
-  std::printf("  noise of the rest means' calibrated norm (batch means of %d samples): %.4f m/s^2\n",
-              block, RestMeanNoise(*out.log, rests, D.inverse(),
-                                   out.theta.segment<3>(accgyro::kAccBiasOffset), block));
+  std::printf(
+      "  noise of the rest means' calibrated norm (batch means of %d samples): %.4f m/s^2\n",
+      block,
+      RestMeanNoise(
+          *out.log, rests, D.inverse(), out.theta.segment<3>(accgyro::kAccBiasOffset), block));
   EXPECT_LT(ours, 1.1 * c.ratio * fit);
   const double nis = out.diagnostics.front().mean_nis;
   EXPECT_GT(nis, c.mean_nis / 1.1);
@@ -209,14 +222,21 @@ constexpr const char* kAllButTilt =
     "accelerometer.lever_arm, gyroscope.gain_misalignment, accelerometer.motion_noise_log_sd";
 
 INSTANTIATE_TEST_SUITE_P(
-    EveryLog, DefaultConfigOnRealLogs,
+    EveryLog,
+    DefaultConfigOnRealLogs,
     ::testing::Values(
-        Case{"mpu9150_1", "configs/real/mpu9150_imu1.yaml", 1.46, 3.04,
+        Case{"mpu9150_1",
+             "configs/real/mpu9150_imu1.yaml",
+             1.46,
+             3.04,
              "accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, initial_tilt, "
              "accelerometer.lever_arm, gyroscope.gain_misalignment, "
              "accelerometer.motion_noise_log_sd"},
         Case{"xsens", "configs/real/xsens.yaml", 1.08, 3.05, kAllButTilt},
-        Case{"imucal", "configs/real/imucal_ferraris.yaml", 1.06, 3.00,
+        Case{"imucal",
+             "configs/real/imucal_ferraris.yaml",
+             1.06,
+             3.00,
              "accelerometer.gain_misalignment, accelerometer.bias, gyroscope.bias, "
              "accelerometer.lever_arm, accelerometer.motion_noise_log_sd"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });

@@ -15,7 +15,6 @@
 // simulated poster log with G free: 8 of the 64. A run that stops early
 // (max_iterations, stalled: exit 4 / 5) or is refused fails.
 #include <gtest/gtest.h>
-
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
@@ -84,8 +83,10 @@ TEST_P(FreeBlockSweep, EveryCombinationEndsAsListed) {
     if (mask & 1) free.push_back("gyroscope.bias"), label += ",b_g";
     if (mask & 2) free.push_back("gyroscope.gain_misalignment"), label += ",G";
     if (mask & 4) {
-      for (const char* b : {"accelerometer.noise_log_sd", "accelerometer.noise_cholesky_offdiag",
-                            "gyroscope.noise_log_sd", "gyroscope.noise_cholesky_offdiag"}) {
+      for (const char* b : {"accelerometer.noise_log_sd",
+                            "accelerometer.noise_cholesky_offdiag",
+                            "gyroscope.noise_log_sd",
+                            "gyroscope.noise_cholesky_offdiag"}) {
         free.push_back(b);
       }
       label += ",noise";
@@ -112,9 +113,14 @@ TEST_P(FreeBlockSweep, EveryCombinationEndsAsListed) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const Summary& s = out.summary;
       const int status = CalibrationExitStatus(out);
-      std::printf("%-16s %-22s %-15s exit %d  nu %.2e  %3d iterations  %6.2f s\n", log.label,
-                  label.c_str(), ToString(s.termination).c_str(), status, s.scaled_gradient,
-                  s.iterations, seconds);
+      std::printf("%-16s %-22s %-15s exit %d  nu %.2e  %3d iterations  %6.2f s\n",
+                  log.label,
+                  label.c_str(),
+                  ToString(s.termination).c_str(),
+                  status,
+                  s.scaled_gradient,
+                  s.iterations,
+                  seconds);
       std::fflush(stdout);
       ASSERT_TRUE(std::filesystem::exists(*request.output_path));
       EXPECT_EQ(status, expected) << s.BriefReport();
@@ -146,7 +152,8 @@ TEST_P(FreeBlockSweep, EveryCombinationEndsAsListed) {
   std::filesystem::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(BundledLogs, FreeBlockSweep,
+INSTANTIATE_TEST_SUITE_P(BundledLogs,
+                         FreeBlockSweep,
                          ::testing::Combine(::testing::ValuesIn(kLogs), ::testing::Bool()),
                          [](const ::testing::TestParamInfo<std::tuple<SweepLog, bool>>& info) {
                            return std::string(std::get<0>(info.param).label) +

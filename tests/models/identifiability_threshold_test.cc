@@ -11,7 +11,6 @@
 // from D's rotation). Good: the poster's protocol (x, y, z turns) simulated
 // with the same noise, and every bundled real log with its own config.
 #include <gtest/gtest.h>
-
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
@@ -48,7 +47,9 @@ double SmallestScaledEigenvalue(const Case& c, const std::string& dir, std::stri
         "  noise: {accelerometer_sigma: 0.02, gyroscope_sigma: 0.005}\n"
         "  truth: {accelerometer: {gain_misalignment: [[1.03, 0.01, -0.02], [0.0, 0.97, 0.03], "
         "[0.01, 0.0, 1.01]], bias: [0.1, -0.2, 0.15]}, gyroscope: {bias: [0.01, -0.02, 0.015]}}\n"
-        "  profile: " + c.profile + "\n"
+        "  profile: " +
+        c.profile +
+        "\n"
         "optimizer: {name: gauss_newton}\n");
     std::ofstream(dir + "/sim.yaml") << cfg << "\n";
     SimulateRequest sim;
@@ -59,9 +60,9 @@ double SmallestScaledEigenvalue(const Case& c, const std::string& dir, std::stri
     cfg.remove("simulation");
   } else {
     cfg = YAML::LoadFile(c.config);
-    data_path = (std::filesystem::absolute(c.config).parent_path() /
-                 cfg["data"]["path"].as<std::string>())
-                    .string();
+    data_path =
+        (std::filesystem::absolute(c.config).parent_path() / cfg["data"]["path"].as<std::string>())
+            .string();
   }
   cfg["data"]["path"] = data_path;
   for (const std::string& b : c.extra_free) cfg["model"]["free"].push_back(b);
@@ -82,10 +83,16 @@ TEST(IdentifiabilityThreshold, SeparatesWeakFromGoodRecordingsByAFactorTen) {
   const std::vector<Case> cases = {
       {"x turn only (simulated)", true, "", "[" + rest + ", " + turn("x") + "]", {}},
       {"z turn only (simulated)", true, "", "[" + rest + ", " + turn("z") + "]", {}},
-      {"imucal session, G free", true, "configs/real/imucal_ferraris.yaml", "",
+      {"imucal session, G free",
+       true,
+       "configs/real/imucal_ferraris.yaml",
+       "",
        {"gyroscope.gain_misalignment", "gyroscope.bias"}},
-      {"poster protocol (simulated)", false, "",
-       "[" + rest + ", " + turn("x") + ", " + turn("y") + ", " + turn("z") + "]", {}},
+      {"poster protocol (simulated)",
+       false,
+       "",
+       "[" + rest + ", " + turn("x") + ", " + turn("y") + ", " + turn("z") + "]",
+       {}},
       {"MPU-9150 #1 (configs/accgyro.yaml)", false, "configs/accgyro.yaml", "", {}},
       {"MPU-9150 #1, joint", false, "configs/accgyro_joint.yaml", "", {}},
       {"MPU-9150 #2", false, "configs/real/mpu9150_imu1.yaml", "", {}},
@@ -102,8 +109,11 @@ TEST(IdentifiabilityThreshold, SeparatesWeakFromGoodRecordingsByAFactorTen) {
     std::string status;
     const double lambda = SmallestScaledEigenvalue(c, dir, &status);
     std::filesystem::remove_all(dir);
-    std::printf("%-36s %-5s smallest scaled eigenvalue %.3g (%s)\n", c.label,
-                c.weak ? "weak" : "good", lambda, status.c_str());
+    std::printf("%-36s %-5s smallest scaled eigenvalue %.3g (%s)\n",
+                c.label,
+                c.weak ? "weak" : "good",
+                lambda,
+                status.c_str());
     if (c.weak) {
       strongest_weak = std::max(strongest_weak, lambda);
       EXPECT_LT(lambda, kThreshold / 10.0);
@@ -112,8 +122,10 @@ TEST(IdentifiabilityThreshold, SeparatesWeakFromGoodRecordingsByAFactorTen) {
       EXPECT_GT(lambda, kThreshold * 10.0);
     }
   }
-  std::printf("largest weak %.3g, smallest good %.3g, threshold %.0e\n", strongest_weak,
-              weakest_good, kThreshold);
+  std::printf("largest weak %.3g, smallest good %.3g, threshold %.0e\n",
+              strongest_weak,
+              weakest_good,
+              kThreshold);
 }
 
 }  // namespace

@@ -9,18 +9,17 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <Eigen/LU>
-
+#include "apps/pemcal/commands.h"
 #include "framework/error.h"
 #include "framework/model_plugin.h"
 #include "framework/sequence.h"
-#include "apps/pemcal/commands.h"
 
 namespace pemcal {
 namespace {
@@ -70,8 +69,8 @@ Case WithGFixed() {
   return c;
 }
 
-const Eigen::Matrix3d kSigmaA = (Eigen::Matrix3d() << 7.1e-5, -2.4e-5, 0, -2.4e-5, 6.5e-5, 0, 0,
-                                 0, 7.7e-5).finished();
+const Eigen::Matrix3d kSigmaA =
+    (Eigen::Matrix3d() << 7.1e-5, -2.4e-5, 0, -2.4e-5, 6.5e-5, 0, 0, 0, 7.7e-5).finished();
 const Eigen::Matrix3d kSigmaG = Eigen::Vector3d(2.8e-5, 2.9e-5, 3.1e-5).asDiagonal();
 
 std::string ResultText(const Case& c) {
@@ -119,7 +118,8 @@ Eigen::Vector3d Vec(const YAML::Node& v) {
 }
 
 // |a - b| <= 1e-12 max(1, |b|) per entry, for every sample.
-void ExpectSame(const std::vector<Eigen::Vector3d>& ours, const std::vector<Eigen::Vector3d>& theirs,
+void ExpectSame(const std::vector<Eigen::Vector3d>& ours,
+                const std::vector<Eigen::Vector3d>& theirs,
                 const std::string& what) {
   ASSERT_EQ(ours.size(), theirs.size());
   for (size_t k = 0; k < ours.size(); ++k) {
@@ -144,7 +144,8 @@ TEST(ImuExport, OpenVinsIntrinsicsReproduceApply) {
     // OpenVINS keeps only the upper triangle of Da, Dw for model rpng: the
     // rest must be zero, and the R's rotations.
     for (const Eigen::Matrix3d* M : {&Da, &Dw}) {
-      EXPECT_LT(M->triangularView<Eigen::StrictlyLower>().toDenseMatrix().cwiseAbs().maxCoeff(), 1e-14);
+      EXPECT_LT(M->triangularView<Eigen::StrictlyLower>().toDenseMatrix().cwiseAbs().maxCoeff(),
+                1e-14);
     }
     for (const Eigen::Matrix3d* R : {&R_acc, &R_gyro}) {
       EXPECT_LT((*R * R->transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-14);
@@ -231,9 +232,11 @@ TEST(ImuExport, KalibrNoiseDensitiesAreTheSampleSdOverRootRate) {
   EXPECT_EQ(k["update_rate"].as<double>(), 102.4);
   // Kalibr: sigma_discrete = density * sqrt(update_rate).
   EXPECT_NEAR(k["accelerometer_noise_density"].as<double>() * std::sqrt(102.4),
-              std::sqrt(kSigmaA.trace() / 3.0), 1e-15);
+              std::sqrt(kSigmaA.trace() / 3.0),
+              1e-15);
   EXPECT_NEAR(k["gyroscope_noise_density"].as<double>() * std::sqrt(102.4),
-              std::sqrt(kSigmaG.trace() / 3.0), 1e-15);
+              std::sqrt(kSigmaG.trace() / 3.0),
+              1e-15);
   EXPECT_FALSE(k["accelerometer_random_walk"]) << "not estimated: not invented";
   EXPECT_FALSE(k["gyroscope_random_walk"]);
   EXPECT_NE(files[0].second.find("Allan"), std::string::npos);  // says what to add

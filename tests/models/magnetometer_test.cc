@@ -3,12 +3,12 @@
 // (exact on noise-free samples, refused when the directions do not cover
 // the sphere), the misalignment and dip from the vertical, held samples
 // counted once, the checks of the magnetometer columns, and apply.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "apps/pemcal/commands.h"
 #include "framework/error.h"
@@ -44,16 +44,21 @@ TEST(FieldMeasurement, JacobianIsTheLeftErrorStates) {
     e[j] = h;
     // q = Exp(eta) (.) q~: the filter's convention (accgyro_model.h).
     left.col(j) = (model.Predict(ExpQuat<double>(e) * q, &unused) -
-                   model.Predict(ExpQuat<double>(-e) * q, &unused)) / (2 * h);
+                   model.Predict(ExpQuat<double>(-e) * q, &unused)) /
+                  (2 * h);
     right.col(j) = (model.Predict(q * ExpQuat<double>(e), &unused) -
-                    model.Predict(q * ExpQuat<double>(-e), &unused)) / (2 * h);
+                    model.Predict(q * ExpQuat<double>(-e), &unused)) /
+                   (2 * h);
   }
   EXPECT_LT((H - left).norm(), 1e-6 * H.norm());
   EXPECT_GT((H - right).norm(), 0.1 * H.norm());  // the mirror convention differs
 }
 
-std::vector<Eigen::Vector3d> FieldSamples(const Eigen::Matrix3d& D, const Eigen::Vector3d& o,
-                                          double sigma, bool one_axis, unsigned seed) {
+std::vector<Eigen::Vector3d> FieldSamples(const Eigen::Matrix3d& D,
+                                          const Eigen::Vector3d& o,
+                                          double sigma,
+                                          bool one_axis,
+                                          unsigned seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<Eigen::Vector3d> out;
@@ -77,7 +82,8 @@ TEST(EllipsoidFit, ExactOnNoiseFreeSamples) {
   ASSERT_TRUE(fit.ok) << fit.why;
   EXPECT_LT((fit.o - o).norm(), 1e-9);
   // D up to a rotation on the right: D D^T is determined.
-  EXPECT_LT((fit.D * fit.D.transpose() - D * D.transpose()).norm(), 1e-8 * (D * D.transpose()).norm());
+  EXPECT_LT((fit.D * fit.D.transpose() - D * D.transpose()).norm(),
+            1e-8 * (D * D.transpose()).norm());
   EXPECT_LT((fit.D - fit.D.transpose()).norm(), 1e-12 * fit.D.norm());  // symmetric
   EXPECT_LT(fit.rms_residual, 1e-10);
   EXPECT_LT(fit.eigenvalue_ratio, 1e-12);
@@ -167,8 +173,7 @@ TEST(AlignField, MisalignmentAndDipFromTheVertical) {
   // in the body's up direction R^T e_z is sin(delta).
   const double dip = -68.0 * M_PI / 180.0;
   const Eigen::Vector3d m_n(std::cos(dip), 0.0, std::sin(dip));
-  const Eigen::Matrix3d U =
-      ExpQuat<double>(Eigen::Vector3d(0.05, -0.08, 0.12)).toRotationMatrix();
+  const Eigen::Matrix3d U = ExpQuat<double>(Eigen::Vector3d(0.05, -0.08, 0.12)).toRotationMatrix();
   std::mt19937_64 rng(4);
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<Eigen::Vector3d> up, h;
@@ -192,9 +197,17 @@ MagSimulationOptions TurnsEverywhere(int hold) {
   o.inertial.acc_sigma = 0.0;
   o.inertial.gyro_sigma = 0.0;
   const double turn = 2 * M_PI;
-  o.inertial.profile = {{2.0, -1, 0}, {4.0, 0, turn}, {1.0, -1, 0}, {4.0, 1, turn},
-                        {1.0, -1, 0}, {4.0, 2, turn}, {1.0, -1, 0}, {1.5, 0, M_PI / 2},
-                        {1.0, -1, 0}, {4.0, 1, turn}, {1.0, -1, 0}};
+  o.inertial.profile = {{2.0, -1, 0},
+                        {4.0, 0, turn},
+                        {1.0, -1, 0},
+                        {4.0, 1, turn},
+                        {1.0, -1, 0},
+                        {4.0, 2, turn},
+                        {1.0, -1, 0},
+                        {1.5, 0, M_PI / 2},
+                        {1.0, -1, 0},
+                        {4.0, 1, turn},
+                        {1.0, -1, 0}};
   o.gain = SoftIron();
   o.bias = Eigen::Vector3d(3.0, -5.0, 2.0);
   o.sigma = 0.0;
@@ -225,11 +238,18 @@ TEST(MagnetometerSetUp, StartsFromTheDataAndCountsHeldSamplesOnce) {
 
 // The true parameters of a simulated log (noise s.d. acc 0.05, gyro 0.005,
 // as the tests below simulate), with the magnetometer noise s.d. mag_sd.
-void SetTrueParameters(const MagSimulationOptions& o, const accgyro::SimulatedTruth& truth,
-                       const MagTruth& mag_truth, double mag_sd, Eigen::VectorXd* theta) {
-  theta->head(accgyro::kNumParameters) = accgyro::PackTheta(
-      truth.gain, truth.acc_bias, truth.gyro_bias, Eigen::Matrix3d::Identity() * 0.05 * 0.05,
-      Eigen::Matrix3d::Identity() * 0.005 * 0.005, truth.gyro_gain);
+void SetTrueParameters(const MagSimulationOptions& o,
+                       const accgyro::SimulatedTruth& truth,
+                       const MagTruth& mag_truth,
+                       double mag_sd,
+                       Eigen::VectorXd* theta) {
+  theta->head(accgyro::kNumParameters) =
+      accgyro::PackTheta(truth.gain,
+                         truth.acc_bias,
+                         truth.gyro_bias,
+                         Eigen::Matrix3d::Identity() * 0.05 * 0.05,
+                         Eigen::Matrix3d::Identity() * 0.005 * 0.005,
+                         truth.gyro_gain);
   SetBlock(theta, kMagGainOffset, mag_truth.gain);
   SetBlock(theta, kMagBiasOffset, mag_truth.bias);
   (*theta)[kDipOffset] = o.dip;
@@ -257,8 +277,7 @@ TEST(AttitudeTrace, SmoothedIsCloserToTheTruthThanFiltered) {
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     accgyro::SimulatedTruth truth;
     MagTruth mag_truth;
-    auto log =
-        std::make_shared<const Sequence>(SimulateMagnetometer(o, seed, &truth, &mag_truth));
+    auto log = std::make_shared<const Sequence>(SimulateMagnetometer(o, seed, &truth, &mag_truth));
     const ConfigNode model = ConfigNode::LoadString("name: magnetometer\n", "test");
     const MagSetup setup = SetUpMagnetometer(ParseMagConfig(model), log);
     Eigen::VectorXd theta = setup.layout.values();
@@ -323,7 +342,10 @@ TEST(ModelFit, EachChannelIsAssessedOnItsOwnInnovations) {
   // (measured: 3.016 and 3.105; with the magnetometer's s.d. taken 1.1x too
   // large, 2.567, which the former 0.5 either way let pass).
   std::printf("mean NIS at the truth: accelerometer %.3f (%ld samples), magnetometer %.3f (%ld)\n",
-              good[0].mean_nis, good[0].samples, good[1].mean_nis, good[1].samples);
+              good[0].mean_nis,
+              good[0].samples,
+              good[1].mean_nis,
+              good[1].samples);
   EXPECT_NEAR(good[0].mean_nis, 3.0, 4.0 * std::sqrt(6.0 / good[0].samples));
   EXPECT_NEAR(good[1].mean_nis, 3.0, 4.0 * std::sqrt(6.0 / good[1].samples));
   EXPECT_FALSE(AssessModelFit(good).poor) << AssessModelFit(good).reason;
@@ -423,13 +445,16 @@ TEST(MagnetometerSetUp, ColumnsWithoutASignalAreNamed) {
   expect_error(none, "no magnetometer columns");
   // A tenth empty: used where it has values, and said (no error).
   Sequence gaps = base;
-  for (std::size_t k = 0; k < gaps.mag.size(); k += 10) gaps.mag[k] = Eigen::Vector3d::Constant(NAN);
+  for (std::size_t k = 0; k < gaps.mag.size(); k += 10)
+    gaps.mag[k] = Eigen::Vector3d::Constant(NAN);
   const MagSetup setup = SetUpMagnetometer(config, std::make_shared<const Sequence>(gaps));
-  EXPECT_NE(setup.start_warning.find("mx,my,mz: " + std::to_string((gaps.mag.size() + 9) / 10) +
-                                     " of " + std::to_string(gaps.mag.size()) + " samples are empty"),
-            std::string::npos)
+  EXPECT_NE(
+      setup.start_warning.find("mx,my,mz: " + std::to_string((gaps.mag.size() + 9) / 10) + " of " +
+                               std::to_string(gaps.mag.size()) + " samples are empty"),
+      std::string::npos)
       << setup.start_warning;
-  EXPECT_TRUE(SetUpMagnetometer(config, std::make_shared<const Sequence>(base)).start_warning.empty());
+  EXPECT_TRUE(
+      SetUpMagnetometer(config, std::make_shared<const Sequence>(base)).start_warning.empty());
 }
 
 }  // namespace

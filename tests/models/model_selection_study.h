@@ -5,13 +5,17 @@
 #ifndef PEMCAL_TESTS_MODELS_MODEL_SELECTION_STUDY_H_
 #define PEMCAL_TESTS_MODELS_MODEL_SELECTION_STUDY_H_
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <random>
-
-#include <gtest/gtest.h>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "apps/pemcal/commands.h"
 #include "framework/statistics.h"
@@ -19,10 +23,6 @@
 #include "optimizers/gauss_newton.h"
 #include "optimizers/model_selection.h"
 #include "tests/test_utils/test_utils.h"
-#include <memory>
-#include <string>
-#include <utility>
-#include <vector>
 
 namespace pemcal {
 namespace selection_study {
@@ -35,8 +35,13 @@ inline SimulationOptions HandTurns(std::uint64_t seed, double lever_arm_m) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   SimulationOptions o;
   o.smooth_turns = true;
-  o.profile = {{3.0, -1, 0.0}, {4.0, 0, 2 * M_PI}, {2.0, -1, 0.0}, {4.0, 1, 2 * M_PI},
-               {2.0, -1, 0.0}, {4.0, 2, 2 * M_PI}, {2.0, -1, 0.0}};
+  o.profile = {{3.0, -1, 0.0},
+               {4.0, 0, 2 * M_PI},
+               {2.0, -1, 0.0},
+               {4.0, 1, 2 * M_PI},
+               {2.0, -1, 0.0},
+               {4.0, 2, 2 * M_PI},
+               {2.0, -1, 0.0}};
   o.acc_sigma = 0.01 + 0.04 * uniform(rng);
   o.gyro_sigma = 0.002 + 0.008 * uniform(rng);
   o.gain = Eigen::Matrix3d::Identity();
@@ -69,27 +74,37 @@ struct RunResult {
 
 // Problems of `config` on `log` with other free blocks (plugin and config
 // must outlive it).
-inline SelectionProblemFactory FactoryFor(const ModelPlugin& plugin, const ModelConfig& config,
-                                   std::shared_ptr<const Sequence> log) {
-  return [&plugin, &config, log](const std::vector<std::string>& free, const Eigen::VectorXd* from,
+inline SelectionProblemFactory FactoryFor(const ModelPlugin& plugin,
+                                          const ModelConfig& config,
+                                          std::shared_ptr<const Sequence> log) {
+  return [&plugin, &config, log](const std::vector<std::string>& free,
+                                 const Eigen::VectorXd* from,
                                  Eigen::VectorXd* start) {
     return plugin.CreateProblem(*plugin.WithFreeBlocks(config, free, from, start), log);
   };
 }
 
 // The selection of `config`'s plan on a log, one thread, Gauss-Newton.
-inline SelectionResult Select(const ModelPlugin& plugin, const ModelConfig& config,
-                       const std::shared_ptr<const Sequence>& log) {
+inline SelectionResult Select(const ModelPlugin& plugin,
+                              const ModelConfig& config,
+                              const std::shared_ptr<const Sequence>& log) {
   GaussNewtonOptimizer optimizer;
-  return SelectModel(plugin.Selection(config), FactoryFor(plugin, config, log), optimizer,
-                     DerivativeMethod::kAutoDiff, 1, nullptr, nullptr);
+  return SelectModel(plugin.Selection(config),
+                     FactoryFor(plugin, config, log),
+                     optimizer,
+                     DerivativeMethod::kAutoDiff,
+                     1,
+                     nullptr,
+                     nullptr);
 }
 
 // Cramer-Rao variances of D (row-major), b_a and r of the model with `free`
 // blocks, from its Fisher information at the truth (0 where not free).
-inline Eigen::VectorXd BoundOf(const ModelPlugin& plugin, const ModelConfig& config,
-                        const std::shared_ptr<const Sequence>& log,
-                        const std::vector<std::string>& free, const Eigen::VectorXd& truth) {
+inline Eigen::VectorXd BoundOf(const ModelPlugin& plugin,
+                               const ModelConfig& config,
+                               const std::shared_ptr<const Sequence>& log,
+                               const std::vector<std::string>& free,
+                               const Eigen::VectorXd& truth) {
   Eigen::VectorXd start;
   const auto problem = FactoryFor(plugin, config, log)(free, &truth, &start);
   const ParameterLayout& layout = problem->layout();
@@ -117,8 +132,10 @@ inline Eigen::VectorXd BoundOf(const ModelPlugin& plugin, const ModelConfig& con
 // `reference`: the blocks in which the simulated truth differs from the
 // nominal model (D and b_a, and r on the lever-arm logs), for a bound that
 // does not depend on what the selection chose.
-inline RunResult RunOne(const SimulationOptions& sim, std::uint64_t seed, const ModelConfig& config,
-                 const std::vector<std::string>& reference = {}) {
+inline RunResult RunOne(const SimulationOptions& sim,
+                        std::uint64_t seed,
+                        const ModelConfig& config,
+                        const std::vector<std::string>& reference = {}) {
   const auto plugin = Models().Create("accgyro");
   accgyro::SimulatedTruth truth;
   auto log = std::make_shared<const Sequence>(accgyro::Simulate(sim, seed, &truth));
@@ -142,10 +159,12 @@ inline RunResult RunOne(const SimulationOptions& sim, std::uint64_t seed, const 
       if (b.free) free.push_back(b.name);
     }
   }
-  Eigen::VectorXd truth_theta = accgyro::PackTheta(
-      truth.gain, truth.acc_bias, truth.gyro_bias,
-      Eigen::Matrix3d::Identity() * sim.acc_sigma * sim.acc_sigma,
-      Eigen::Matrix3d::Identity() * sim.gyro_sigma * sim.gyro_sigma);
+  Eigen::VectorXd truth_theta =
+      accgyro::PackTheta(truth.gain,
+                         truth.acc_bias,
+                         truth.gyro_bias,
+                         Eigen::Matrix3d::Identity() * sim.acc_sigma * sim.acc_sigma,
+                         Eigen::Matrix3d::Identity() * sim.gyro_sigma * sim.gyro_sigma);
   truth_theta.segment<3>(accgyro::kLeverArmOffset) = sim.lever_arm;
   bool g_free = false;
   for (const auto& b : free) g_free = g_free || b == "gyroscope.gain_misalignment";
@@ -179,8 +198,10 @@ struct Study {
   std::vector<double> e2[2], w[2];
 };
 
-inline Study RunStudy(double lever_arm_m, const ModelConfig& config, int runs,
-               SimulationOptions (*protocol)(std::uint64_t, double) = HandTurns) {
+inline Study RunStudy(double lever_arm_m,
+                      const ModelConfig& config,
+                      int runs,
+                      SimulationOptions (*protocol)(std::uint64_t, double) = HandTurns) {
   Study s;
   std::vector<std::string> reference = {"accelerometer.gain_misalignment", "accelerometer.bias"};
   if (lever_arm_m > 0.0) reference.push_back("accelerometer.lever_arm");
@@ -240,8 +261,13 @@ inline void ExpectWithinChiSquareBand(const Study& s, int k, double expected, co
   const double ratio = e / w / expected;
   const double lo = ChiSquareQuantile(0.0005, n_eff) / n_eff;
   const double hi = ChiSquareQuantile(0.9995, n_eff) / n_eff;
-  std::printf("%s: MSE / bound^2 %.3f = %.3f x expected, band [%.3f, %.3f] (n_eff %d)\n", what,
-              e / w, ratio, lo, hi, n_eff);
+  std::printf("%s: MSE / bound^2 %.3f = %.3f x expected, band [%.3f, %.3f] (n_eff %d)\n",
+              what,
+              e / w,
+              ratio,
+              lo,
+              hi,
+              n_eff);
   EXPECT_GT(ratio, lo) << what;
   EXPECT_LT(ratio, hi) << what;
 }
@@ -268,7 +294,8 @@ inline std::pair<double, double> RmseRatio(const Study& a, const Study& b, int k
 }
 
 // Exactly `expected` runs chose each candidate block (absent: none).
-inline void ExpectChosen(const Study& s, const std::map<std::string, int>& expected,
+inline void ExpectChosen(const Study& s,
+                         const std::map<std::string, int>& expected,
                          const char* what) {
   for (const std::string& block : accgyro::DefaultSelectionCandidates()) {
     const auto it = s.chosen.find(block);
@@ -279,10 +306,18 @@ inline void ExpectChosen(const Study& s, const std::map<std::string, int>& expec
 }
 
 inline void Print(const char* name, const Study& s) {
-  std::printf("%-28s RMSE D %.5f (bound %.5f, %.2fx; generating model's %.2fx)  b_a %.5f m/s^2 "
-              "(bound %.5f, %.2fx; %.2fx)", name, s.rmse[0], s.bound[0], s.rmse[0] / s.bound[0],
-              s.rmse[0] / s.ref[0], s.rmse[1], s.bound[1], s.rmse[1] / s.bound[1],
-              s.rmse[1] / s.ref[1]);
+  std::printf(
+      "%-28s RMSE D %.5f (bound %.5f, %.2fx; generating model's %.2fx)  b_a %.5f m/s^2 "
+      "(bound %.5f, %.2fx; %.2fx)",
+      name,
+      s.rmse[0],
+      s.bound[0],
+      s.rmse[0] / s.bound[0],
+      s.rmse[0] / s.ref[0],
+      s.rmse[1],
+      s.bound[1],
+      s.rmse[1] / s.bound[1],
+      s.rmse[1] / s.ref[1]);
   if (s.r_selected) std::printf("  r free in %d runs, RMS z %.2f", s.r_selected, s.r_z_rms);
   std::printf("\n   chosen:");
   for (const auto& [b, n] : s.chosen) std::printf(" %s %d/%d;", b.c_str(), n, s.runs);

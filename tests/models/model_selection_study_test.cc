@@ -24,12 +24,12 @@
 // it; the RMSE against the clean logs' is therefore 1.35x (D) and 2.8x (b_a).
 // The block counts are asserted exactly; the ratios to the bound within the
 // chi-square band of the run count (ExpectWithinChiSquareBand).
-#include <map>
-#include <string>
+#include "tests/models/model_selection_study.h"
 
 #include <gtest/gtest.h>
 
-#include "tests/models/model_selection_study.h"
+#include <map>
+#include <string>
 
 namespace pemcal {
 namespace {
@@ -105,8 +105,9 @@ TEST(ModelSelection, ThresholdIsTheQuantileOrBicPenaltyWhicheverIsLarger) {
 TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   const int runs = 100;
   const auto automatic = Parse("{name: accgyro, free: auto}");
-  const auto plain = Parse("{name: accgyro, free: [accelerometer.gain_misalignment, "
-                           "accelerometer.bias]}");
+  const auto plain = Parse(
+      "{name: accgyro, free: [accelerometer.gain_misalignment, "
+      "accelerometer.bias]}");
   const Study clean_auto = RunStudy(0.0, *automatic, runs);
   Print("clean, free: auto", clean_auto);
   const Study clean_plain = RunStudy(0.0, *plain, runs);
@@ -121,8 +122,9 @@ TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   // in 34 (both truly off nominal: b_g is taken from the first rest, the
   // tilt from its mean), never G (the truth is I) nor the motion noise.
   ExpectChosen(clean_auto, {}, "clean");
-  ExpectChosen(lever_auto, {{"accelerometer.lever_arm", 100}, {"gyroscope.bias", 94},
-                            {"initial_tilt", 34}}, "lever arm");
+  ExpectChosen(lever_auto,
+               {{"accelerometer.lever_arm", 100}, {"gyroscope.bias", 94}, {"initial_tilt", 34}},
+               "lever arm");
   // Against the Cramer-Rao bound of the model that generated the logs (D
   // and b_a, with r on the lever-arm logs), whatever the selection chose:
   // on the clean logs it is that model, so the ratio is 1 within the band
@@ -139,10 +141,13 @@ TEST(ModelSelectionMonteCarlo, HandTurnsWithAndWithoutALeverArm) {
   EXPECT_NEAR(clean_auto.rmse[0], clean_plain.rmse[0], 1e-9);
   EXPECT_NEAR(clean_auto.rmse[1], clean_plain.rmse[1], 1e-9);
   EXPECT_LT(lever_auto.r_z_rms, 1.3);
-  std::printf("lever-arm logs against the clean ones: RMSE D %.2fx, b_a %.2fx; bounds %.2fx, "
-              "%.2fx\n", lever_auto.rmse[0] / clean_auto.rmse[0],
-              lever_auto.rmse[1] / clean_auto.rmse[1], lever_auto.bound[0] / clean_auto.bound[0],
-              lever_auto.bound[1] / clean_auto.bound[1]);
+  std::printf(
+      "lever-arm logs against the clean ones: RMSE D %.2fx, b_a %.2fx; bounds %.2fx, "
+      "%.2fx\n",
+      lever_auto.rmse[0] / clean_auto.rmse[0],
+      lever_auto.rmse[1] / clean_auto.rmse[1],
+      lever_auto.bound[0] / clean_auto.bound[0],
+      lever_auto.bound[1] / clean_auto.bound[1]);
   // The mirror: without the lever arm in the model these logs are far off.
   EXPECT_GT(lever_plain.rmse[0], 5.0 * lever_auto.rmse[0]);
 }
@@ -174,7 +179,8 @@ TEST(ModelSelectionMonteCarlo, NinetyDegreeHandTurnsNoWorseThanTheRobustConfig) 
   const Study r = RunStudy(0.1, *robust, runs, NinetyDegreeTurns);
   std::printf("90 deg turns, robust config RMSE D %.5f, b_a %.5f m/s^2\n", r.rmse[0], r.rmse[1]);
   // r and the tilt in every run, b_g in 1, never G nor the motion noise.
-  ExpectChosen(a, {{"accelerometer.lever_arm", 30}, {"initial_tilt", 30}, {"gyroscope.bias", 1}},
+  ExpectChosen(a,
+               {{"accelerometer.lever_arm", 30}, {"initial_tilt", 30}, {"gyroscope.bias", 1}},
                "90 deg turns");
   ExpectWithinChiSquareBand(a, 0, 1.0, "90 deg D");
   ExpectWithinChiSquareBand(a, 1, 1.0, "90 deg b_a");
@@ -184,7 +190,9 @@ TEST(ModelSelectionMonteCarlo, NinetyDegreeHandTurnsNoWorseThanTheRobustConfig) 
   for (int k = 0; k < 2; ++k) {
     const auto [ratio, se] = RmseRatio(a, r, k);
     std::printf("RMSE %s against the robust config: %.3f (jackknife s.e. %.3f)\n",
-                k ? "b_a" : "D", ratio, se);
+                k ? "b_a" : "D",
+                ratio,
+                se);
     EXPECT_LT(ratio + 2.5 * se, 1.0) << (k ? "b_a" : "D");
   }
 }

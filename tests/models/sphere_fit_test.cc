@@ -1,5 +1,7 @@
 // The static multi-position fit (models/imu/sphere_fit.h) and its use as the
 // start of the accgyro fit (model.start: static).
+#include "models/imu/sphere_fit.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "framework/rotation.h"
-#include "models/imu/sphere_fit.h"
 #include "optimizers/gauss_newton.h"
 #include "tests/test_utils/test_utils.h"
 
@@ -129,7 +130,8 @@ TEST(StaticStart, SameOptimumInFewerIterations) {
   ASSERT_EQ(a.termination, TerminationType::kConverged) << a.BriefReport();
   ASSERT_EQ(b.termination, TerminationType::kConverged) << b.BriefReport();
   std::printf("Gauss-Newton iterations: %d from the static start, %d from the identity\n",
-              a.iterations, b.iterations);
+              a.iterations,
+              b.iterations);
   EXPECT_LT(a.iterations, b.iterations);
   // The same optimum: both stop within 1e-3 standard errors of it.
   double V;

@@ -1,13 +1,14 @@
 // Backends loaded from their own shared objects (optimizers/backend_module.h).
 // This test program does not link libpemcal_nlopt.so or libpemcal_ceres.so:
 // the registry entries load them.
+#include "optimizers/backend_module.h"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "framework/config.h"
 #include "framework/error.h"
-#include "optimizers/backend_module.h"
 #include "optimizers/register_optimizers.h"
 
 namespace pemcal {

@@ -78,10 +78,13 @@ TEST(GaussNewtonTest, ZeroIterationsGiveMaxIterations) {
 // status must say the run stalled with a large scaled gradient.
 class WrongGradientObjective : public testing::QuadraticObjective {
  public:
-  WrongGradientObjective() : QuadraticObjective(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero()) {}
+  WrongGradientObjective()
+      : QuadraticObjective(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero()) {}
 
  protected:
-  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  void Compute(const Eigen::VectorXd& x,
+               double* cost,
+               Eigen::VectorXd* gradient,
                Eigen::MatrixXd* fisher) const override {
     QuadraticObjective::Compute(x, cost, gradient, fisher);
     if (gradient) *gradient += Eigen::Vector2d(1.0, 0.0);
@@ -111,7 +114,9 @@ class CreepingObjective : public testing::QuadraticObjective {
       : QuadraticObjective(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(), c) {}
 
  protected:
-  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  void Compute(const Eigen::VectorXd& x,
+               double* cost,
+               Eigen::VectorXd* gradient,
                Eigen::MatrixXd* fisher) const override {
     QuadraticObjective::Compute(x, cost, gradient, fisher);
     if (fisher) *fisher *= 4.0;
@@ -145,7 +150,9 @@ TEST(GaussNewtonTest, WithoutTheOffsetTheSameCreepConvergesByTolerance) {
 TEST(GaussNewtonTest, AStallOnALargeCostIsNotTakenForRounding) {
   class Offset : public WrongGradientObjective {
    protected:
-    void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+    void Compute(const Eigen::VectorXd& x,
+                 double* cost,
+                 Eigen::VectorXd* gradient,
                  Eigen::MatrixXd* fisher) const override {
       WrongGradientObjective::Compute(x, cost, gradient, fisher);
       *cost += 1e11;
@@ -164,7 +171,9 @@ class FailingCalls : public testing::QuadraticObjective {
   bool HasCurvature() const override { return true; }
 
  protected:
-  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  void Compute(const Eigen::VectorXd& x,
+               double* cost,
+               Eigen::VectorXd* gradient,
                Eigen::MatrixXd* fisher) const override {
     QuadraticObjective::Compute(x, cost, gradient, fisher);
     if (failing_.count(calls())) *cost = std::nan("");
@@ -207,7 +216,9 @@ class LogSdObjective : public testing::TestObjective {
   static double Optimum() { return 0.5 * std::log(kR); }
 
  protected:
-  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  void Compute(const Eigen::VectorXd& x,
+               double* cost,
+               Eigen::VectorXd* gradient,
                Eigen::MatrixXd* fisher) const override {
     const double s = x[0], e = kR * std::exp(-2.0 * s);
     *cost = kSamples * (s + 0.5 * e);
@@ -257,7 +268,9 @@ class MeanAndLogSdObjective : public testing::TestObjective {
   }
 
  protected:
-  void Compute(const Eigen::VectorXd& x, double* cost, Eigen::VectorXd* gradient,
+  void Compute(const Eigen::VectorXd& x,
+               double* cost,
+               Eigen::VectorXd* gradient,
                Eigen::MatrixXd* fisher) const override {
     const double w = std::exp(-2.0 * x[1]), d = x[0] - kMean;
     const double r = kSigma0 * kSigma0 + d * d;
@@ -342,8 +355,11 @@ TEST(GaussNewtonTest, ConfigErrorsNameEveryBadKey) {
 // log is read, each named (armijo_c1: 0.5 used to pass the parser and fail
 // only when the optimizer started).
 TEST(GaussNewtonTest, RemovedLineSearchKeysAreRefusedWhenRead) {
-  for (const char* key : {"line_search: wolfe", "armijo_c1: 0.5", "wolfe_c2: 1.0",
-                          "max_line_search_evaluations: 3", "decrement_tolerance: 1e-10",
+  for (const char* key : {"line_search: wolfe",
+                          "armijo_c1: 0.5",
+                          "wolfe_c2: 1.0",
+                          "max_line_search_evaluations: 3",
+                          "decrement_tolerance: 1e-10",
                           "parameter_tolerance: 1e-10"}) {
     SCOPED_TRACE(key);
     const std::string what = ConfigErrors(std::string("{name: gauss_newton, ") + key + "}");

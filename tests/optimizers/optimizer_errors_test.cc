@@ -276,9 +276,11 @@ TEST(ScaledGradientTest, IsTheNewtonDecrementAndIgnoresAGauge) {
   EXPECT_TRUE(std::isnan(ScaledGradient(Eigen::Vector3d(1.0, std::nan(""), 0.0), I)));
   // Units do not matter: rescaling a parameter leaves nu unchanged.
   const Eigen::Vector3d scale(1e3, 1e-4, 1.0);
-  EXPECT_NEAR(ScaledGradient(scale.cwiseInverse().cwiseProduct(g),
-                             scale.cwiseInverse().asDiagonal() * I * scale.cwiseInverse().asDiagonal()),
-              expected, 1e-9);
+  EXPECT_NEAR(
+      ScaledGradient(scale.cwiseInverse().cwiseProduct(g),
+                     scale.cwiseInverse().asDiagonal() * I * scale.cwiseInverse().asDiagonal()),
+      expected,
+      1e-9);
 }
 
 }  // namespace

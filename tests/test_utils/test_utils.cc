@@ -1,5 +1,6 @@
 #include "tests/test_utils/test_utils.h"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -7,8 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "framework/autodiff_objective.h"
 #include "framework/numeric_diff_objective.h"
@@ -54,8 +53,10 @@ accgyro::SimulationOptions HandHeldSimulation(double lever_arm_m, double outlier
   return o;
 }
 
-SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std::uint64_t seed,
-                                      bool known_nuisance, const accgyro::AccGyroConfig& config) {
+SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim,
+                                      std::uint64_t seed,
+                                      bool known_nuisance,
+                                      const accgyro::AccGyroConfig& config) {
   SimulatedProblem p;
   auto log = std::make_shared<Sequence>(accgyro::Simulate(sim, seed, &p.truth));
   p.log = log;
@@ -103,7 +104,8 @@ std::unique_ptr<Objective> NumericDiff(const SimulatedProblem& p) {
 }
 
 Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd&)>& f,
-                                const Eigen::VectorXd& x, double h) {
+                                const Eigen::VectorXd& x,
+                                double h) {
   Eigen::VectorXd g(x.size());
   for (int i = 0; i < x.size(); ++i) {
     const double step = h * std::max(1.0, std::abs(x[i]));
@@ -115,7 +117,8 @@ Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd
   return g;
 }
 
-void ExpectGradientMatchesCentralDifferences(const Objective& objective, const Eigen::VectorXd& x,
+void ExpectGradientMatchesCentralDifferences(const Objective& objective,
+                                             const Eigen::VectorXd& x,
                                              const std::vector<std::string>& names) {
   double V;
   Eigen::VectorXd g;
@@ -126,7 +129,8 @@ void ExpectGradientMatchesCentralDifferences(const Objective& objective, const E
         EXPECT_TRUE(objective.Evaluate(xi, &v, nullptr, nullptr));
         return v;
       },
-      x, 1e-5);
+      x,
+      1e-5);
   for (int i = 0; i < x.size(); ++i) {
     EXPECT_LE(std::abs(g[i] - fd[i]), 1e-6 * std::max(1.0, std::abs(g[i])))
         << names[i] << ": autodiff " << g[i] << " vs central " << fd[i];
@@ -149,7 +153,8 @@ std::string ReadFile(const std::string& path) {
 }
 
 std::string MakeTempDir(const std::string& tag) {
-  std::string templ = (std::filesystem::temp_directory_path() / ("pemcal_" + tag + "_XXXXXX")).string();
+  std::string templ =
+      (std::filesystem::temp_directory_path() / ("pemcal_" + tag + "_XXXXXX")).string();
   char* made = ::mkdtemp(templ.data());
   return made ? std::string(made) : std::string();
 }

@@ -3,13 +3,12 @@
 #ifndef PEMCAL_TESTS_TEST_UTILS_TEST_UTILS_H_
 #define PEMCAL_TESTS_TEST_UTILS_TEST_UTILS_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "framework/objective.h"
 #include "models/accgyro/accgyro_plugin.h"
@@ -43,7 +42,8 @@ struct SimulatedProblem {
   std::shared_ptr<accgyro::AccGyroCost> cost;
   Eigen::VectorXd theta_true;  ///< full theta at the truth (noise: as simulated)
 };
-SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim, std::uint64_t seed,
+SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim,
+                                      std::uint64_t seed,
                                       bool known_nuisance,
                                       const accgyro::AccGyroConfig& config = {});
 
@@ -57,12 +57,14 @@ std::unique_ptr<Objective> NumericDiff(const SimulatedProblem& p);
 
 /// Central-difference gradient of f at x with step h max(1, |x_i|).
 Eigen::VectorXd CentralGradient(const std::function<double(const Eigen::VectorXd&)>& f,
-                                const Eigen::VectorXd& x, double h);
+                                const Eigen::VectorXd& x,
+                                double h);
 
 /// Checks the objective's gradient at x against central differences
 /// (h = 1e-5): |autodiff - central| <= 1e-6 max(1, |autodiff|) per entry
 /// (docs/theory.md T4), naming each failing entry.
-void ExpectGradientMatchesCentralDifferences(const Objective& objective, const Eigen::VectorXd& x,
+void ExpectGradientMatchesCentralDifferences(const Objective& objective,
+                                             const Eigen::VectorXd& x,
                                              const std::vector<std::string>& names);
 
 /// The Fisher information of the free blocks at the truth of a problem.
