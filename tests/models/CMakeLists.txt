@@ -8,6 +8,7 @@ pemcal_add_test(model_selection_study_test SOURCES model_selection_study_test.cc
 pemcal_add_test(default_config_real_test SOURCES default_config_real_test.cc)
 pemcal_add_test(accgyro_robust_test SOURCES accgyro_robust_test.cc)
 pemcal_add_test(accgyro_robust_simulator_test SOURCES accgyro_robust_simulator_test.cc)
+pemcal_add_test(accgyro_knocks_test SOURCES accgyro_knocks_test.cc)
 pemcal_add_test(accgyro_held_runs_test SOURCES accgyro_held_runs_test.cc)
 pemcal_add_test(real_recordings_test SOURCES real_recordings_test.cc real_recordings_mpu9150_test.cc
                 real_recordings.cc)
