@@ -26,6 +26,8 @@ import os
 import re
 import sys
 
+from doc_markers import table_markers, unfenced
+
 ROOT = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else
                        os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
@@ -39,7 +41,6 @@ PLACEHOLDER_STEMS = {"FILE", "CONFIG", "RESULT", "LOG", "CAL", "ATT", "S", "PREF
 
 LINK = re.compile(r"!?\[(?:[^\]\\]|\\.)*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
 CODE = re.compile(r"(`+)(.+?)\1")
-FENCE = re.compile(r"^\s*(```|~~~)")
 
 
 def slug(heading):
@@ -55,13 +56,10 @@ _anchors = {}
 
 def unfenced_lines(path):
     """(line number, line) of each line of a Markdown file outside its fenced code blocks."""
-    in_fence = False
     with open(path, encoding="utf-8") as f:
-        for number, line in enumerate(f, 1):
-            if FENCE.match(line):
-                in_fence = not in_fence
-            elif not in_fence:
-                yield number, line
+        lines = f.read().split("\n")
+    for i, line in unfenced(lines):
+        yield i + 1, line
 
 
 def anchors(path):
@@ -153,8 +151,6 @@ def check_file(md_path, tops):
     return problems
 
 
-TABLE_OPEN = re.compile(r"^<!-- table: ([A-Za-z0-9_.-]+); command: (.+?)(?:; select: \d+)? -->\s*$")
-TABLE_CLOSE = re.compile(r"^<!-- end table -->\s*$")
 MEASURED = re.compile(r"\d\s*(ns|us|ms|s|min|KiB|MiB|GiB)\b|\d(\.\d+)?x\b|x faster")
 
 
@@ -183,28 +179,15 @@ def marker_programs(command):
 
 def check_table_markers(md_path):
     """Every measured-table marker is closed and names a program of the repository."""
-    problems = []
     shown = os.path.relpath(md_path, ROOT)
-    open_at = None
-    for number, line in unfenced_lines(md_path):
-        m = TABLE_OPEN.match(line)
-        if m:
-            if open_at:
-                problems.append("%s:%d: table marker inside the table of line %d" %
-                                (shown, number, open_at))
-            open_at = number
-            for word in marker_programs(m.group(2)):
-                if not os.path.exists(os.path.join(ROOT, program_path(word))):
-                    problems.append("%s:%d: table %s: program %s does not exist" %
-                                    (shown, number, m.group(1), word))
-        elif TABLE_CLOSE.match(line):
-            if not open_at:
-                problems.append("%s:%d: <!-- end table --> without a marker" % (shown, number))
-            open_at = None
-        elif line.startswith("<!-- table"):
-            problems.append("%s:%d: malformed table marker" % (shown, number))
-    if open_at:
-        problems.append("%s:%d: table marker without <!-- end table -->" % (shown, open_at))
+    with open(md_path, encoding="utf-8") as f:
+        found, problems = table_markers(f.read().split("\n"))
+    problems = ["%s:%s" % (shown, p) for p in problems]
+    for name, command, _, at, _ in found:
+        for word in marker_programs(command):
+            if not os.path.exists(os.path.join(ROOT, program_path(word))):
+                problems.append("%s:%d: table %s: program %s does not exist" %
+                                (shown, at + 1, name, word))
     return problems
 
 

@@ -23,40 +23,23 @@ of the library and programs that differ from the last commit at the start or the
 import argparse
 import glob
 import os
-import re
 import subprocess
 import sys
 import time
 
+from doc_markers import table_markers
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-OPEN = re.compile(r"^<!-- table: ([A-Za-z0-9_.-]+); command: (.+?)(?:; select: (\d+))? -->\s*$")
-CLOSE = re.compile(r"^<!-- end table -->\s*$")
-FENCE = re.compile(r"^\s*(```|~~~)")  # markers inside fenced code blocks are examples
 
 
 def markers(path):
-    """(name, command, select, first line index, closing line index) of each table of a file."""
+    """(lines, [[name, command, select, first line index, closing line index], ...]) of a file;
+    exits on a malformed marker."""
     with open(path, encoding="utf-8") as f:
         lines = f.read().split("\n")
-    found = []
-    open_at = None
-    in_fence = False
-    for i, line in enumerate(lines):
-        if FENCE.match(line):
-            in_fence = not in_fence
-        m = None if in_fence else OPEN.match(line)
-        if m:
-            if open_at is not None:
-                raise SystemExit("%s:%d: table marker inside table %s" % (path, i + 1, found[-1][0]))
-            found.append([m.group(1), m.group(2), int(m.group(3) or 1), i, None])
-            open_at = i
-        elif not in_fence and CLOSE.match(line):
-            if open_at is None:
-                raise SystemExit("%s:%d: <!-- end table --> without a table marker" % (path, i + 1))
-            found[-1][4] = i
-            open_at = None
-    if open_at is not None:
-        raise SystemExit("%s:%d: table %s has no <!-- end table -->" % (path, open_at + 1, found[-1][0]))
+    found, problems = table_markers(lines)
+    if problems:
+        raise SystemExit("%s:%s" % (path, problems[0]))
     return lines, found
 
 
