@@ -1,4 +1,4 @@
-// The accgyro parameter vector theta (kNumParameters = 42), described once:
+// The accgyro parameter vector theta (kNumParameters = 45), described once:
 // every block in theta order with its shape, unit and `pemcal list` text.
 // The offsets below, the layout, the names model.free accepts and the list
 // all come from kAccGyroBlocks (framework/block_table.h); a new block is one
@@ -20,6 +20,11 @@
 //            extra accelerometer noise s_m^2 I on the samples outside the
 //            detected rests (what a hand's path adds; the estimated form of
 //            motion_accel_sigma)
+//   [42, 44) motion.acceleration_log_sd: log s_h, log s_v (log m/s^2), the
+//            stationary s.d. of the body's acceleration, horizontal and
+//            vertical, carried as filter states while it moves
+//            (models/imu/body_motion.h)
+//   [44, 45) motion.log_time_constant: log tau (log s), its correlation time
 // The Cholesky parameterisation (framework/spd_parameters.h) keeps both
 // covariances positive definite for every theta.
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_BLOCKS_H_
@@ -41,6 +46,8 @@ inline constexpr const char* kBlockGyroNoiseOff = "gyroscope.noise_cholesky_offd
 inline constexpr const char* kBlockTilt = "initial_tilt";
 inline constexpr const char* kBlockLeverArm = "accelerometer.lever_arm";
 inline constexpr const char* kBlockMotionNoise = "accelerometer.motion_noise_log_sd";
+inline constexpr const char* kBlockBodyMotionSd = "motion.acceleration_log_sd";
+inline constexpr const char* kBlockBodyMotionTime = "motion.log_time_constant";
 
 inline constexpr BlockSpec kAccGyroBlocks[] = {
     {kBlockGain, 3, 3, "", "free by default; D in y_a = D R^T f + b_a"},
@@ -93,6 +100,21 @@ inline constexpr BlockSpec kAccGyroBlocks[] = {
      "default: off; log s_m, extra accelerometer noise s_m^2 I outside the rests (the "
      "estimated motion_accel_sigma)",
      BlockKind::kNoise},
+    {kBlockBodyMotionSd,
+     2,
+     1,
+     "log(m/s^2)",
+     "default: off; log s_h, log s_v: s.d. of the body's own acceleration (horizontal, "
+     "vertical) while it moves, carried as filter states (a Gauss-Markov process; "
+     "models/imu/body_motion.h)",
+     BlockKind::kNoise},
+    {kBlockBodyMotionTime,
+     1,
+     1,
+     "log(s)",
+     "default: log 0.3 s, used with motion.acceleration_log_sd; log tau, the correlation time "
+     "of the body's acceleration",
+     BlockKind::kNoise},
 };
 
 inline constexpr int kGainOffset = BlockOffset(kAccGyroBlocks, kBlockGain);
@@ -106,6 +128,8 @@ inline constexpr int kGyroNoiseOffdiagOffset = BlockOffset(kAccGyroBlocks, kBloc
 inline constexpr int kTiltOffset = BlockOffset(kAccGyroBlocks, kBlockTilt);
 inline constexpr int kLeverArmOffset = BlockOffset(kAccGyroBlocks, kBlockLeverArm);
 inline constexpr int kMotionNoiseOffset = BlockOffset(kAccGyroBlocks, kBlockMotionNoise);
+inline constexpr int kBodyMotionSdOffset = BlockOffset(kAccGyroBlocks, kBlockBodyMotionSd);
+inline constexpr int kBodyMotionTimeOffset = BlockOffset(kAccGyroBlocks, kBlockBodyMotionTime);
 inline constexpr int kNumParameters = TotalSize(kAccGyroBlocks);
 
 }  // namespace accgyro

@@ -1,7 +1,7 @@
 // The accgyro model as a PredictionErrorCost definition: the full parameter
 // vector theta, the data the filter runs over, and the initial state.
 //
-// theta (kNumParameters = 42): the blocks of accgyro_blocks.h, in order; the
+// theta (kNumParameters = 45): the blocks of accgyro_blocks.h, in order; the
 // two noise covariances are Cholesky-parameterised (framework/spd_parameters.h).
 //
 // Initial state of each part: the tilt that points the calibrated mean
@@ -115,9 +115,13 @@ struct AccGyroFilter {
   /// The estimated motion noise: on when its block is free or starts away
   /// from its default.
   bool motion_noise_active = false;
+  /// The body's acceleration as filter states (models/imu/body_motion.h,
+  /// accgyro_motion_filter.h): on when a motion block is free or starts
+  /// given. The filter of this definition never carries them.
+  bool body_motion_active = false;
   /// Per sample: whether the body turns there (outside the detected rests);
   /// at rest w = dw/dt = 0 and the lever-arm term vanishes. Set when the
-  /// lever arm or the motion noise is on.
+  /// lever arm, the motion noise or the body motion is on.
   std::vector<char> turning;
   /// Per sample: local slope d y_g / dt of the raw gyroscope (rad/s^2) and
   /// the variance of each of its components (framework/local_slope.h).
@@ -227,12 +231,19 @@ struct AccGyroFilter {
   OffsetMeasurement<T, GravityMeasurement<T>> MeasurementAt(const AccGyroSystem<T>& s,
                                                             int k,
                                                             Vec3<T>* offset) const {
-    if (!LeverArmAt(k)) return {s.measurement, nullptr};
+    return {s.measurement, LeverArmOffset(s, k, offset)};
+  }
+
+  /// D a_r of sample k into *offset when it carries the lever-arm term
+  /// (returns offset), else nullptr.
+  template <typename T>
+  const Vec3<T>* LeverArmOffset(const AccGyroSystem<T>& s, int k, Vec3<T>* offset) const {
+    if (!LeverArmAt(k)) return nullptr;
     Vec3<T> omega, alpha;
     BodyRates(s, k, &omega, &alpha);
     const Vec3<T> a = LeverArmAcceleration<T>(omega, alpha, s.lever_arm);
     for (int i = 0; i < 3; ++i) (*offset)[i] = Dot3(s.gain.row(i), a);
-    return {s.measurement, offset};
+    return offset;
   }
 
   /// The clip noise of step k (PredictionErrorCost's ExtraProcessNoise): the

@@ -10,6 +10,7 @@
 #include "framework/local_slope.h"
 #include "framework/prediction_error_problem.h"
 #include "framework/robust_weight_sink.h"
+#include "models/accgyro/accgyro_motion.h"
 #include "models/accgyro/accgyro_simulator.h"
 #include "models/imu/attitude_trace.h"
 #include "models/imu/imu_apply.h"
@@ -148,6 +149,7 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
         config_(config),
         initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {
     SetSamplePeriod(setup_.filter->log->MedianPeriod());
+    if (setup_.filter->body_motion_active) motion_ = MakeBodyMotionProblem(setup_.filter, layout());
     // Frozen weights: the robust weights of the accelerometer innovations
     // and the calibrated motion mask (not smooth in theta: held by the
     // sandwich's refreeze).
@@ -191,12 +193,35 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   }
 
   std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
-    return ReportAccGyro(*setup_.filter, layout(), theta);
+    std::vector<NamedValue> out = ReportAccGyro(*setup_.filter, layout(), theta);
+    if (motion_) {
+      for (NamedValue& v : ReportBodyMotion(theta)) out.push_back(std::move(v));
+    }
+    return out;
+  }
+
+  // With the body's acceleration as states, what runs the filter is the
+  // motion problem's (accgyro_motion.h).
+  std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const override {
+    return motion_ ? motion_->MakeObjective(method) : PredictionErrorProblem::MakeObjective(method);
+  }
+  Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
+    return motion_ ? motion_->Diagnose(theta) : PredictionErrorProblem::Diagnose(theta);
+  }
+  std::vector<Diagnostics> DiagnoseChannels(const Eigen::VectorXd& theta) const override {
+    return motion_ ? motion_->DiagnoseChannels(theta)
+                   : PredictionErrorProblem::DiagnoseChannels(theta);
   }
 
   bool Attitude(const Eigen::VectorXd& theta,
                 AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
+    if (motion_) {
+      // The smoother of attitude_trace.h assumes F = I, which the motion
+      // states break: only the filtered attitude is offered with them.
+      return estimate == AttitudeEstimate::kFiltered &&
+             BodyMotionAttitude(*setup_.filter, theta, out);
+    }
     return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log->t, out);
   }
 
@@ -302,6 +327,8 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   AccGyroSetup setup_;  ///< without its layout, which the base holds (layout())
   AccGyroConfig config_;
   std::vector<double> initial_extra_acc_variance_;  ///< from the rest detector
+  /// The problem over the motion filter, when the body motion is on.
+  std::unique_ptr<CalibrationProblem> motion_;
 };
 
 class AccGyroPlugin : public ModelPlugin {
@@ -351,7 +378,14 @@ class AccGyroPlugin : public ModelPlugin {
     plan.base = c.free;
     plan.level = c.select_level;
     plan.bic = c.select_bic;
-    for (const std::string& b : c.select_candidates) plan.candidates.push_back({b, {b}});
+    for (const std::string& b : c.select_candidates) {
+      // The body motion is one candidate: its s.d. and time constant.
+      if (b == kBlockBodyMotionSd) {
+        plan.candidates.push_back({"motion", {kBlockBodyMotionSd, kBlockBodyMotionTime}});
+      } else {
+        plan.candidates.push_back({b, {b}});
+      }
+    }
     return plan;
   }
 
@@ -465,10 +499,12 @@ AccGyroConfig ParseAccGyroConfig(const ConfigNode& model, const BlockTable* bloc
   c.select_candidates =
       select.Has("candidates") ? select.GetStringList("candidates") : DefaultSelectionCandidates();
   for (const auto& name : c.select_candidates) {
-    if (!is_block(name) || name == kBlockGain || name == kBlockAccBias) {
+    if (!is_block(name) || name == kBlockGain || name == kBlockAccBias ||
+        name == kBlockBodyMotionTime) {
       select.AddError("candidates",
                       "'" + name + "' is not a candidate block; expected any of: " + known +
-                          " (except the gain and bias, always free)");
+                          " (except the gain and bias, always free, and "
+                          "motion.log_time_constant, tried with motion.acceleration_log_sd)");
     }
   }
   for (const auto& name : c.free) {
@@ -546,7 +582,10 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   const bool lever_arm_active =
       is_free(kBlockLeverArm) || config.initial_lever_arm.squaredNorm() > 0.0;
   filter->motion_noise_active = is_free(kBlockMotionNoise) || config.initial_motion_noise_sd > 0.0;
-  if (lever_arm_active || filter->motion_noise_active) filter->turning.assign(seq.size(), 0);
+  filter->body_motion_active = is_free(kBlockBodyMotionSd) || is_free(kBlockBodyMotionTime);
+  if (lever_arm_active || filter->motion_noise_active || filter->body_motion_active) {
+    filter->turning.assign(seq.size(), 0);
+  }
   if (lever_arm_active) {
     filter->lever_arm_active = true;
     filter->gyro_rate_slope.assign(seq.size(), Eigen::Vector3d::Zero());
@@ -728,6 +767,8 @@ AccGyroSetup SetUpAccGyro(const AccGyroConfig& config, std::shared_ptr<const Seq
   theta0.segment<3>(kLeverArmOffset) = config.initial_lever_arm;
   theta0[kMotionNoiseOffset] = std::log(
       config.initial_motion_noise_sd > 0.0 ? config.initial_motion_noise_sd : kMotionNoiseStart);
+  theta0.segment<2>(kBodyMotionSdOffset).setConstant(std::log(kBodyMotionSdStart));
+  theta0[kBodyMotionTimeOffset] = std::log(kBodyMotionTimeStart);
   layout = kTable.Layout(theta0, config.free);
   if (is_free(kBlockGyroGain) && is_free(kBlockGain)) {
     // Gauge: with both gains free, one common rotation of the body frame is

@@ -26,6 +26,7 @@
 #include "framework/ekf.h"
 #include "framework/model_plugin.h"
 #include "framework/rotation.h"
+#include "models/imu/body_motion.h"
 
 namespace pemcal {
 namespace imu {
@@ -45,6 +46,10 @@ struct AttitudeSink {
   void State(int k, const Quat<double>& q, const Mat3<double>& P) {
     (*out)[k].q = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
     (*out)[k].covariance = P;
+  }
+  /// With body-motion states (body_motion.h): the attitude and its block of P.
+  void State(int k, const MotionState<double>& x, const Mat<double, 6, 6>& P) {
+    State(k, x.q, P.topLeftCorner<3, 3>());
   }
   void Predicted(int k, const Quat<double>& q, const Mat3<double>& P) {
     if (predicted == nullptr) return;

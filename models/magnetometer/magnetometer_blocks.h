@@ -1,15 +1,15 @@
 // The magnetometer model's parameter vector: every accgyro block
 // (models/accgyro/accgyro_blocks.h, offsets unchanged), then the
-// magnetometer's (kMagnetometerBlocks), kNumParameters = 42 + 19 = 61:
+// magnetometer's (kMagnetometerBlocks), kNumParameters = 45 + 19 = 64:
 //
-//   [42, 51) magnetometer.gain_misalignment D_m (log unit): soft iron, scale,
+//   [45, 54) magnetometer.gain_misalignment D_m (log unit): soft iron, scale,
 //            non-orthogonality, misalignment to the body frame and the field
 //            magnitude, in y_m = D_m R^T m_n + o_m
-//   [51, 54) magnetometer.bias o_m (log unit): hard iron and offset
-//   [54, 55) magnetometer.dip_angle delta (rad): m_n = (cos delta, 0, sin delta),
+//   [54, 57) magnetometer.bias o_m (log unit): hard iron and offset
+//   [57, 58) magnetometer.dip_angle delta (rad): m_n = (cos delta, 0, sin delta),
 //            negative where the field points below the horizon
-//   [55, 58) magnetometer.noise_log_sd: log of the Cholesky diagonal of Sigma_m
-//   [58, 61) magnetometer.noise_cholesky_offdiag: L_m(1,0), L_m(2,0), L_m(2,1)
+//   [58, 61) magnetometer.noise_log_sd: log of the Cholesky diagonal of Sigma_m
+//   [61, 64) magnetometer.noise_cholesky_offdiag: L_m(1,0), L_m(2,0), L_m(2,1)
 // The magnetometer keeps the unit of the log (uT, mG, counts...): D_m absorbs
 // it, and the calibrated output D_m^-1 (y_m - o_m) is the field direction,
 // of unit norm.
