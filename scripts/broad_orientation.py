@@ -6,8 +6,9 @@ usage: broad_orientation.py ORIENTATION.csv REFERENCE.csv
 ORIENTATION.csv: `pemcal calibrate` output.orientation_csv with
 output.orientation_frame: east_north_up (t,qw,qx,qy,qz,...), one row per
 log sample. REFERENCE.csv: the trial's motion-capture orientation
-(t,qw,qx,qy,qz,moving; data/broad/PROVENANCE.md), IMU to east-north-up with
-north the magnetic north, empty where the markers were not seen.
+(columns qw,qx,qy,qz,moving, read by name: others such as px,py,pz are
+ignored; data/broad/PROVENANCE.md), IMU to east-north-up with north the
+magnetic north, empty where the markers were not seen.
 
 BROAD's error definitions (Laidig et al. 2021): q_err = q_est * q_ref^-1
 (earth frame); total = 2 acos|w|, heading = 2 atan(|z / w|), inclination =

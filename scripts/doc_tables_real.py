@@ -91,10 +91,14 @@ BROAD_TRIALS = [("01 slow rotation", "01_undisturbed_slow_rotation_A"),
 
 
 def broad_peers():
-    """Madgwick's and Mahony's errors per trial, from data/broad/PROVENANCE.md (the dataset's own)."""
+    """Madgwick's and Mahony's errors per trial, from data/broad/PROVENANCE.md (the dataset's own):
+    its first two-column table of trials (VQF's, after it, has the same shape)."""
     with open(os.path.join(ROOT, "data", "broad", "PROVENANCE.md"), encoding="utf-8") as f:
         rows = re.findall(r"^\| (\d\d_\w+) \| ([^|]+) \| ([^|]+) \|$", f.read(), re.M)
-    return dict((r[0], (r[1].strip(), r[2].strip())) for r in rows)
+    peers = {}
+    for r in rows:
+        peers.setdefault(r[0], (r[1].strip(), r[2].strip()))
+    return peers
 
 
 def broad_run(config, trial, work, edit=None):

@@ -33,7 +33,7 @@ Reference ReadReference(const std::string& path) {
   Reference r;
   std::ifstream in(path);
   std::string line;
-  std::getline(in, line);  // t,qw,qx,qy,qz,moving
+  std::getline(in, line);  // t,qw,qx,qy,qz,moving,px,py,pz
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::stringstream ss(line);
@@ -44,7 +44,7 @@ Reference ReadReference(const std::string& path) {
         ok ? Eigen::Quaterniond(std::stod(f[1]), std::stod(f[2]), std::stod(f[3]), std::stod(f[4]))
            : Eigen::Quaterniond::Identity());
     r.valid.push_back(ok);
-    r.moving.push_back(f.size() >= 6 && f.back() == "1");
+    r.moving.push_back(f.size() >= 6 && f[5] == "1");
   }
   return r;
 }
