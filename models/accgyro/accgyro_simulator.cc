@@ -20,6 +20,36 @@ std::vector<ProfileSegment> SimulationOptions::PosterProfile() {
           {1.0, -1, 0.0}};
 }
 
+namespace {
+
+// The hand's own motion: white acceleration, outliers only in motion, a
+// translation during each turn (its position stays within +-0.5 m).
+void ParseHandMotion(const ConfigNode& sim, SimulationOptions* o) {
+  o->hand_acceleration_sigma = sim.GetDouble("hand_acceleration_sigma", 0.0, 0.0, 100.0);
+  o->outliers_moving_only =
+      sim.Section("outliers").GetChoice("where", "all", {"all", "moving"}) == "moving";
+  if (!sim.Has("translation")) return;
+  o->translation = true;
+  const ConfigNode tr = sim.Section("translation");
+  const Eigen::VectorXd amplitude = tr.GetVector("amplitude_m", o->translation_amplitude_m, 2);
+  if (amplitude.minCoeff() < 0.0 || amplitude.maxCoeff() > 0.5 || amplitude[0] > amplitude[1]) {
+    tr.AddError("amplitude_m", "expected [min, max] in m with 0 <= min <= max <= 0.5");
+  } else {
+    o->translation_amplitude_m = amplitude;
+  }
+  const Eigen::VectorXd cycles = tr.GetVector(
+      "cycles", Eigen::Vector2d(o->translation_cycles_min, o->translation_cycles_max), 2);
+  if (cycles != cycles.array().round().matrix() || cycles.minCoeff() < 1.0 ||
+      cycles.maxCoeff() > 100.0 || cycles[0] > cycles[1]) {
+    tr.AddError("cycles", "expected [min, max], whole numbers with 1 <= min <= max <= 100");
+  } else {
+    o->translation_cycles_min = static_cast<int>(cycles[0]);
+    o->translation_cycles_max = static_cast<int>(cycles[1]);
+  }
+}
+
+}  // namespace
+
 SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) {
   SimulationOptions o;
   o.gravity = gravity;
@@ -68,6 +98,7 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& sim, double gravity) 
   o.outlier_fraction = outliers.GetDouble("fraction", 0.0, 0.0, 0.5);
   o.outlier_sigma = outliers.GetDouble("sigma", o.outlier_sigma, 0.0, 1000.0);
   o.timing_jitter = sim.GetDouble("timing_jitter", 0.0, 0.0, 0.9);
+  ParseHandMotion(sim, &o);
   return o;
 }
 
@@ -87,6 +118,99 @@ Eigen::Vector3d TurnAxis(int axis) {
     default:
       return Eigen::Vector3d(0.0, h, h);
   }
+}
+
+namespace {
+
+// The body's motion at every step: rate, angular acceleration, the
+// translation's position and acceleration, and whether the step is in a turn
+// (moving) or in a rest.
+struct Motion {
+  std::vector<Eigen::Vector3d> omega, alpha, position, acceleration;
+  std::vector<char> moving;
+};
+
+// One turn's translation: a random direction (uniform on the sphere), A and
+// n uniform in their ranges.
+TranslationPath DrawTranslation(const SimulationOptions& o, double T, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Vector3d d;
+  do {
+    for (int i = 0; i < 3; ++i) d[i] = normal(rng);
+  } while (d.norm() < 1e-9);
+  std::uniform_real_distribution<double> amplitude(o.translation_amplitude_m[0],
+                                                   o.translation_amplitude_m[1]);
+  std::uniform_int_distribution<int> cycles(o.translation_cycles_min, o.translation_cycles_max);
+  TranslationPath path;
+  path.displacement = amplitude(rng) * d.normalized();
+  path.cycles = cycles(rng);
+  path.duration_s = T;
+  return path;
+}
+
+Motion BodyMotion(const SimulationOptions& o, std::uint64_t seed) {
+  // Body rate of every step: constant within each profile segment.
+  const double dt = 1.0 / o.sample_rate_hz;
+  // Smooth turns: omega(t) = (A/T)(1 - cos(2 pi t/T)); its samples at
+  // t = s dt sum to A/dt exactly, so a turn still ends at angle A.
+  Motion m;
+  // The rate perturbation and the translation: each its own stream (the
+  // other samples of a seed do not change with it); stationary s.d.
+  // rate_perturbation.
+  std::mt19937_64 perturbation_rng(seed ^ 0x94d049bb133111ebULL);
+  std::normal_distribution<double> perturbation_normal(0.0, 1.0);
+  std::mt19937_64 translation_rng(seed ^ 0xd6e8feb86659fd93ULL);
+  const double decay = std::exp(-dt / 1.0);
+  const double drive = o.rate_perturbation * std::sqrt(1.0 - decay * decay);
+  Eigen::Vector3d perturbation = Eigen::Vector3d::Zero();
+  for (int r = 0; r < o.repeat; ++r) {
+    for (const auto& seg : o.profile) {
+      const int steps = std::max(1, static_cast<int>(std::lround(seg.duration_s / dt)));
+      const double mean_rate = seg.axis >= 0 ? seg.angle_rad / (steps * dt) : 0.0;
+      const double w0 = 2.0 * M_PI / (steps * dt);
+      const Eigen::Vector3d u = seg.axis >= 0 ? TurnAxis(seg.axis) : Eigen::Vector3d::Zero();
+      const bool translate = o.translation && seg.axis >= 0;
+      TranslationPath path;
+      if (translate) path = DrawTranslation(o, steps * dt, translation_rng);
+      for (int s = 0; s < steps; ++s) {
+        Eigen::Vector3d w = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+        if (seg.axis >= 0) {
+          w = u * (o.smooth_turns ? mean_rate * (1.0 - std::cos(w0 * s * dt)) : mean_rate);
+          a = u * (o.smooth_turns ? mean_rate * w0 * std::sin(w0 * s * dt) : 0.0);
+          if (o.rate_perturbation > 0.0) {
+            const Eigen::Vector3d before = perturbation;
+            for (int i = 0; i < 3; ++i) {
+              perturbation[i] =
+                  decay * perturbation[i] + drive * perturbation_normal(perturbation_rng);
+            }
+            w += perturbation;
+            a += (perturbation - before) / dt;
+          }
+        }
+        Eigen::Vector3d p = Eigen::Vector3d::Zero(), acc = Eigen::Vector3d::Zero();
+        if (translate) path.At(s * dt, &p, nullptr, &acc);
+        m.omega.push_back(w);
+        m.alpha.push_back(a);
+        m.position.push_back(p);
+        m.acceleration.push_back(acc);
+        m.moving.push_back(seg.axis >= 0);
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+void TranslationPath::At(double t,
+                         Eigen::Vector3d* p,
+                         Eigen::Vector3d* v,
+                         Eigen::Vector3d* a) const {
+  const double w = M_PI * cycles / duration_s;
+  const double s = std::sin(w * t), c = std::cos(w * t);
+  if (p) *p = displacement * (s * s * s * s);
+  if (v) *v = displacement * (4.0 * w * s * s * s * c);
+  if (a) *a = displacement * (4.0 * w * w * s * s * (3.0 * c * c - s * s));
 }
 
 Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth* truth_out) {
@@ -116,54 +240,22 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
   truth.initial_orientation = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
                               Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
                               Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
-
-  // Body rate of every step: constant within each profile segment.
   const double dt = 1.0 / o.sample_rate_hz;
-  // Smooth turns: omega(t) = (A/T)(1 - cos(2 pi t/T)); its samples at
-  // t = s dt sum to A/dt exactly, so a turn still ends at angle A.
-  std::vector<Eigen::Vector3d> omega, alpha;
-  // The rate perturbation: its own stream (the other samples of a seed do
-  // not change with it); stationary s.d. rate_perturbation.
-  std::mt19937_64 perturbation_rng(seed ^ 0x94d049bb133111ebULL);
-  std::normal_distribution<double> perturbation_normal(0.0, 1.0);
-  const double decay = std::exp(-dt / 1.0);
-  const double drive = o.rate_perturbation * std::sqrt(1.0 - decay * decay);
-  Eigen::Vector3d perturbation = Eigen::Vector3d::Zero();
-  for (int r = 0; r < o.repeat; ++r) {
-    for (const auto& seg : o.profile) {
-      const int steps = std::max(1, static_cast<int>(std::lround(seg.duration_s / dt)));
-      const double mean_rate = seg.axis >= 0 ? seg.angle_rad / (steps * dt) : 0.0;
-      const double w0 = 2.0 * M_PI / (steps * dt);
-      const Eigen::Vector3d u = seg.axis >= 0 ? TurnAxis(seg.axis) : Eigen::Vector3d::Zero();
-      for (int s = 0; s < steps; ++s) {
-        Eigen::Vector3d w = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
-        if (seg.axis >= 0) {
-          w = u * (o.smooth_turns ? mean_rate * (1.0 - std::cos(w0 * s * dt)) : mean_rate);
-          a = u * (o.smooth_turns ? mean_rate * w0 * std::sin(w0 * s * dt) : 0.0);
-          if (o.rate_perturbation > 0.0) {
-            const Eigen::Vector3d before = perturbation;
-            for (int i = 0; i < 3; ++i) {
-              perturbation[i] =
-                  decay * perturbation[i] + drive * perturbation_normal(perturbation_rng);
-            }
-            w += perturbation;
-            a += (perturbation - before) / dt;
-          }
-        }
-        omega.push_back(w);
-        alpha.push_back(a);
-      }
-    }
-  }
-  // Outliers draw from their own stream, so that adding them leaves every
-  // other sample of a seed unchanged.
+  const Motion motion = BodyMotion(o, seed);
+  const std::vector<Eigen::Vector3d>& omega = motion.omega;
+  const std::vector<Eigen::Vector3d>& alpha = motion.alpha;
+  // Outliers and the white hand acceleration draw from their own streams, so
+  // that adding them leaves every other sample of a seed unchanged.
   std::mt19937_64 outlier_rng(seed ^ 0x5bd1e9955bd1e995ULL);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::normal_distribution<double> spike(0.0, 1.0);
+  std::mt19937_64 hand_rng(seed ^ 0xbf58476d1ce4e5b9ULL);
+  std::normal_distribution<double> hand_normal(0.0, 1.0);
   std::mt19937_64 timing_rng(seed ^ 0x2545f4914f6cdd1dULL);
   double t = 0.0;
   Sequence seq;
   seq.source = "simulation(seed=" + std::to_string(seed) + ")";
+  // Specific force a_n - g_n with g_n = (0, 0, -g): at rest (0, 0, g).
   const Eigen::Vector3d f_n(0.0, 0.0, o.gravity);
   Eigen::Quaterniond q = truth.initial_orientation;
   for (std::size_t k = 0; k < omega.size(); ++k) {
@@ -177,17 +269,24 @@ Sequence Simulate(const SimulationOptions& o, std::uint64_t seed, SimulatedTruth
                             : dt;
     seq.t.push_back(o.timing_jitter > 0.0 ? t : k * dt);
     t += dt_k;
+    Eigen::Vector3d a_n = motion.acceleration[k];
+    if (o.hand_acceleration_sigma > 0.0 && motion.moving[k]) {
+      for (int i = 0; i < 3; ++i) a_n[i] += o.hand_acceleration_sigma * hand_normal(hand_rng);
+    }
     const Eigen::Vector3d& r = o.lever_arm;
-    const Eigen::Vector3d f_b = q.toRotationMatrix().transpose() * f_n + alpha[k].cross(r) +
+    const Eigen::Vector3d f_b = q.toRotationMatrix().transpose() * (f_n + a_n) + alpha[k].cross(r) +
                                 omega[k].cross(omega[k].cross(r));
-    if (o.outlier_fraction > 0.0 && uniform(outlier_rng) < o.outlier_fraction) {
+    if (o.outlier_fraction > 0.0 && (!o.outliers_moving_only || motion.moving[k]) &&
+        uniform(outlier_rng) < o.outlier_fraction) {
       for (int i = 0; i < 3; ++i) na[i] += o.outlier_sigma * spike(outlier_rng);
     }
     seq.acc.push_back(truth.gain * f_b + truth.acc_bias + na);
     seq.gyro.push_back(truth.gyro_gain * omega[k] + truth.gyro_bias + ng);
     truth.orientation.push_back(q);
+    truth.nav_acceleration.push_back(a_n);
     q = (q * ExpQuat<double>(omega[k] * dt_k)).normalized();
   }
+  truth.nav_position = motion.position;
   seq.parts = {{0, seq.size()}};
   if (truth_out) *truth_out = truth;
   return seq;

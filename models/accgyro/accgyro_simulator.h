@@ -6,7 +6,12 @@
 //     so the body has angular acceleration alpha;
 //   - a lever arm r (body frame, m): the sensor sits at r from the centre of
 //     rotation and measures f_b = R^T f_n + alpha x r + omega x (omega x r);
-//   - outliers: a share of accelerometer samples gets a spike N(0, s^2 I).
+//   - outliers: a share of accelerometer samples (or of the moving ones)
+//     gets a spike N(0, s^2 I);
+//   - hand acceleration on the moving samples (those of the turns), in the
+//     navigation frame: white N(0, s^2 I) per sample, and a translation
+//     along a path during each turn; the sensor measures
+//     f_b = R^T (f_n + a_n), f_n = (0, 0, g).
 //
 // Default profile: the poster's protocol — rest, then one constant-rate
 // 360 deg turn about body x, y and z, with rests between, starting level.
@@ -31,7 +36,12 @@
 //   turn_shape: constant                              # constant | smooth
 //   rate_perturbation_sigma: 0                        # rad/s, random rate during turns
 //   lever_arm_m: [0, 0, 0]                            # body frame, m
-//   outliers: {fraction: 0, sigma: 5.0}               # share of samples; m/s^2
+//   outliers: {fraction: 0, sigma: 5.0, where: all}   # share of samples; m/s^2;
+//                                                     # all | moving (the turns' samples)
+//   hand_acceleration_sigma: 0                        # m/s^2 per axis, white, moving samples
+//   translation: {amplitude_m: [0.1, 0.3], cycles: [1, 3]}  # absent: none; per turn
+//     # p(t) = A d sin^4(pi n t / T), d a random unit vector, A uniform in
+//     # amplitude_m (within [0, 0.5]), n a whole number uniform in cycles
 //   timing_jitter: 0                                  # each step lasts dt (1 + u),
 //                                                     # u uniform in +-jitter
 #ifndef PEMCAL_MODELS_ACCGYRO_ACCGYRO_SIMULATOR_H_
@@ -81,6 +91,15 @@ struct SimulationOptions {
   /// first-order Gauss-Markov process of time constant 1 s, from its own
   /// random stream (a hand that does not turn about one axis exactly).
   double rate_perturbation = 0.0;
+  /// Outliers only on the moving samples (`outliers.where: moving`).
+  bool outliers_moving_only = false;
+  /// White hand acceleration on the moving samples (m/s^2 per axis,
+  /// navigation frame), from its own random stream.
+  double hand_acceleration_sigma = 0.0;
+  /// A translation during each turn (TranslationPath), from its own stream.
+  bool translation = false;
+  Eigen::Vector2d translation_amplitude_m = Eigen::Vector2d(0.1, 0.3);  ///< [min, max]
+  int translation_cycles_min = 1, translation_cycles_max = 3;
 
   /// The poster protocol: rest 1 s, x/y/z turns of 4 s with 1 s rests.
   static std::vector<ProfileSegment> PosterProfile();
@@ -90,6 +109,19 @@ SimulationOptions ParseSimulationOptions(const ConfigNode& simulation, double gr
 
 /// The unit body axis of a turn (ProfileSegment::axis >= 0).
 Eigen::Vector3d TurnAxis(int axis);
+
+/// The hand's translation during one turn of duration T, navigation frame:
+/// p(t) = A d sin^4(w t), w = pi n / T, for t in [0, T]: n out-and-back
+/// excursions, zero position, velocity and acceleration at both ends, content
+/// at n / T and 2 n / T Hz (sin^4 x = 3/8 - cos(2x)/2 + cos(4x)/8). The
+/// simulator evaluates it at the nominal sample times s / sample_rate_hz.
+struct TranslationPath {
+  Eigen::Vector3d displacement = Eigen::Vector3d::Zero();  ///< A d (m)
+  int cycles = 1;                                          ///< n
+  double duration_s = 1.0;                                 ///< T
+  /// Position, velocity and acceleration at t (analytic derivatives).
+  void At(double t, Eigen::Vector3d* p, Eigen::Vector3d* v, Eigen::Vector3d* a) const;
+};
 
 /// Truth of one run: options' truth plus the seeded random spread.
 struct SimulatedTruth {
@@ -102,6 +134,12 @@ struct SimulatedTruth {
   /// q_nb at every sample (what a sensor in the navigation frame sees there,
   /// e.g. a magnetometer channel added to the log).
   std::vector<Eigen::Quaterniond> orientation;
+  /// The body's acceleration at every sample in the navigation frame (m/s^2):
+  /// the white hand acceleration plus the translation's (not the outliers;
+  /// zero where there is none).
+  std::vector<Eigen::Vector3d> nav_acceleration;
+  /// The translation's position at every sample (m; zero outside the turns).
+  std::vector<Eigen::Vector3d> nav_position;
 };
 
 /// Simulates one log. Deterministic for a given seed.
