@@ -1,5 +1,6 @@
 add_library(pemcal_app
   pemcal/calibrate.cc
+  pemcal/exit_status.cc
   pemcal/experiment_slurm.cc
   pemcal/compare.cc
   pemcal/compare_backends.cc

@@ -15,9 +15,10 @@
 //   misfit is correlated over tens of milliseconds, so a fixed 1..10 samples
 //   spans only 3.5-35 ms at 285 Hz and flagged BROAD's slow, well-fitted
 //   trial 01 (mean NIS 3.03) as poor.
-// A poor fit does not change the exit status (the estimate is the maximum
-// likelihood one of the model asked for); it is said on stderr with what to
-// try, and recorded in the result's diagnostics.model_fit.
+// A poor fit of a converged calibration makes `pemcal calibrate` exit 7
+// (apps/pemcal/exit_status.h) unless accepted (output.accept_poor_fit);
+// the result is written all the same, with diagnostics.model_fit, and
+// stderr says why and what to try.
 #ifndef PEMCAL_FRAMEWORK_MODEL_FIT_H_
 #define PEMCAL_FRAMEWORK_MODEL_FIT_H_
 

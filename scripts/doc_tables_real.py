@@ -14,9 +14,11 @@ from doc_tables_common import BUILD, ROOT, SHORT_BLOCKS, need, run, table
 
 
 def calibrate(config, work, name):
-    """The result (a dict) of pemcal calibrate CONFIG, written into work/."""
+    """The result (a dict) of pemcal calibrate CONFIG, written into work/. A poor fit is accepted
+    (--accept-poor-fit: exit 0 or 3, not 7): the tables measure the estimate whatever the misfit
+    gate says, and show its verdict where it matters."""
     path = os.path.join(work, name + ".yaml")
-    run([os.path.join(BUILD, "pemcal"), "calibrate", config, "--output", path])
+    run([os.path.join(BUILD, "pemcal"), "calibrate", config, "--output", path, "--accept-poor-fit"])
     with open(path, encoding="utf-8") as f:
         return yaml.safe_load(f)
 
@@ -120,7 +122,8 @@ def broad_run(config, trial, work, edit=None):
     with open(path, "w", encoding="utf-8") as f:
         yaml.safe_dump(c, f)
     start = time.time()
-    run([os.path.join(BUILD, "pemcal"), "calibrate", path, "--threads", "1"])
+    # BROAD's fast and disturbed trials are poor fits (their tables' gate column): accepted, as above.
+    run([os.path.join(BUILD, "pemcal"), "calibrate", path, "--threads", "1", "--accept-poor-fit"])
     seconds = time.time() - start
     with open(out["path"], encoding="utf-8") as f:
         result = yaml.safe_load(f)

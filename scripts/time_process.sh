@@ -11,7 +11,8 @@
 #   scripts/time_process.sh -n 5 -- calibrate configs/real/xsens.yaml --output /tmp/r.yaml
 #
 # The binary is build/pemcal (PEMCAL_BINARY overrides it). Its own stderr goes
-# to /dev/null; a run that exits with a status other than 0 or 3 is reported.
+# to /dev/null; a run that exits with a status other than 0, 3 or 7 (a complete
+# calibration, the last a poor fit) is reported.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=5
@@ -39,7 +40,7 @@ for ((i = 0; i < runs; i++)); do
   "$binary" "$@" >/dev/null 2>&1 || status=$?
   t1="$EPOCHREALTIME"
   /usr/bin/time -f "%e %U %S %M" -o "$out" "$binary" "$@" >/dev/null 2>&1 || true
-  if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then
+  if [ "$status" -ne 0 ] && [ "$status" -ne 3 ] && [ "$status" -ne 7 ]; then
     echo "scripts/time_process.sh: run $((i + 1)) exited with status $status" >&2
   fi
   read -r _ user sys kb < <(tail -n 1 "$out")

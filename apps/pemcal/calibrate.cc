@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "apps/pemcal/commands.h"
+#include "apps/pemcal/exit_status.h"
 #include "apps/pemcal/result_summary.h"
 #include "apps/pemcal/result_yaml.h"
 #include "framework/atomic_file.h"
@@ -219,6 +220,7 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
     output_path = ResolveConfigPath(request.config_path, output.GetString("path", ""));
   }
   const bool want_sandwich = output.GetBool("sandwich_standard_errors", false);
+  const bool accept_poor_fit = output.GetBool("accept_poor_fit", false) || request.accept_poor_fit;
   std::string calibrated_csv;
   if (output.Has("calibrated_csv")) {
     calibrated_csv = ResolveConfigPath(request.config_path, output.GetString("calibrated_csv", ""));
@@ -495,11 +497,14 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
                NamedValue{"", 3, 1, Eigen::Vector3d(d.min_lag, d.max_lag, d.lag_step)});
     result.Set(key + "autocorrelation_bound", d.autocorrelation_bound);
   }
-  const ModelFit fit = AssessModelFit(out.diagnostics);
+  out.model_fit = AssessModelFit(out.diagnostics);
+  const ModelFit& fit = out.model_fit;
+  out.poor_fit_accepted = fit.poor && accept_poor_fit;
   result.Set("diagnostics.model_fit.verdict", fit.poor ? "poor" : "good");
   if (fit.poor) {
     result.Set("diagnostics.model_fit.reason", fit.reason);
     result.Set("diagnostics.model_fit.to_try", out.problem->MisfitAdvice());
+    result.SetBool("diagnostics.model_fit.accepted", out.poor_fit_accepted);
   }
   // The model's own checks of the calibration (the IMU models' rest norms).
   result.SetAll("diagnostics", out.problem->FitChecks(out.theta));
@@ -547,11 +552,6 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
                  ? "raise optimizer.max_iterations, or "
                  : "")
          << "free fewer blocks (model.free), or start closer (model.initial).\n";
-  }
-  if (log && fit.poor) {
-    *log << "warning: the model does not describe this log well: " << fit.reason
-         << ".\n  The estimate is the model's best fit, but it and its standard errors may be "
-         << "off. To try: " << out.problem->MisfitAdvice() << ".\n";
   }
   if (log && converged && !id.identifiable) {
     *log << "warning: the estimate is not identifiable from this recording:\n";
@@ -611,22 +611,11 @@ CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log)
   }
   // What was calibrated and what to run next, from the result as written.
   if (log) *log << SummaryText(SummarizeResult(written, output_path, report_path));
-  return out;
-}
-
-int CalibrationExitStatus(const CalibrationOutcome& out) {
-  switch (out.summary.termination) {
-    case TerminationType::kConverged:
-      return out.identifiability.identifiable ? 0 : kExitNotIdentifiable;
-    case TerminationType::kMaxIterations:
-      return kExitMaxIterations;
-    case TerminationType::kStalled:
-      return kExitStalled;
-    case TerminationType::kNumericalFailure:
-    case TerminationType::kInvalidOptions:
-      break;
+  // Last, where it is seen: why a converged fit exits 7 (exit_status.h).
+  if (log && fit.poor) {
+    *log << PoorFitText(converged, out.poor_fit_accepted, fit.reason, out.problem->MisfitAdvice());
   }
-  return kExitNumericalFailure;
+  return out;
 }
 
 std::string OrientationCsv(const std::vector<AttitudeSample>& attitude, OrientationFrame frame) {

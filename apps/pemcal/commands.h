@@ -13,8 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "apps/pemcal/exit_status.h"
 #include "framework/config.h"
 #include "framework/identifiability.h"
+#include "framework/model_fit.h"
 #include "framework/model_plugin.h"
 #include "framework/sequence.h"
 #include "optimizers/model_selection.h"
@@ -63,6 +65,9 @@ struct CalibrateRequest {
   /// false: no file is written (output.* and report_path are ignored); the
   /// outcome is only returned.
   bool write_files = true;
+  /// --accept-poor-fit: a poor fit is accepted (as output.accept_poor_fit:
+  /// true), so the exit status is not 7 (apps/pemcal/exit_status.h).
+  bool accept_poor_fit = false;
 };
 
 struct CalibrationOutcome {
@@ -75,6 +80,8 @@ struct CalibrationOutcome {
   bool fisher_invertible = false;  ///< identifiable: covariance is meaningful
   IdentifiabilityReport identifiability;
   std::vector<Diagnostics> diagnostics;  ///< of every measurement model, channel 0 first
+  ModelFit model_fit;                    ///< the misfit gate's verdict on them
+  bool poor_fit_accepted = false;        ///< poor, and accepted (request or config)
   std::string model_name, output_path, result_yaml;
   SelectionResult selection;  ///< model.free: auto only
   double selection_level = 0.0;
@@ -86,17 +93,6 @@ struct CalibrationOutcome {
 /// says so). The iteration log goes to `log`.
 /// No usable estimate: throws Error with kExitNumericalFailure.
 CalibrationOutcome Calibrate(const CalibrateRequest& request, std::ostream* log);
-
-/// Exit statuses of `pemcal calibrate` (README, "Exit status").
-inline constexpr int kExitNotIdentifiable = 3;   ///< converged; some direction is weak
-inline constexpr int kExitMaxIterations = 4;     ///< result written, not converged
-inline constexpr int kExitStalled = 5;           ///< result written, not converged
-inline constexpr int kExitNumericalFailure = 6;  ///< no result written
-/// `pemcal check`: the stored calibration does not hold for the new log
-/// (apps/pemcal/check.h). 7 is reserved.
-inline constexpr int kExitCalibrationRejected = 8;
-/// 0 for a converged, identifiable estimate; else one of the above.
-int CalibrationExitStatus(const CalibrationOutcome& outcome);
 
 struct SimulateRequest {
   std::string config_path;

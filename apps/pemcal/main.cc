@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
       "--output", cal_output, "result YAML (overrides output.path; moves no other output)");
   std::string cal_report;
   calibrate->add_option("--report", cal_report, "HTML report to write (overrides output.report)");
+  calibrate->add_flag("--accept-poor-fit",
+                      cal.accept_poor_fit,
+                      "accept a fit the misfit gate calls poor (as output.accept_poor_fit: "
+                      "true): exit 0 or 3, with a warning, instead of 7");
   calibrate->footer(
       "Where each output goes (config paths relative to the config's folder):\n"
       "  result YAML           --output, else output.path (required)\n"

@@ -306,7 +306,7 @@ std::string SummaryText(const ResultSummary& s) {
   for (const SummaryVerdict& v : s.verdicts) out << "  " << v.label << ": " << v.text << "\n";
   if (!s.improve.empty()) {
     out << "  before relying on it: see the warning" << (s.improve.size() > 1 ? "s" : "")
-        << " above (what to record or change)\n";
+        << " on stderr (what to record or change)\n";
   }
   if (!s.commands.empty()) out << "next:\n";
   for (const std::string& c : s.commands) out << "  " << c << "\n";

@@ -30,6 +30,8 @@ pemcal_add_test(result_summary_test SOURCES result_summary_test.cc)
 pemcal_add_test(experiment_slurm_test SOURCES experiment_slurm_test.cc)
 add_dependencies(experiment_slurm_test pemcal)
 pemcal_add_test(check_simulated_test SOURCES check_simulated_test.cc)
+pemcal_add_test(poor_fit_test SOURCES poor_fit_test.cc)
+add_dependencies(poor_fit_test pemcal)
 pemcal_add_test(check_test SOURCES check_test.cc)
 add_dependencies(check_test pemcal)
 # The scripts of `pemcal experiment --slurm` on a real one-node Slurm started

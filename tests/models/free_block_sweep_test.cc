@@ -13,7 +13,8 @@
 // 3 (not identifiable) with the gyroscope gain among the weak directions
 // named, on imucal's session (every turn about the vertical) and the
 // simulated poster log with G free: 8 of the 64. A run that stops early
-// (max_iterations, stalled: exit 4 / 5) or is refused fails.
+// (max_iterations, stalled: exit 4 / 5) or is refused fails. A poor fit is
+// accepted (output.accept_poor_fit), so the status is never 7 here.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -96,6 +97,11 @@ TEST_P(FreeBlockSweep, EveryCombinationEndsAsListed) {
     cfg["model"]["free"] = free;
     cfg["data"]["path"] = data_path;
     cfg.remove("simulation");
+    // The sweep is about convergence and identifiability, not the misfit
+    // gate: some subsets hold the noise at the rests' values and fit the
+    // hand-held turns poorly (mpu9150_imu0 and xsens with the noise fixed,
+    // exit 7 otherwise), which tests/apps/poor_fit_test.cc covers.
+    cfg["output"]["accept_poor_fit"] = true;
     const std::string config_path = dir + "/sweep.yaml";
     {
       std::ofstream out(config_path);
