@@ -102,7 +102,7 @@ TEST_F(PoorFitCli, HandAccelerationTheModelLacksExitsSevenWithTheResultWritten) 
 }
 
 // Accepted, the status is what it would be without the gate: this log's
-// estimate is identifiable (smallest scaled eigenvalue 0.2 against the
+// estimate is identifiable (smallest scaled eigenvalue 0.18 against the
 // threshold 0.001), so 0.
 TEST_F(PoorFitCli, TheFlagAcceptsIt) {
   const CommandRun r = Pemcal("calibrate " + Simulated(Config(true)) + " --accept-poor-fit");
