@@ -16,10 +16,14 @@ namespace pemcal {
 namespace accgyro {
 
 /// Start values of the motion blocks: s_h = s_v = 0.5 m/s^2 (a hand's
-/// acceleration on the bundled logs is 0.1-2 m/s^2) and tau = 0.3 s (a hand
-/// reverses within a few tenths of a second).
+/// acceleration on the bundled logs is 0.1-2 m/s^2) and tau = 0.03 s. The
+/// bundled MPU-9150 logs put tau at 5-9 ms; from 0.3 s the first
+/// Gauss-Newton step on imu1 overshot to tau = 0.1 ms and s_v = 33 m/s^2,
+/// where the likelihood is flat in tau, and the fit stalled; from 0.03 s all
+/// five converge, and 100 simulated logs with tau = 0.3 s too
+/// (tests/models/accgyro_motion_test.cc).
 inline constexpr double kBodyMotionSdStart = 0.5;
-inline constexpr double kBodyMotionTimeStart = 0.3;
+inline constexpr double kBodyMotionTimeStart = 0.03;
 
 /// The PredictionErrorProblem of AccGyroMotionFilter over `filter` (shared:
 /// later changes of its weights reach it), with the layout of the plugin's

@@ -444,8 +444,14 @@ Sequence ApplyAccGyro(const ConfigNode& parameters, const Sequence& log) {
 // numbers the first rest sets only to its noise), then the lever arm (the
 // turns of a hand-held log), then the gyroscope gain (which needs fast turns
 // about every axis and costs the accelerometer's frame gauge), then the
-// motion noise (what the hand's path adds while it turns). The noise
-// covariances stay the rests' estimates: freed, Sigma_a would absorb the
+// motion noise (what the hand's path adds while it turns). The body's
+// acceleration as filter states (motion.acceleration_log_sd) is not among
+// them yet: it raises the likelihood of every bundled MPU-9150 log by far
+// more than any other block, but on simulated spikes in motion it takes the
+// spikes for accelerations and gives up the turns' information on D (RMSE
+// of D 6x the plain model's, docs/model.md, "The body's own acceleration");
+// a user lists it in model.select.candidates, after initial_tilt.
+// The noise covariances stay the rests' estimates: freed, Sigma_a would absorb the
 // misfit of the turns (on the MPU-9150 log a s.d. 10x that at rest) and
 // take the weight off the rests, which are described well.
 std::vector<std::string> DefaultSelectionCandidates() {

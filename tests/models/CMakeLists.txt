@@ -26,3 +26,4 @@ pemcal_add_test(magnetometer_monte_carlo_test SOURCES magnetometer_monte_carlo_t
 pemcal_add_test(motion_sweep_test SOURCES motion_sweep_test.cc)
 pemcal_add_test(bundled_logs_saturation_test SOURCES bundled_logs_saturation_test.cc)
 pemcal_add_test(accgyro_handheld_simulator_test SOURCES accgyro_handheld_simulator_test.cc)
+pemcal_add_test(magnetometer_motion_test SOURCES magnetometer_motion_test.cc)
