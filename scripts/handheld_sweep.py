@@ -2,8 +2,10 @@
 """The simulated hand-held configs (configs/handheld/*.yaml) over seeds, as a user runs them.
 
 For each config and seed: `pemcal simulate CONFIG --seed S` writes a log and its truth, and
-`pemcal calibrate` fits it twice: with the config's model (free: auto) and with the plain model
-(free: [accelerometer.gain_misalignment, accelerometer.bias]). A run whose fit is refused (exit 7,
+`pemcal calibrate` fits it three times: with the config's model (free: auto), with the same
+selection trying the body's acceleration states too (motion: model.select.candidates with
+motion.acceleration_log_sd after initial_tilt) and with the plain model (free:
+[accelerometer.gain_misalignment, accelerometer.bias]). A run whose fit is refused (exit 7,
 no result written) is fitted again with --accept-poor-fit for its estimate. Printed: a Markdown
 table per config and model of the exit statuses, the `diagnostics.model_fit.verdict`s, the RMSE
 over seeds and elements of D and of b_a (m/s^2) against the truth, and how often each extra block
@@ -25,15 +27,18 @@ from motion_sweep import accelerometer
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PLAIN = "  free: [accelerometer.gain_misalignment, accelerometer.bias]\n"
+MOTION = ("  free: auto\n  select:\n    candidates: [gyroscope.bias, initial_tilt, "
+          "motion.acceleration_log_sd, accelerometer.lever_arm, gyroscope.gain_misalignment, "
+          "accelerometer.motion_noise_log_sd]\n")
 
 
-def plain_config(config, work):
-    """The config with the plain model; its data and output paths are given on the command line."""
+def variant_config(config, work, model, free):
+    """The config with another `free` (its data and output paths are given on the command line)."""
     text = open(config).read()
-    text, n = re.subn(r"^  free: auto.*\n", PLAIN, text, flags=re.M)
+    text, n = re.subn(r"^  free: auto.*\n", lambda m: free, text, flags=re.M)
     if n != 1:
         sys.exit("%s: no 'free: auto' line in its model section" % config)
-    path = os.path.join(work, "plain_" + os.path.basename(config))
+    path = os.path.join(work, model + "_" + os.path.basename(config))
     with open(path, "w") as f:
         f.write(text)
     return path
@@ -87,7 +92,9 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         for config in args.configs:
             config = os.path.abspath(config)
-            models = {"auto": config, "plain": plain_config(config, work)}
+            models = {"auto": config,
+                      "motion": variant_config(config, work, "motion", MOTION),
+                      "plain": variant_config(config, work, "plain", PLAIN)}
             rows = {m: [] for m in models}
             truths = []
             for seed in range(first, last + 1):
