@@ -86,6 +86,9 @@ SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim,
   // The motion noise is not simulated: its block keeps its start value (the
   // term is off unless the block is free).
   p.theta_true[accgyro::kMotionNoiseOffset] = p.setup.layout.values()[accgyro::kMotionNoiseOffset];
+  // Nor is the body's acceleration (models/imu/body_motion.h): its blocks too.
+  p.theta_true.segment<3>(accgyro::kBodyMotionSdOffset) =
+      p.setup.layout.values().segment<3>(accgyro::kBodyMotionSdOffset);
   return p;
 }
 
