@@ -31,14 +31,27 @@ std::unique_ptr<CalibrationProblem> MakeBodyMotionProblem(
   return std::make_unique<BodyMotionProblem>(std::move(definition), layout);
 }
 
+namespace {
+
+// The motion cost over a non-owning view of `filter`: it runs here, once.
+AccGyroMotionCost MotionCostOver(const AccGyroFilter& filter) {
+  auto definition = std::make_shared<AccGyroMotionFilter>();
+  definition->base = std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), &filter);
+  return AccGyroMotionCost(std::move(definition));
+}
+
+}  // namespace
+
 bool BodyMotionAttitude(const AccGyroFilter& filter,
                         const Eigen::VectorXd& theta,
                         std::vector<AttitudeSample>* out) {
-  auto definition = std::make_shared<AccGyroMotionFilter>();
-  // A non-owning view: the cost runs once, here.
-  definition->base = std::shared_ptr<const AccGyroFilter>(std::shared_ptr<void>(), &filter);
-  const AccGyroMotionCost cost(definition);
-  return imu::FilteredAttitudes(cost, theta, filter.log->t, out);
+  return imu::FilteredAttitudes(MotionCostOver(filter), theta, filter.log->t, out);
+}
+
+bool BodyMotionSmoothedAttitude(const AccGyroFilter& filter,
+                                const Eigen::VectorXd& theta,
+                                std::vector<AttitudeSample>* out) {
+  return imu::SmoothedAttitudes(MotionCostOver(filter), theta, filter.log->t, out);
 }
 
 std::vector<NamedValue> ReportBodyMotion(const Eigen::VectorXd& theta) {

@@ -39,6 +39,13 @@ bool BodyMotionAttitude(const AccGyroFilter& filter,
                         const Eigen::VectorXd& theta,
                         std::vector<AttitudeSample>* out);
 
+/// The RTS-smoothed attitude of the motion filter at theta, over its 6-dim
+/// state (models/imu/motion_smoother.h); false when the filter cannot be
+/// run there.
+bool BodyMotionSmoothedAttitude(const AccGyroFilter& filter,
+                                const Eigen::VectorXd& theta,
+                                std::vector<AttitudeSample>* out);
+
 /// The result's motion quantities at theta: motion.acceleration_sd (s_h,
 /// s_v, m/s^2) and motion.time_constant (tau, s).
 std::vector<NamedValue> ReportBodyMotion(const Eigen::VectorXd& theta);

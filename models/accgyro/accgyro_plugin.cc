@@ -217,10 +217,10 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
                 AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
     if (motion_) {
-      // The smoother of attitude_trace.h assumes F = I, which the motion
-      // states break: only the filtered attitude is offered with them.
-      return estimate == AttitudeEstimate::kFiltered &&
-             BodyMotionAttitude(*setup_.filter, theta, out);
+      // The smoother over the motion states has their F (motion_smoother.h).
+      return estimate == AttitudeEstimate::kFiltered
+                 ? BodyMotionAttitude(*setup_.filter, theta, out)
+                 : BodyMotionSmoothedAttitude(*setup_.filter, theta, out);
     }
     return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log->t, out);
   }

@@ -16,6 +16,9 @@
 //   P_s,k = P_f,k + C_k (P_s,k+1 - P_p,k+1) C_k^T
 // from q_s = q_f, P_s = P_f at the part's last sample. The smoothed
 // attitude uses the whole log (not causal); the filtered one is causal.
+// A cost whose state carries the body's acceleration (MotionState,
+// body_motion.h) is smoothed over its 6-dim state with its own F instead
+// (motion_smoother.h); SmoothedAttitudes and AttitudeTrace choose.
 #ifndef PEMCAL_MODELS_IMU_ATTITUDE_TRACE_H_
 #define PEMCAL_MODELS_IMU_ATTITUDE_TRACE_H_
 
@@ -27,6 +30,7 @@
 #include "framework/model_plugin.h"
 #include "framework/rotation.h"
 #include "models/imu/body_motion.h"
+#include "models/imu/motion_smoother.h"
 
 namespace pemcal {
 namespace imu {
@@ -81,21 +85,26 @@ bool FilteredAttitudes(const Cost& cost,
 }
 
 /// The RTS-smoothed attitude (file comment), one entry per sample as
-/// FilteredAttitudes. False when the filter cannot be run at theta.
+/// FilteredAttitudes; over the 6-dim state for a MotionState cost. False
+/// when the filter cannot be run at theta.
 template <class Cost>
 bool SmoothedAttitudes(const Cost& cost,
                        const Eigen::VectorXd& theta,
                        const std::vector<double>& t,
                        std::vector<AttitudeSample>* out) {
-  out->assign(t.size(), AttitudeSample{});
-  for (std::size_t k = 0; k < t.size(); ++k) (*out)[k].t = t[k];
-  std::vector<AttitudeSample> predicted(t.size());
-  std::vector<char> has_predicted(t.size(), 0);
-  trace_internal::AttitudeSink sink{out, &predicted, &has_predicted};
-  double v = 0.0;
-  if (!cost.Evaluate(theta.data(), &v, sink)) return false;
-  trace_internal::SmoothAttitudes(predicted, has_predicted, out);
-  return true;
+  if constexpr (kHasMotionState<Cost>) {
+    return SmoothedMotionAttitudes(cost, theta, t, out);
+  } else {
+    out->assign(t.size(), AttitudeSample{});
+    for (std::size_t k = 0; k < t.size(); ++k) (*out)[k].t = t[k];
+    std::vector<AttitudeSample> predicted(t.size());
+    std::vector<char> has_predicted(t.size(), 0);
+    trace_internal::AttitudeSink sink{out, &predicted, &has_predicted};
+    double v = 0.0;
+    if (!cost.Evaluate(theta.data(), &v, sink)) return false;
+    trace_internal::SmoothAttitudes(predicted, has_predicted, out);
+    return true;
+  }
 }
 
 /// FilteredAttitudes or SmoothedAttitudes.
