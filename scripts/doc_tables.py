@@ -24,6 +24,7 @@ Tables:
   broad_default              configs/real/broad_default.yaml on BROAD's bundled trials
                              (scripts/broad_orientation.py against the motion capture)
   broad_magnetometer         configs/magnetometer.yaml on BROAD's bundled trials, and with D, b_a free
+  broad_motion               configs/magnetometer.yaml on BROAD's eight trials, with the motion states
   magnetometer_study RUNS huang|handheld
                              build/bench/magnetometer_benchmark --study RUNS VARIANT
   imucal                     imucal's session against imucal's calibration (real_recordings_test)
@@ -37,7 +38,7 @@ import sys
 import tempfile
 
 from doc_tables_common import BUILD, SHORT_BLOCKS, gtest, need, run, table
-from doc_tables_real import (broad_default, broad_magnetometer, bundled_example, imucal,
+from doc_tables_real import (broad_default, broad_magnetometer, broad_motion, bundled_example, imucal,
                              magnetometer_study, mikov, xsens)
 
 
@@ -265,6 +266,7 @@ TABLES = {"experiment": experiment, "compare": compare, "recovery": recovery, "j
           "whole_process": whole_process, "per_sample": per_sample,
           "imucal": imucal,
           "broad_default": broad_default, "broad_magnetometer": broad_magnetometer,
+          "broad_motion": broad_motion,
           "magnetometer_study": magnetometer_study, "robust": robust, "default_config": default_config,
           "check_simulated": check_simulated}
 

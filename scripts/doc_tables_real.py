@@ -103,10 +103,11 @@ def broad_peers():
     return peers
 
 
-def broad_run(config, trial, work, edit=None):
+def broad_run(config, trial, work, edit=None, may_fail=False):
     """Calibrates one BROAD trial with CONFIG (its outputs moved into work/, EDIT applied to the
     config's dict); returns the result, the wall time (one thread) and the attitude errors
-    (total, heading, inclination in degrees) of the filtered and of the smoothed attitude."""
+    (total, heading, inclination in degrees) of the filtered and of the smoothed attitude.
+    MAY_FAIL: a non-zero exit (e.g. 3, not identifiable) only warns; the result is read."""
     with open(os.path.join(ROOT, config), encoding="utf-8") as f:
         c = yaml.safe_load(f)
     c["data"]["path"] = os.path.join(ROOT, "data", "broad", trial + ".csv")
@@ -123,7 +124,8 @@ def broad_run(config, trial, work, edit=None):
         yaml.safe_dump(c, f)
     start = time.time()
     # BROAD's fast and disturbed trials are poor fits (their tables' gate column): accepted, as above.
-    run([os.path.join(BUILD, "pemcal"), "calibrate", path, "--threads", "1", "--accept-poor-fit"])
+    run([os.path.join(BUILD, "pemcal"), "calibrate", path, "--threads", "1", "--accept-poor-fit"],
+        may_fail=may_fail)
     seconds = time.time() - start
     with open(out["path"], encoding="utf-8") as f:
         result = yaml.safe_load(f)
@@ -179,6 +181,54 @@ def broad_magnetometer(_):
                      " / ".join(smoothed)] + variants + list(peers[trial]))
     table(["trial", "`configs/magnetometer.yaml` (filtered; status, whole run on 1 thread)", "smoothed",
            "uncalibrated", "D, b_a also free", "Madgwick", "Mahony"], rows)
+
+
+BROAD_ALL = ["01_undisturbed_slow_rotation_A", "05_undisturbed_slow_rotation_with_breaks_B",
+             "07_undisturbed_fast_rotation_B", "10_undisturbed_slow_translation_A",
+             "16_undisturbed_fast_translation_B", "21_undisturbed_fast_combined",
+             "25_disturbed_tapping_B", "33_disturbed_attached_magnet_2cm"]
+
+
+def broad_vqf():
+    """VQF's real-time errors per trial: the second two-column table of data/broad/PROVENANCE.md."""
+    with open(os.path.join(ROOT, "data", "broad", "PROVENANCE.md"), encoding="utf-8") as f:
+        rows = re.findall(r"^\| (\d\d_\w+) \| ([^|]+) \| ([^|]+) \|$", f.read(), re.M)
+    seen, vqf = set(), {}
+    for r in rows:
+        if r[0] in seen:
+            vqf.setdefault(r[0], r[1].strip())
+        seen.add(r[0])
+    return vqf
+
+
+def broad_motion(_):
+    """configs/magnetometer.yaml on BROAD's eight trials: as it is, with the body's acceleration as
+    filter states (the motion blocks free; the filtered attitude only), and with D, b_a free too."""
+    motion = ["motion.acceleration_log_sd", "motion.log_time_constant"]
+
+    def with_motion(extra):
+        def edit(c):
+            c["model"]["free"] += motion + extra
+            c["output"].pop("smoothed_orientation_csv", None)
+        return edit
+    vqf = broad_vqf()
+    rows = []
+    for trial in BROAD_ALL:
+        cells = [trial[:2]]
+        for edit in (None, with_motion([]),
+                     with_motion(["accelerometer.gain_misalignment", "accelerometer.bias"])):
+            with tempfile.TemporaryDirectory() as work:
+                r, seconds, errors = broad_run("configs/magnetometer.yaml", trial, work, edit, True)
+            cell = "%s (%s, %s, %.0f s)" % (" / ".join(errors[0]), r["status"],
+                                           r["diagnostics"]["model_fit"]["verdict"], seconds)
+            m = r["parameters"].get("motion")
+            if m:
+                cell += "; %.2f, %.2f m/s^2, %.3f s" % (m["acceleration_sd"][0], m["acceleration_sd"][1],
+                                                       m["time_constant"])
+            cells.append(cell)
+        rows.append(cells + [vqf[trial]])
+    table(["trial", "`configs/magnetometer.yaml`", "+ motion states; s_h, s_v, tau",
+           "+ motion states, D, b_a; s_h, s_v, tau", "VQF real-time"], rows)
 
 
 def magnetometer_study(args):
