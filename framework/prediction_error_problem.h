@@ -42,6 +42,7 @@ class PredictionErrorProblem : public CalibrationProblem {
   const ParameterLayout& layout() const override { return layout_; }
 
   std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const override {
+    if (filter_) return filter_->MakeObjective(method);
     if (method == DerivativeMethod::kNumeric) {
       return std::make_unique<NumericDiffObjective<Cost>>(cost_, layout_);
     }
@@ -53,10 +54,11 @@ class PredictionErrorProblem : public CalibrationProblem {
   /// measurement_dim is set when the filter cannot be run there. Channel j
   /// is named ChannelName(j).
   Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
-    return DiagnoseChannel<0>(theta);
+    return filter_ ? filter_->Diagnose(theta) : DiagnoseChannel<0>(theta);
   }
   std::vector<Diagnostics> DiagnoseChannels(const Eigen::VectorXd& theta) const override {
-    return DiagnoseAll(theta, std::make_index_sequence<Cost::kNumChannels>());
+    return filter_ ? filter_->DiagnoseChannels(theta)
+                   : DiagnoseAll(theta, std::make_index_sequence<Cost::kNumChannels>());
   }
   /// The name of channel j in the result and on stderr.
   virtual std::string ChannelName(int j) const {
@@ -107,6 +109,15 @@ class PredictionErrorProblem : public CalibrationProblem {
     bool smooth = true;
   };
   void SetFrozenWeights(FrozenWeights weights) { weights_ = std::move(weights); }
+  /// Another filter over the same set-up runs the objective and the
+  /// diagnostics instead of this definition's (a model with more states,
+  /// e.g. the body's acceleration of models/imu/body_motion.h, when its
+  /// blocks are free); the plugin keeps its report, advice and weights.
+  void SetFilterProblem(std::unique_ptr<CalibrationProblem> problem) {
+    filter_ = std::move(problem);
+  }
+  /// The problem set by SetFilterProblem (nullptr: none).
+  const CalibrationProblem* filter_problem() const { return filter_.get(); }
   /// The log's sampling period (s), which sets the whiteness figure's lags
   /// (framework/model_fit.h, WhitenessLags); unknown (0): lags 1..10.
   void SetSamplePeriod(double period) { sample_period_ = period; }
@@ -141,6 +152,7 @@ class PredictionErrorProblem : public CalibrationProblem {
   ParameterLayout layout_;
   FrozenWeights weights_;
   double sample_period_ = 0.0;
+  std::unique_ptr<CalibrationProblem> filter_;
 };
 
 }  // namespace pemcal

@@ -149,7 +149,9 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
         config_(config),
         initial_extra_acc_variance_(setup_.filter->extra_acc_variance) {
     SetSamplePeriod(setup_.filter->log->MedianPeriod());
-    if (setup_.filter->body_motion_active) motion_ = MakeBodyMotionProblem(setup_.filter, layout());
+    if (setup_.filter->body_motion_active) {
+      SetFilterProblem(MakeBodyMotionProblem(setup_.filter, layout()));
+    }
     // Frozen weights: the robust weights of the accelerometer innovations
     // and the calibrated motion mask (not smooth in theta: held by the
     // sandwich's refreeze).
@@ -194,29 +196,16 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
 
   std::vector<NamedValue> Report(const Eigen::VectorXd& theta) const override {
     std::vector<NamedValue> out = ReportAccGyro(*setup_.filter, layout(), theta);
-    if (motion_) {
+    if (filter_problem()) {
       for (NamedValue& v : ReportBodyMotion(theta)) out.push_back(std::move(v));
     }
     return out;
   }
 
-  // With the body's acceleration as states, what runs the filter is the
-  // motion problem's (accgyro_motion.h).
-  std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const override {
-    return motion_ ? motion_->MakeObjective(method) : PredictionErrorProblem::MakeObjective(method);
-  }
-  Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
-    return motion_ ? motion_->Diagnose(theta) : PredictionErrorProblem::Diagnose(theta);
-  }
-  std::vector<Diagnostics> DiagnoseChannels(const Eigen::VectorXd& theta) const override {
-    return motion_ ? motion_->DiagnoseChannels(theta)
-                   : PredictionErrorProblem::DiagnoseChannels(theta);
-  }
-
   bool Attitude(const Eigen::VectorXd& theta,
                 AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
-    if (motion_) {
+    if (filter_problem()) {
       // The smoother over the motion states has their F (motion_smoother.h).
       return estimate == AttitudeEstimate::kFiltered
                  ? BodyMotionAttitude(*setup_.filter, theta, out)
@@ -327,8 +316,6 @@ class AccGyroProblem : public PredictionErrorProblem<AccGyroFilter> {
   AccGyroSetup setup_;  ///< without its layout, which the base holds (layout())
   AccGyroConfig config_;
   std::vector<double> initial_extra_acc_variance_;  ///< from the rest detector
-  /// The problem over the motion filter, when the body motion is on.
-  std::unique_ptr<CalibrationProblem> motion_;
 };
 
 class AccGyroPlugin : public ModelPlugin {

@@ -107,7 +107,7 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
         initial_disturbed_(setup_.filter->disturbed) {
     SetSamplePeriod(setup_.filter->log().MedianPeriod());
     if (setup_.filter->inertial->body_motion_active) {
-      motion_ = MakeMagMotionProblem(setup_.filter, layout());
+      SetFilterProblem(MakeMagMotionProblem(setup_.filter, layout()));
     }
     // The accelerometer's frozen weights, as the accgyro model has them
     // (robust loss, calibrated motion mask), computed by the accelerometer
@@ -168,23 +168,10 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
                    "deg"});
     out.push_back(
         {"magnetometer.noise_covariance", 3, 3, RowMajor(s.mag_noise_cov), "(log unit)^2"});
-    if (motion_) {
+    if (filter_problem()) {
       for (NamedValue& v : accgyro::ReportBodyMotion(theta)) out.push_back(std::move(v));
     }
     return out;
-  }
-
-  // With the body's acceleration as states, what runs the filter is the
-  // motion problem's (magnetometer_motion.h).
-  std::unique_ptr<Objective> MakeObjective(DerivativeMethod method) const override {
-    return motion_ ? motion_->MakeObjective(method) : PredictionErrorProblem::MakeObjective(method);
-  }
-  Diagnostics Diagnose(const Eigen::VectorXd& theta) const override {
-    return motion_ ? motion_->Diagnose(theta) : PredictionErrorProblem::Diagnose(theta);
-  }
-  std::vector<Diagnostics> DiagnoseChannels(const Eigen::VectorXd& theta) const override {
-    return motion_ ? motion_->DiagnoseChannels(theta)
-                   : PredictionErrorProblem::DiagnoseChannels(theta);
   }
 
   std::vector<NamedValue> Extras() const override {
@@ -273,7 +260,7 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   bool Attitude(const Eigen::VectorXd& theta,
                 AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
-    if (motion_) {
+    if (filter_problem()) {
       // Only the filtered attitude with the motion states (as accgyro).
       return estimate == AttitudeEstimate::kFiltered &&
              MagMotionAttitude(*setup_.filter, theta, out);
@@ -338,8 +325,6 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   MagConfig config_;
   std::vector<double> initial_extra_acc_variance_;  ///< from the rest detector
   std::vector<char> initial_disturbed_;             ///< the gate at the start
-  /// The problem over the motion filter, when the body motion is on.
-  std::unique_ptr<CalibrationProblem> motion_;
 };
 
 class MagPlugin : public ModelPlugin {
