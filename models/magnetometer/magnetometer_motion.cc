@@ -34,12 +34,13 @@ std::unique_ptr<CalibrationProblem> MakeMagMotionProblem(std::shared_ptr<const M
 
 bool MagMotionAttitude(const MagFilter& filter,
                        const Eigen::VectorXd& theta,
+                       AttitudeEstimate estimate,
                        std::vector<AttitudeSample>* out) {
   // A non-owning view: the cost runs once, here.
   auto definition = std::make_shared<MagMotionFilter>(
       std::shared_ptr<const MagFilter>(std::shared_ptr<void>(), &filter));
   const MagMotionCost cost(definition);
-  return imu::FilteredAttitudes(cost, theta, filter.log().t, out);
+  return imu::AttitudeTrace(cost, theta, estimate, filter.log().t, out);
 }
 
 }  // namespace magnetometer

@@ -23,10 +23,12 @@ namespace magnetometer {
 std::unique_ptr<CalibrationProblem> MakeMagMotionProblem(std::shared_ptr<const MagFilter> filter,
                                                          const ParameterLayout& layout);
 
-/// The filtered (causal) attitude of the motion filter at theta, one entry
-/// per sample; false when the filter cannot be run there.
+/// The filtered (causal) or RTS-smoothed attitude of the motion filter at
+/// theta (the smoother over its 6-dim state, models/imu/motion_smoother.h),
+/// one entry per sample; false when the filter cannot be run there.
 bool MagMotionAttitude(const MagFilter& filter,
                        const Eigen::VectorXd& theta,
+                       AttitudeEstimate estimate,
                        std::vector<AttitudeSample>* out);
 
 }  // namespace magnetometer

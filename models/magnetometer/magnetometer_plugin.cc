@@ -260,11 +260,7 @@ class MagProblem : public PredictionErrorProblem<MagFilter> {
   bool Attitude(const Eigen::VectorXd& theta,
                 AttitudeEstimate estimate,
                 std::vector<AttitudeSample>* out) const override {
-    if (filter_problem()) {
-      // Only the filtered attitude with the motion states (as accgyro).
-      return estimate == AttitudeEstimate::kFiltered &&
-             MagMotionAttitude(*setup_.filter, theta, out);
-    }
+    if (filter_problem()) return MagMotionAttitude(*setup_.filter, theta, estimate, out);
     return imu::AttitudeTrace(cost(), theta, estimate, setup_.filter->log().t, out);
   }
 

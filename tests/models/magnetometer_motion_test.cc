@@ -1,7 +1,8 @@
 // The magnetometer model with the body's own acceleration as filter states
 // (models/magnetometer/magnetometer_motion_filter.h): the exact gradient
 // against central differences, and the model without motion as its limit,
-// in the likelihood and in the filtered attitude (yaw from the field).
+// in the likelihood and in the filtered and smoothed attitude (yaw from the
+// field).
 #include "models/magnetometer/magnetometer_motion.h"
 
 #include <gtest/gtest.h>
@@ -142,9 +143,9 @@ TEST(MagnetometerMotion, VanishingMotionIsTheModelWithoutIt) {
 }
 
 // The filtered attitude of the motion filter, with vanishing motion, is the
-// model's without it, heading included (the yaw start from the field);
-// the smoothed one is not offered with the motion states.
-TEST(MagnetometerMotion, FilteredAttitudeWithVanishingMotionIsTheModelsWithoutIt) {
+// model's without it, heading included (the yaw start from the field),
+// and so is the smoothed one.
+TEST(MagnetometerMotion, AttitudeWithVanishingMotionIsTheModelsWithoutIt) {
   const auto log = HandHeldLog(5);
   const auto plain = Problem(kPlain, log);
   const auto motion = Problem(kMotion, log);
@@ -158,7 +159,7 @@ TEST(MagnetometerMotion, FilteredAttitudeWithVanishingMotionIsTheModelsWithoutIt
   for (std::size_t k = 0; k < a_plain.size(); ++k) {
     worst = std::max(worst, a_motion[k].q.angularDistance(a_plain[k].q));
   }
-  // Measured 7e-13 rad at most: the same filter to the states' 1e-14
+  // Measured 6e-12 rad at most: the same filter to the states' 1e-14
   // variance. Broken, it is far above 1e-6: the yaw start of the inertial
   // model alone (without the field's) 0.030 rad, the field's H at half its
   // value 0.014 rad.
@@ -175,7 +176,18 @@ TEST(MagnetometerMotion, FilteredAttitudeWithVanishingMotionIsTheModelsWithoutIt
   }
   std::printf("largest attitude difference, s = 0.5 m/s^2: %.3g rad\n", moved);
   EXPECT_GT(moved, 1e-3);
-  EXPECT_FALSE(motion->Attitude(theta, AttitudeEstimate::kSmoothed, &a_motion));
+  // The smoothed one over the 6-dim state (models/imu/motion_smoother.h),
+  // with vanishing motion, is the 3-state smoother's: measured 2.5e-12 rad
+  // at most (0.037 rad when the plugin hands out the filtered one instead).
+  theta.segment<2>(kBodyMotionSdOffset).setConstant(std::log(1e-7));
+  ASSERT_TRUE(plain->Attitude(theta, AttitudeEstimate::kSmoothed, &a_plain));
+  ASSERT_TRUE(motion->Attitude(theta, AttitudeEstimate::kSmoothed, &a_motion));
+  double smoothed = 0.0;
+  for (std::size_t k = 0; k < a_plain.size(); ++k) {
+    smoothed = std::max(smoothed, a_motion[k].q.angularDistance(a_plain[k].q));
+  }
+  std::printf("largest smoothed attitude difference, vanishing motion: %.3g rad\n", smoothed);
+  EXPECT_LT(smoothed, 1e-6);
 }
 
 }  // namespace
