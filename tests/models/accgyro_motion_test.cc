@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <random>
 
 #include "apps/pemcal/commands.h"
 #include "optimizers/gauss_newton.h"
@@ -59,26 +58,13 @@ std::shared_ptr<const Sequence> HandHeldLog(std::uint64_t seed,
   const accgyro::SimulationOptions sim = Protocol();
   auto log = std::make_shared<Sequence>(accgyro::Simulate(sim, seed, truth));
   const accgyro::AccGyroSetup setup = accgyro::SetUpAccGyro(Free(kMotion), log);
-  const std::vector<char>& turning = setup.filter->turning;
-  std::mt19937_64 rng(seed + 1000);
-  std::normal_distribution<double> n01;
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d sd(m.horizontal_sd, m.horizontal_sd, m.vertical_sd);
-  for (int k = 0; k < log->size(); ++k) {
-    if (!turning[k]) {
-      a.setZero();
-      continue;
-    }
-    const double dt = k > 0 ? log->t[k] - log->t[k - 1] : 0.01;
-    const double phi = std::exp(-dt / m.time_constant);
-    for (int i = 0; i < 3; ++i) {
-      // A part-start in motion draws from the stationary law.
-      const bool fresh = k == 0 || !turning[k - 1];
-      a[i] = fresh ? sd[i] * n01(rng) * std::sqrt(1.0 - phi * phi)
-                   : phi * a[i] + sd[i] * std::sqrt(1.0 - phi * phi) * n01(rng);
-    }
-    log->acc[k] += truth->gain * (truth->orientation[k].toRotationMatrix().transpose() * a);
-  }
+  testing::AddBodyMotion(setup.filter->turning,
+                         *truth,
+                         m.horizontal_sd,
+                         m.vertical_sd,
+                         m.time_constant,
+                         seed,
+                         log.get());
   return log;
 }
 

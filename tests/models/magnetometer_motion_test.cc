@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <random>
 #include <string>
 
 #include "apps/pemcal/commands.h"
@@ -58,21 +57,7 @@ std::shared_ptr<const Sequence> HandHeldLog(std::uint64_t seed) {
   auto log = std::make_shared<Sequence>(SimulateMagnetometer(Protocol(), seed, &truth, &mag_truth));
   const MagSetup setup =
       SetUpMagnetometer(ParseMagConfig(ConfigNode::LoadString(kMotion, "test")), log);
-  const std::vector<char>& turning = setup.filter->inertial->turning;
-  std::mt19937_64 rng(seed + 1000);
-  std::normal_distribution<double> n01;
-  const Eigen::Vector3d sd(0.5, 0.5, 0.3);
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  for (int k = 0; k < log->size(); ++k) {
-    if (!turning[k]) {
-      a.setZero();
-      continue;
-    }
-    const double dt = k > 0 ? log->t[k] - log->t[k - 1] : 0.01;
-    const double phi = std::exp(-dt / 0.3);
-    for (int i = 0; i < 3; ++i) a[i] = phi * a[i] + sd[i] * std::sqrt(1.0 - phi * phi) * n01(rng);
-    log->acc[k] += truth.gain * (truth.orientation[k].toRotationMatrix().transpose() * a);
-  }
+  testing::AddBodyMotion(setup.filter->inertial->turning, truth, 0.5, 0.3, 0.3, seed, log.get());
   return log;
 }
 

@@ -194,22 +194,7 @@ std::shared_ptr<const Sequence> HandHeldLog(std::uint64_t seed,
     log->SplitParts(5.0);
   }
   const std::vector<char> turning = accgyro::SetUpAccGyro(Free(kMotion), log).filter->turning;
-  std::mt19937_64 rng(seed + 1000);
-  std::normal_distribution<double> n01;
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d sd(0.5, 0.5, 0.3);
-  for (int k = 0; k < log->size(); ++k) {
-    if (!turning[k]) {
-      a.setZero();
-      continue;
-    }
-    const double phi = std::exp(-(k > 0 ? log->t[k] - log->t[k - 1] : 0.01) / 0.3);
-    for (int i = 0; i < 3; ++i) {
-      const bool fresh = k == 0 || !turning[k - 1];
-      a[i] = (fresh ? 0.0 : phi * a[i]) + sd[i] * std::sqrt(1.0 - phi * phi) * n01(rng);
-    }
-    log->acc[k] += truth->gain * (truth->orientation[k].toRotationMatrix().transpose() * a);
-  }
+  testing::AddBodyMotion(turning, *truth, 0.5, 0.3, 0.3, seed, log.get());
   return log;
 }
 

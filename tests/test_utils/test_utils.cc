@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "framework/autodiff_objective.h"
@@ -90,6 +91,28 @@ SimulatedProblem MakeSimulatedProblem(const accgyro::SimulationOptions& sim,
   p.theta_true.segment<3>(accgyro::kBodyMotionSdOffset) =
       p.setup.layout.values().segment<3>(accgyro::kBodyMotionSdOffset);
   return p;
+}
+
+void AddBodyMotion(const std::vector<char>& moving,
+                   const accgyro::SimulatedTruth& truth,
+                   double s_h,
+                   double s_v,
+                   double tau,
+                   std::uint64_t seed,
+                   Sequence* log) {
+  std::mt19937_64 rng(seed + 1000);
+  std::normal_distribution<double> n01;
+  const Eigen::Vector3d sd(s_h, s_h, s_v);
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // zero at rest: a move starts from 0
+  for (int k = 0; k < log->size(); ++k) {
+    if (!moving[k]) {
+      a.setZero();
+      continue;
+    }
+    const double phi = std::exp(-(k > 0 ? log->t[k] - log->t[k - 1] : 0.01) / tau);
+    for (int i = 0; i < 3; ++i) a[i] = phi * a[i] + sd[i] * std::sqrt(1.0 - phi * phi) * n01(rng);
+    log->acc[k] += truth.gain * (truth.orientation[k].toRotationMatrix().transpose() * a);
+  }
 }
 
 SimulatedProblem PosterProblem(const std::vector<std::string>& free, std::uint64_t seed) {

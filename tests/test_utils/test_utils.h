@@ -30,6 +30,20 @@ accgyro::SimulationOptions PosterSimulation();
 /// spikes of 2 m/s^2 per axis (100 sigma) on that share of the samples.
 accgyro::SimulationOptions HandHeldSimulation(double lever_arm_m, double outlier_fraction);
 
+/// Adds the body's own acceleration as the motion states model it
+/// (models/imu/body_motion.h) to a simulated log: on the samples where
+/// `moving` is set a Singer process per navigation axis (s.d. s_h, s_h, s_v
+/// in m/s^2, correlation time tau in s, from its own stream seeded with
+/// seed + 1000), zero elsewhere; y_a += D R^T a with the truth's D and
+/// attitude of each sample.
+void AddBodyMotion(const std::vector<char>& moving,
+                   const accgyro::SimulatedTruth& truth,
+                   double s_h,
+                   double s_v,
+                   double tau,
+                   std::uint64_t seed,
+                   Sequence* log);
+
 /// A simulated problem with its truth. With known_nuisance, b_g, Sigma_a
 /// and Sigma_g are set to their true values (the "nuisance parameters
 /// known" case); otherwise they come
